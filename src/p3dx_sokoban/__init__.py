@@ -1,0 +1,1 @@
+"""p3dx_sokoban: the ROS side (robot link, simulator, control module)."""

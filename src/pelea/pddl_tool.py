@@ -1,0 +1,146 @@
+"""pelea-pddl: check, print, map and plan PDDL files from the shell.
+
+  pelea-pddl check FILE...            parse (problems against their domain); one line per file
+  pelea-pddl print FILE               the file as the writer prints it (canonical form)
+  pelea-pddl map PROBLEM              the problem's Sokoban map
+  pelea-pddl from-map MAP --name N --domain D [--action-costs]   a PDDL problem from a map
+  pelea-pddl plan PROBLEM             map, Fast Downward plan, and the plan replayed on the model
+
+A problem's domain is -d DOMAIN, or else found next to the problem as DOMAIN_NAME.pddl or
+domain.pddl. Exit status: 0 fine, 1 bad input or no plan, 2 usage.
+"""
+import argparse
+import os
+import sys
+
+from .pddl import (PddlError, PlanError, domain_to_pddl, load_domain, parse_domain,
+                   parse_problem, problem_to_pddl, validate)
+from .pddl.reader import read_file
+from .pddl.sexpr import parse_sexpr
+from .sokoban import GridError, SokobanGrid, grid_to_problem, map_comment, read_map
+
+
+def find_domain_file(problem_path, domain_name):
+    folder = os.path.dirname(os.path.abspath(problem_path))
+    for name in (domain_name + ".pddl", "domain.pddl"):
+        candidate = os.path.join(folder, name)
+        if os.path.isfile(candidate):
+            return candidate
+    raise PddlError("no domain file for domain '%s': pass -d DOMAIN, or put %s.pddl next to "
+                    "the problem" % (domain_name, domain_name), problem_path)
+
+
+def file_kind(path):
+    """'domain' or 'problem', from the file's '(define (KIND ...' header."""
+    root = parse_sexpr(read_file(path), path)
+    if len(root) > 1 and isinstance(root[1], list) and root[1] and root[1][0] in ("domain",
+                                                                                  "problem"):
+        return str(root[1][0])
+    raise PddlError("expected '(define (domain ...))' or '(define (problem ...))'", path,
+                    root.line, root.column)
+
+
+def load_pair(problem_path, domain_path=None):
+    """(domain file, domain, problem) for a problem file."""
+    text = read_file(problem_path)
+    bare = parse_problem(text, problem_path)
+    domain_path = domain_path or find_domain_file(problem_path, bare.domain_name)
+    domain = load_domain(domain_path)
+    return domain_path, domain, parse_problem(text, problem_path, domain)
+
+
+def cmd_check(args):
+    failures = 0
+    for path in args.files:
+        try:
+            if file_kind(path) == "domain":
+                domain = load_domain(path)
+                print("ok      %s: domain %s, %d actions" % (path, domain.name,
+                                                             len(domain.actions)))
+            else:
+                domain_path, domain, problem = load_pair(path, args.domain)
+                print("ok      %s: problem %s (domain %s), %d objects, %d facts"
+                      % (path, problem.name, os.path.basename(domain_path),
+                         len(problem.objects), len(problem.init)))
+        except (PddlError, OSError) as e:
+            print("error   %s" % e)
+            failures += 1
+    return 1 if failures else 0
+
+
+def cmd_print(args):
+    if file_kind(args.file) == "domain":
+        sys.stdout.write(domain_to_pddl(load_domain(args.file)))
+    else:
+        _, domain, problem = load_pair(args.file, args.domain)
+        sys.stdout.write(problem_to_pddl(problem))
+    return 0
+
+
+def cmd_map(args):
+    _, domain, problem = load_pair(args.file, args.domain)
+    grid = SokobanGrid.from_problem(problem, domain)
+    print(map_comment(grid, "%s (%d x %d cells)" % (problem.name, grid.columns, grid.rows)))
+    return 0
+
+
+def cmd_from_map(args):
+    grid = read_map(read_file(args.map))
+    problem = grid_to_problem(grid, args.name, args.domain_name, args.action_costs)
+    sys.stdout.write(problem_to_pddl(problem, map_comment(grid, args.title or args.name)))
+    return 0
+
+
+def cmd_plan(args):
+    from .planners import fast_downward
+    domain_path, domain, problem = load_pair(args.file, args.domain)
+    grid = SokobanGrid.from_problem(problem, domain)
+    print(map_comment(grid, problem.name))
+    print()
+    result = fast_downward.solve(domain_path, args.file, time_limit=args.time_limit)
+    if not result.solved:
+        print("no plan: %s after %.2f s" % (result.status, result.seconds))
+        return 1
+    validate(domain, problem, result.steps)
+    print("plan (Fast Downward lama-first, %.2f s, %d actions, checked by replaying it on the "
+          "PDDL model):" % (result.seconds, len(result.steps)))
+    for i, s in enumerate(result.steps, 1):
+        print("  %3d %s" % (i, s))
+    return 0
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="pelea-pddl", description=__doc__.split("\n")[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("check", help="parse files; problems are checked against their domain")
+    p.add_argument("files", nargs="+")
+    p.add_argument("-d", "--domain")
+    p.set_defaults(run=cmd_check)
+    for name, run, helptext in (("print", cmd_print, "print a file in canonical form"),
+                                ("map", cmd_map, "print a problem's Sokoban map")):
+        p = sub.add_parser(name, help=helptext)
+        p.add_argument("file")
+        p.add_argument("-d", "--domain")
+        p.set_defaults(run=run)
+    p = sub.add_parser("from-map", help="write a PDDL problem for an ASCII map")
+    p.add_argument("map")
+    p.add_argument("--name", required=True)
+    p.add_argument("--domain", dest="domain_name", default="sokoban-twoplayer")
+    p.add_argument("--title")
+    p.add_argument("--action-costs", action="store_true")
+    p.set_defaults(run=cmd_from_map)
+    p = sub.add_parser("plan", help="plan a problem with Fast Downward and check the plan")
+    p.add_argument("file")
+    p.add_argument("-d", "--domain")
+    p.add_argument("--time-limit", type=float, default=60.0)
+    p.set_defaults(run=cmd_plan)
+    args = parser.parse_args(argv)
+    try:
+        return args.run(args)
+    except (PddlError, PlanError, GridError, OSError) as e:
+        print("error: %s" % e, file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""Adapters that run PDDL planners as subprocesses and return their plans."""

@@ -1,0 +1,87 @@
+#!/bin/bash
+# One-command set-up for p3dx_sokoban on Debian 12 (run as root, or with sudo for the apt step).
+# Idempotent: installs only what is missing, then (re)builds the catkin workspace.
+#
+#   tools/setup.sh            # apt packages + venv + planner + catkin build
+#   source env.bash             # afterwards: ROS environment, venv, planner path
+#
+# What it leaves:
+#   .venv/          Python venv over Debian's /usr/bin/python3 (--system-site-packages, so rospy is seen)
+#                   holding the PyPI-only dependencies (the Fast Downward planner)
+#   .catkin_ws/     catkin workspace whose src/p3dx_sokoban links to this repository
+set -eo pipefail
+
+REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+VENV="$REPO/.venv"
+WS="$REPO/.catkin_ws"
+
+# Debian's ROS 1 packages (see docs/dependencies in README.md for what each is for).
+APT_PACKAGES=(
+  catkin ros-message-generation ros-message-runtime rosout
+  python3-rospy python3-roslaunch python3-rostopic python3-rosnode python3-rosmsg
+  python3-rostest librostest-dev python3-rosgraph
+  ros-std-msgs ros-geometry-msgs ros-nav-msgs ros-sensor-msgs
+  libstd-msgs-dev libgeometry-msgs-dev libnav-msgs-dev libsensor-msgs-dev
+  python3-std-msgs python3-geometry-msgs python3-nav-msgs python3-sensor-msgs python3-tf2-ros
+  python3-pytest python3-venv python3-serial python3-lxml
+  iproute2 procps
+)
+# PyPI packages that Debian does not have; they go into the venv.
+PIP_PACKAGES=("up-fast-downward==1.0.0")
+
+log() { echo "[setup] $*"; }
+
+missing_apt_packages() {
+  local pkg status
+  for pkg in "${APT_PACKAGES[@]}"; do
+    status="$(dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null || true)"
+    [[ "$status" == "install ok installed" ]] || echo "$pkg"
+  done
+}
+
+install_apt() {
+  local missing
+  missing="$(missing_apt_packages)"
+  if [[ -z "$missing" ]]; then
+    log "apt packages: all present"
+    return
+  fi
+  log "apt packages missing: $(echo $missing)"
+  local sudo=""
+  [[ "$(id -u)" == 0 ]] || sudo="sudo"
+  $sudo apt-get update -q
+  # shellcheck disable=SC2086
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q --no-install-recommends $missing
+}
+
+install_venv() {
+  if [[ ! -x "$VENV/bin/python" ]]; then
+    log "creating venv $VENV over /usr/bin/python3"
+    /usr/bin/python3 -m venv --system-site-packages "$VENV"
+  fi
+  if "$VENV/bin/python" -c "import importlib.util as u, sys; sys.exit(u.find_spec(\"up_fast_downward\") is None)" 2>/dev/null; then
+    log "pip packages: all present"
+  else
+    log "installing ${PIP_PACKAGES[*]} into the venv"
+    "$VENV/bin/python" -m pip install -q --disable-pip-version-check "${PIP_PACKAGES[@]}"
+  fi
+}
+
+build_workspace() {
+  mkdir -p "$WS/src"
+  if [[ ! -e "$WS/src/p3dx_sokoban" ]]; then
+    ln -s "$REPO" "$WS/src/p3dx_sokoban"
+  fi
+  log "building catkin workspace $WS"
+  # The venv's python is Debian's python3 plus the venv's packages; catkin must not pick pyenv's.
+  (cd "$WS" && catkin_make -DPYTHON_EXECUTABLE="$VENV/bin/python" >"$WS/build.log" 2>&1) || {
+    tail -n 40 "$WS/build.log"
+    echo "[setup] catkin_make failed; full log in $WS/build.log" >&2
+    exit 1
+  }
+}
+
+install_apt
+install_venv
+build_workspace
+log "done: run 'source $REPO/env.bash' to use the package"
