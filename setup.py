@@ -1,9 +1,16 @@
-# Used by catkin_python_setup(); do not run it by hand.
+# Used by catkin_python_setup() in CMakeLists.txt. On a PC without ROS (the planning side
+# alone, as PELEA ran), 'pip install .' installs the pelea package and its command line.
 from setuptools import setup
-from catkin_pkg.python_setup import generate_distutils_setup
 
-setup(**generate_distutils_setup(
-    packages=["p3dx_sokoban", "pelea", "pelea.pddl"],
-    package_dir={"": "src"},
-    scripts=["scripts/pelea-pddl"],
-))
+PACKAGES = ["p3dx_sokoban", "pelea", "pelea.pddl", "pelea.planners"]
+SCRIPTS = ["scripts/pelea-pddl"]
+
+try:
+    from catkin_pkg.python_setup import generate_distutils_setup
+except ImportError:  # no ROS here
+    setup(name="p3dx_sokoban", version="0.1.0", license="GPL-3.0-or-later",
+          packages=[p for p in PACKAGES if p.startswith("pelea")], package_dir={"": "src"},
+          scripts=SCRIPTS, python_requires=">=3.9")
+else:
+    setup(**generate_distutils_setup(packages=PACKAGES, package_dir={"": "src"},
+                                     scripts=SCRIPTS))

@@ -10,6 +10,7 @@ A problem's domain is -d DOMAIN, or else found next to the problem as DOMAIN_NAM
 domain.pddl. Exit status: 0 fine, 1 bad input or no plan, 2 usage.
 """
 import argparse
+import dataclasses
 import os
 import sys
 
@@ -101,11 +102,14 @@ def cmd_plan(args):
     if not result.solved:
         print("no plan: %s after %.2f s" % (result.status, result.seconds))
         return 1
-    validate(domain, problem, result.steps)
+    final = validate(domain, problem, result.steps)
     print("plan (Fast Downward lama-first, %.2f s, %d actions, checked by replaying it on the "
           "PDDL model):" % (result.seconds, len(result.steps)))
     for i, s in enumerate(result.steps, 1):
         print("  %3d %s" % (i, s))
+    end = SokobanGrid.from_problem(dataclasses.replace(problem, init=tuple(sorted(
+        final, key=str))), domain)
+    print("\nafter the plan (every goal holds):\n" + end.to_ascii())
     return 0
 
 

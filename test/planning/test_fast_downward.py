@@ -1,0 +1,46 @@
+"""The real planner (Fast Downward, installed by tools/setup.sh) on the thesis's experiments:
+every plan is checked by replaying it on the PDDL model."""
+import os
+
+import pytest
+
+from conftest import DOMAINS
+from pelea.pddl import load_domain, load_problem, validate
+from pelea.planners import fast_downward
+
+EXPERIMENTS = [("experiment-1", "sokoban-sequential"), ("experiment-2", "sokoban-twoplayer"),
+               ("experiment-3", "sokoban-twoplayer")]
+
+
+@pytest.mark.parametrize("problem_name,domain_name", EXPERIMENTS)
+def test_experiment_plans_reach_the_goal(problem_name, domain_name):
+    domain_file = os.path.join(DOMAINS, domain_name + ".pddl")
+    problem_file = os.path.join(DOMAINS, problem_name + ".pddl")
+    result = fast_downward.solve(domain_file, problem_file, time_limit=120)
+    assert result.solved, result.output[-2000:]
+    domain = load_domain(domain_file)
+    problem = load_problem(problem_file, domain)
+    final = validate(domain, problem, result.steps)
+    assert problem.goal_holds(final)
+    if domain_name == "sokoban-twoplayer":
+        assert any(s.action.startswith("push-big") for s in result.steps)
+
+
+def test_unsolvable_problem_is_reported(tmp_path):
+    # the stone sits in a corner: no push can move it to the goal
+    from pelea.sokoban import grid_to_problem, read_map
+    from pelea.pddl import problem_to_pddl
+    problem = grid_to_problem(read_map("#####\n#$ .#\n# @ #\n#####"), "stuck",
+                              "sokoban-sequential")
+    path = tmp_path / "stuck.pddl"
+    path.write_text(problem_to_pddl(problem))
+    result = fast_downward.solve(os.path.join(DOMAINS, "sokoban-sequential.pddl"), str(path))
+    assert result.status == "unsolvable" and result.steps is None
+
+
+def test_planner_input_error_is_raised(tmp_path):
+    path = tmp_path / "broken.pddl"
+    path.write_text("(define (problem broken) (:domain sokoban-sequential) (:objects x - nothing)"
+                    " (:init) (:goal (clear x)))")
+    with pytest.raises(fast_downward.PlannerError, match="Fast Downward failed"):
+        fast_downward.solve(os.path.join(DOMAINS, "sokoban-sequential.pddl"), str(path))

@@ -1,0 +1,83 @@
+#!/usr/bin/env python3
+"""Run every test of the package and print one summary: pytest (pure modules, planner, ROS
+node-level tests with a private master), then each rostest file in test/rostest/.
+
+Called by tools/test.sh after set-up, inside the package's environment (env.bash).
+The last line is 'N passed, N failed'; the exit status is non-zero when any test failed.
+"""
+import glob
+import os
+import shutil
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+RESULTS = os.path.join(ROOT, "test-results")
+
+
+def junit_counts(path):
+    """(passed, failed, names of failed) of a JUnit XML file."""
+    passed, failed, names = 0, 0, []
+    for case in ET.parse(path).getroot().iter("testcase"):
+        if case.find("skipped") is not None:
+            failed += 1  # a skipped test asserts nothing: count it against us
+            names.append(case.get("classname", "") + "." + case.get("name", "") + " (skipped)")
+        elif case.find("failure") is not None or case.find("error") is not None:
+            failed += 1
+            problem = case.find("failure") if case.find("failure") is not None else case.find("error")
+            detail = (problem.get("message") or problem.text or "").strip().splitlines()
+            names.append(case.get("classname", "") + "." + case.get("name", "")
+                         + (": " + detail[-1] if detail else ""))
+        else:
+            passed += 1
+    return passed, failed, names
+
+
+def run_pytest(extra_args):
+    xml = os.path.join(RESULTS, "pytest.xml")
+    code = subprocess.call([sys.executable, "-m", "pytest", "--junitxml", xml] + extra_args,
+                           cwd=ROOT)
+    if not os.path.exists(xml):
+        return 0, 1, ["pytest produced no results (exit %d)" % code], code
+    passed, failed, names = junit_counts(xml)
+    if code not in (0, 1) and failed == 0:  # usage error, interrupted, collection error
+        failed, names = failed + 1, names + ["pytest exit status %d" % code]
+    return passed, failed, names, code
+
+
+def run_rostest(test_file):
+    name = os.path.splitext(os.path.basename(test_file))[0]
+    ros_home = os.path.join(RESULTS, "rostest-" + name)
+    env = dict(os.environ, ROS_HOME=ros_home)
+    print("\n=== rostest %s" % os.path.relpath(test_file, ROOT), flush=True)
+    # Not --text: with it rostest writes no result files and always exits 0.
+    code = subprocess.call(["rostest", "p3dx_sokoban", os.path.basename(test_file)],
+                           env=env, cwd=ROOT)
+    passed = failed = 0
+    names = []
+    for xml in glob.glob(os.path.join(ros_home, "test_results", "p3dx_sokoban", "rosunit-*.xml")):
+        p, f, n = junit_counts(xml)
+        passed, failed, names = passed + p, failed + f, names + n
+    if failed == 0 and (code != 0 or passed == 0):
+        # a test node that never reported counts as a failure
+        failed, names = 1, ["%s: no passing results (rostest exit status %d)" % (name, code)]
+    return passed, failed, names, code
+
+
+def main():
+    shutil.rmtree(RESULTS, ignore_errors=True)
+    os.makedirs(RESULTS)
+    passed, failed, names, _ = run_pytest(sys.argv[1:])
+    for test_file in sorted(glob.glob(os.path.join(ROOT, "test", "rostest", "*.test"))):
+        p, f, n, _ = run_rostest(test_file)
+        passed, failed, names = passed + p, failed + f, names + n
+    print("\n=== summary (pytest + rostest; results in %s)" % os.path.relpath(RESULTS, ROOT))
+    for n in names:
+        print("FAILED " + n)
+    print("%d passed, %d failed" % (passed, failed))
+    return 1 if failed or passed == 0 else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
