@@ -1,0 +1,164 @@
+"""The driver's logic without ROS or I/O: SIPs in, robot readings out; cmd_vel and motor
+requests in, command packets out. The ROS node (nodes/p2os_driver) is a shell around it.
+
+Where p2os_driver has defects (fact sheet section 7) this does better:
+- odometry: the 15-bit position counters are unwrapped (as ARIA does), so a fast move or a
+  missed SIP is kept rather than discarded as "tainted"; yaw keeps the full 4096-per-turn
+  resolution instead of whole degrees;
+- velocity: any change of cmd_vel is sent (no 0.01 dead band), VEL rounds instead of
+  truncating, and a cmd_vel that stops arriving stops the robot after cmd_vel_timeout;
+- PULSEs keep the robot's 2 s watchdog fed while the driver lives (the cmd_vel timeout is
+  what stops a robot whose commander went quiet); when the driver dies, the watchdog stops it.
+"""
+import math
+from dataclasses import dataclass
+from typing import List, Optional
+
+from . import codec
+from .params import ANGLE_CONV
+
+
+def unwrap15(delta):
+    """The shortest signed difference of two 15-bit counters."""
+    return ((delta + 0x4000) & 0x7FFF) - 0x4000
+
+
+def signed15(raw):
+    return raw - 0x8000 if raw & 0x4000 else raw
+
+
+def normalize_angle(a):
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+@dataclass
+class Reading:
+    """What one SIP says, in SI units (REP 103) in the driver's odom frame."""
+    x: float
+    y: float
+    yaw: float
+    linear: float          # m/s
+    angular: float         # rad/s
+    battery: float         # V
+    motors_enabled: bool
+    left_stall: bool
+    right_stall: bool
+    sonar_ranges: List[float]   # m, indexed by sonar number; empty while sonar is off
+    sonar_on: bool
+
+
+@dataclass
+class DriverSettings:
+    max_xspeed: float = 0.5              # m/s (p2os ~max_xspeed)
+    max_yawspeed: float = math.radians(100)   # rad/s (p2os ~max_yawspeed)
+    cmd_vel_timeout: float = 0.5         # s without cmd_vel -> stop (0 disables)
+    refresh_interval: float = 0.5        # s between re-sends of a moving command
+    pulse_interval: float = 0.5          # s between PULSEs when nothing else was sent
+    sonar_count: int = 16
+
+
+@dataclass
+class _Command:
+    vel: int = 0          # mm/s
+    rvel: int = 0         # deg/s
+
+
+class DriverCore:
+    def __init__(self, params, settings=None):
+        self.params = params
+        self.settings = settings or DriverSettings()
+        self._prev_raw = None
+        self._x_mm = 0.0
+        self._y_mm = 0.0
+        self.sonar_ranges = [params.sonar_max_range] * self.settings.sonar_count
+        self._wanted = _Command()
+        self._sent: Optional[_Command] = None
+        self._last_cmd_vel = None       # time of the last cmd_vel
+        self._last_send = -math.inf     # time anything was last sent
+        self._timed_out = False
+        self._motor_request = None
+        self.warnings: List[str] = []
+
+    # --- inputs -------------------------------------------------------------------------
+    def on_cmd_vel(self, linear_x, angular_z, now):
+        """A geometry_msgs/Twist: only linear.x and angular.z matter to a P3-DX."""
+        vel = int(round(linear_x * 1000.0))
+        limit = int(round(self.settings.max_xspeed * 1000.0))
+        if abs(vel) > limit:
+            self.warnings.append("speed demand %.3f m/s thresholded to %.3f" %
+                                 (linear_x, math.copysign(limit / 1000.0, linear_x)))
+            vel = int(math.copysign(limit, vel))
+        rvel = int(round(math.degrees(angular_z)))
+        rlimit = int(round(math.degrees(self.settings.max_yawspeed)))
+        if abs(rvel) > rlimit:
+            self.warnings.append("turn rate demand %.3f rad/s thresholded" % angular_z)
+            rvel = int(math.copysign(rlimit, rvel))
+        self._wanted = _Command(vel, rvel)
+        self._last_cmd_vel = now
+        self._timed_out = False
+
+    def on_motor_state(self, state):
+        """cmd_motor_state: 1 enable, 0 disable (sent on the next due_commands)."""
+        self._motor_request = 1 if state else 0
+
+    def reset_link(self):
+        """After a reconnect: the robot knows nothing of earlier commands or odometry."""
+        self._sent = None
+        self._prev_raw = None
+
+    def on_sip(self, sip) -> Reading:
+        raw = (sip.xpos, sip.ypos)
+        conv = self.params.dist_conv
+        if self._prev_raw is None:
+            self._x_mm = signed15(raw[0]) * conv
+            self._y_mm = signed15(raw[1]) * conv
+        else:
+            self._x_mm += unwrap15(raw[0] - self._prev_raw[0]) * conv
+            self._y_mm += unwrap15(raw[1] - self._prev_raw[1]) * conv
+        self._prev_raw = raw
+        for index, rng in sip.sonars:
+            if 0 <= index < len(self.sonar_ranges):
+                self.sonar_ranges[index] = rng * self.params.range_conv / 1000.0
+        sonar_on = bool(sip.flags & 0x1E)
+        lvel = sip.left_vel * self.params.vel_conv
+        rvel = sip.right_vel * self.params.vel_conv
+        return Reading(
+            x=self._x_mm / 1000.0, y=self._y_mm / 1000.0,
+            yaw=normalize_angle(sip.thpos * ANGLE_CONV),
+            linear=(lvel + rvel) / 2000.0,
+            angular=(rvel - lvel) * self.params.diff_conv / 2.0,
+            battery=sip.battery / 10.0, motors_enabled=sip.motors_enabled,
+            left_stall=sip.left_stall, right_stall=sip.right_stall,
+            sonar_ranges=list(self.sonar_ranges) if sonar_on else [], sonar_on=sonar_on)
+
+    # --- outputs ------------------------------------------------------------------------
+    def due_commands(self, now) -> List[bytes]:
+        """The packets to send now."""
+        out = []
+        if self._motor_request is not None:
+            out.append(codec.command(codec.ENABLE, self._motor_request))
+            self._motor_request = None
+        timeout = self.settings.cmd_vel_timeout
+        if (timeout > 0 and self._last_cmd_vel is not None and not self._timed_out
+                and now - self._last_cmd_vel > timeout):
+            self._timed_out = True
+            if self._wanted.vel or self._wanted.rvel:
+                self.warnings.append("no cmd_vel for %.2f s: stopping the robot" % timeout)
+            self._wanted = _Command()
+        wanted = self._wanted
+        moving = wanted.vel != 0 or wanted.rvel != 0
+        changed = self._sent is None or wanted != self._sent
+        refresh = moving and now - self._last_send >= self.settings.refresh_interval
+        if changed or refresh:
+            out.append(codec.command(codec.VEL, wanted.vel))
+            out.append(codec.command(codec.RVEL, wanted.rvel))
+            self._sent = wanted
+        elif now - self._last_send >= self.settings.pulse_interval:
+            out.append(codec.command(codec.PULSE))
+        if out:
+            self._last_send = now
+        return out
+
+    def take_warnings(self):
+        w, self.warnings = self.warnings, []
+        return w
