@@ -178,7 +178,7 @@ class ArcosRobot:
         r = self.robot
         conv = self.params.dist_conv
         half = 1.0 / self.params.diff_conv       # mm: wheel speed = v -+ w * half
-        v_mm = r.v * 1000.0
+        v_mm = 0.0 if r.left_stall else r.v * 1000.0     # stalled wheels do not turn
         left = v_mm - r.w * half
         right = v_mm + r.w * half
         moving = abs(r.v) > 1e-6 or abs(r.w) > 1e-6

@@ -301,31 +301,43 @@ class World:
                 return False
         return True
 
+    def _collides(self, robot, x, y):
+        if self._disc_hits_wall(x, y, BODY_RADIUS):
+            return True
+        if any(math.hypot(x - o.x, y - o.y) < 2 * BODY_RADIUS - _EPS
+               for o in self.robots.values() if o is not robot):
+            return True
+        return any(_disc_hits_rect(x, y, BODY_RADIUS, b.rect()) for b in self.boxes.values())
+
     def _move(self, robot, proposal, pushes, dt):
         nx, ny, nth = proposal
-        moving = abs(robot.v) > _EPS
-        blocked = robot.name in pushes["blocked"]
-        if not blocked and moving:
-            blocked = self._disc_hits_wall(nx, ny, BODY_RADIUS) or any(
-                math.hypot(nx - o.x, ny - o.y) < 2 * BODY_RADIUS - _EPS
-                for o in self.robots.values() if o is not robot)
-        if blocked and moving:
-            # the wheels stall: no translation (turning in place never collides: a disc)
-            robot.left_stall = robot.right_stall = True
-            robot.v = 0.0
-            nx, ny = robot.x, robot.y
-        else:
-            robot.left_stall = robot.right_stall = False
+        fraction = 1.0
+        translating = abs(robot.v) > _EPS
+        if translating and (robot.name in pushes["blocked"] or self._collides(robot, nx, ny)):
+            # go as far as there is room, then the wheels stall (the motors keep pushing,
+            # so a box that a partner starts to move comes along at once)
+            lo, hi = 0.0, 1.0
+            for _ in range(12):
+                mid = (lo + hi) / 2
+                if self._collides(robot, robot.x + mid * (nx - robot.x),
+                                  robot.y + mid * (ny - robot.y)):
+                    hi = mid
+                else:
+                    lo = mid
+            fraction = lo
+            nx, ny = robot.x + lo * (nx - robot.x), robot.y + lo * (ny - robot.y)
+        robot.left_stall = robot.right_stall = fraction < 1.0
         step = math.hypot(nx - robot.x, ny - robot.y)
         robot.x, robot.y, robot.th = nx, ny, _wrap(nth)
         robot.travelled += step
-        self._integrate_odometry(robot, dt, blocked and moving)
+        self._integrate_odometry(robot, dt, fraction)
         drain_t, drain_m = self.battery_drain
         robot.battery = max(10.0, robot.battery - drain_t * dt - drain_m * step)
 
-    def _integrate_odometry(self, robot, dt, stalled):
-        """The robot's own dead reckoning from its wheel motion (which slip does not reduce)."""
-        v = 0.0 if stalled else robot.v
+    def _integrate_odometry(self, robot, dt, fraction):
+        """The robot's own dead reckoning from its wheel motion (which slip does not reduce;
+        fraction is the part of the step the wheels could roll before stalling)."""
+        v = robot.v * fraction
         w = robot.w
         f = self.faults
         if f.odom_noise:
