@@ -47,15 +47,17 @@ class ArcosRobot:
 
     def _handle(self, packet, now):
         cmd = packet.type
+        if self.state == CONNECTED and cmd == codec.OPEN:   # 1 is OPEN once synchronised
+            self._open(now)
+            return b""
         if self.state != OPEN:
             if cmd in (codec.SYNC0, codec.SYNC1):
+                self.state = WAIT
                 return codec.frame(bytes([cmd]))
             if cmd == codec.SYNC2:
                 self.state = CONNECTED
                 return codec.encode_sync2_reply(self.name, self.params.robot_class,
                                                 self.params.subclass)
-            if cmd == codec.OPEN and self.state == CONNECTED:
-                self._open(now)
             return b""
         self._last_command = now
         if self.robot.halted:          # the watchdog stopped us: any command revives

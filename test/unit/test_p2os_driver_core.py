@@ -1,0 +1,103 @@
+"""The driver's logic: odometry unwrapping, cmd_vel handling, timeouts, pulses."""
+import math
+
+import pytest
+
+from p3dx_sokoban.p2os import codec
+from p3dx_sokoban.p2os.driver_core import DriverCore, DriverSettings, unwrap15
+from p3dx_sokoban.p2os.params import P3DX, P3DX_SH, lookup
+
+
+def decoded(packets):
+    out = []
+    for p in packets:
+        (packet,) = codec.Deframer().feed(p)
+        out.append((packet.type, packet.int_arg()))
+    return out
+
+
+def test_unwrap15():
+    assert unwrap15(5 - 0x7FFE) == 7
+    assert unwrap15(0x7FFE - 5) == -7
+    assert unwrap15(3000) == 3000 and unwrap15(-3000) == -3000
+
+
+def test_odometry_unwraps_past_the_15_bit_wrap_and_keeps_fast_moves():
+    core = DriverCore(P3DX_SH)
+    x = 32000
+    r = core.on_sip(codec.Sip(xpos=x))
+    assert r.x == pytest.approx(-0.768)              # 32000 is -768 in 15 bits
+    for _ in range(20):                               # 0.3 m per SIP: p2os would drop these
+        x = (x + 300) & 0x7FFF
+        r = core.on_sip(codec.Sip(xpos=x))
+    assert r.x == pytest.approx(-0.768 + 6.0)
+
+
+def test_p3dx_distance_factor():
+    core = DriverCore(P3DX)
+    core.on_sip(codec.Sip(xpos=0))
+    assert core.on_sip(codec.Sip(xpos=1000)).x == pytest.approx(0.485)
+
+
+def test_full_resolution_yaw_and_velocities():
+    core = DriverCore(P3DX_SH)
+    r = core.on_sip(codec.Sip(thpos=1, left_vel=100, right_vel=300, battery=127))
+    assert r.yaw == pytest.approx(2 * math.pi / 4096)        # p2os would say 0 degrees
+    assert r.linear == pytest.approx(0.2)
+    assert r.angular == pytest.approx(200 * 0.0056 / 2)
+    assert r.battery == pytest.approx(12.7)
+    assert core.on_sip(codec.Sip(thpos=2048)).yaw == pytest.approx(math.pi)
+
+
+def test_sonar_ranges_only_while_sonar_is_on():
+    core = DriverCore(P3DX_SH)
+    assert core.on_sip(codec.Sip(sonars=[(3, 1200)])).sonar_ranges == []
+    r = core.on_sip(codec.Sip(flags=0b111, sonars=[(3, 1200), (15, 400)]))
+    assert len(r.sonar_ranges) == 16
+    assert r.sonar_ranges[3] == 1.2 and r.sonar_ranges[15] == 0.4 and r.sonar_ranges[0] == 5.0
+
+
+def test_cmd_vel_is_sent_rounded_and_clamped():
+    core = DriverCore(P3DX_SH, DriverSettings(max_xspeed=0.5, max_yawspeed=math.radians(100)))
+    assert decoded(core.due_commands(0.0)) == [(codec.VEL, 0), (codec.RVEL, 0)]
+    core.on_cmd_vel(0.2996, math.radians(-15.4), 0.1)
+    assert decoded(core.due_commands(0.1)) == [(codec.VEL, 300), (codec.RVEL, -15)]
+    core.on_cmd_vel(0.9, 3.0, 0.2)
+    assert decoded(core.due_commands(0.2)) == [(codec.VEL, 500), (codec.RVEL, 100)]
+    assert len(core.take_warnings()) == 2
+    core.on_cmd_vel(0.501, 3.0, 0.25)                 # same after clamping: nothing new
+    assert core.due_commands(0.25) == []
+
+
+def test_cmd_vel_timeout_stops_the_robot():
+    core = DriverCore(P3DX_SH, DriverSettings(cmd_vel_timeout=0.5))
+    core.on_cmd_vel(0.3, 0.0, 0.0)
+    assert decoded(core.due_commands(0.0)) == [(codec.VEL, 300), (codec.RVEL, 0)]
+    assert decoded(core.due_commands(0.45)) == []
+    assert decoded(core.due_commands(0.6)) == [(codec.VEL, 0), (codec.RVEL, 0)]
+    assert "stopping the robot" in core.take_warnings()[0]
+
+
+def test_moving_commands_are_refreshed_and_pulses_keep_the_watchdog_fed():
+    core = DriverCore(P3DX_SH, DriverSettings(cmd_vel_timeout=0, refresh_interval=0.5,
+                                              pulse_interval=0.5))
+    core.on_cmd_vel(0.3, 0.0, 0.0)
+    core.due_commands(0.0)
+    assert decoded(core.due_commands(0.6)) == [(codec.VEL, 300), (codec.RVEL, 0)]
+    core.on_cmd_vel(0.0, 0.0, 0.7)
+    core.due_commands(0.7)
+    assert decoded(core.due_commands(1.3)) == [(codec.PULSE, None)]
+
+
+def test_motor_request_and_reset_link():
+    core = DriverCore(P3DX_SH)
+    core.due_commands(0.0)
+    core.on_motor_state(1)
+    assert decoded(core.due_commands(0.1)) == [(codec.ENABLE, 1)]
+    core.reset_link()                                 # after a reconnect: send VEL/RVEL again
+    assert decoded(core.due_commands(0.2)) == [(codec.VEL, 0), (codec.RVEL, 0)]
+
+
+def test_lookup():
+    assert lookup("PIONEER", "P3DX-SH") is P3DX_SH and lookup("Pioneer", "p3dx") is P3DX
+    assert lookup("Pioneer", "amigo") is None
