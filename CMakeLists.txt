@@ -13,6 +13,8 @@ add_message_files(FILES
   BatteryState.msg
   SonarArray.msg
   SensorsData.msg
+  SimObject.msg
+  GroundTruth.msg
 )
 generate_messages(DEPENDENCIES std_msgs nav_msgs geometry_msgs)
 

@@ -14,21 +14,11 @@ import dataclasses
 import os
 import sys
 
-from .pddl import (PddlError, PlanError, domain_to_pddl, load_domain, parse_domain,
-                   parse_problem, problem_to_pddl, validate)
-from .pddl.reader import read_file
+from .pddl import (PddlError, PlanError, domain_to_pddl, load_domain, problem_to_pddl,
+                   validate)
+from .pddl.reader import load_problem_and_domain, read_file
 from .pddl.sexpr import parse_sexpr
 from .sokoban import GridError, SokobanGrid, grid_to_problem, map_comment, read_map
-
-
-def find_domain_file(problem_path, domain_name):
-    folder = os.path.dirname(os.path.abspath(problem_path))
-    for name in (domain_name + ".pddl", "domain.pddl"):
-        candidate = os.path.join(folder, name)
-        if os.path.isfile(candidate):
-            return candidate
-    raise PddlError("no domain file for domain '%s': pass -d DOMAIN, or put %s.pddl next to "
-                    "the problem" % (domain_name, domain_name), problem_path)
 
 
 def file_kind(path):
@@ -41,15 +31,6 @@ def file_kind(path):
                     root.line, root.column)
 
 
-def load_pair(problem_path, domain_path=None):
-    """(domain file, domain, problem) for a problem file."""
-    text = read_file(problem_path)
-    bare = parse_problem(text, problem_path)
-    domain_path = domain_path or find_domain_file(problem_path, bare.domain_name)
-    domain = load_domain(domain_path)
-    return domain_path, domain, parse_problem(text, problem_path, domain)
-
-
 def cmd_check(args):
     failures = 0
     for path in args.files:
@@ -59,7 +40,7 @@ def cmd_check(args):
                 print("ok      %s: domain %s, %d actions" % (path, domain.name,
                                                              len(domain.actions)))
             else:
-                domain_path, domain, problem = load_pair(path, args.domain)
+                domain_path, domain, problem = load_problem_and_domain(path, args.domain)
                 print("ok      %s: problem %s (domain %s), %d objects, %d facts"
                       % (path, problem.name, os.path.basename(domain_path),
                          len(problem.objects), len(problem.init)))
@@ -73,13 +54,13 @@ def cmd_print(args):
     if file_kind(args.file) == "domain":
         sys.stdout.write(domain_to_pddl(load_domain(args.file)))
     else:
-        _, domain, problem = load_pair(args.file, args.domain)
+        _, domain, problem = load_problem_and_domain(args.file, args.domain)
         sys.stdout.write(problem_to_pddl(problem))
     return 0
 
 
 def cmd_map(args):
-    _, domain, problem = load_pair(args.file, args.domain)
+    _, domain, problem = load_problem_and_domain(args.file, args.domain)
     grid = SokobanGrid.from_problem(problem, domain)
     print(map_comment(grid, "%s (%d x %d cells)" % (problem.name, grid.columns, grid.rows)))
     return 0
@@ -94,7 +75,7 @@ def cmd_from_map(args):
 
 def cmd_plan(args):
     from .planners import fast_downward
-    domain_path, domain, problem = load_pair(args.file, args.domain)
+    domain_path, domain, problem = load_problem_and_domain(args.file, args.domain)
     grid = SokobanGrid.from_problem(problem, domain)
     print(map_comment(grid, problem.name))
     print()

@@ -101,3 +101,13 @@ def test_motor_request_and_reset_link():
 def test_lookup():
     assert lookup("PIONEER", "P3DX-SH") is P3DX_SH and lookup("Pioneer", "p3dx") is P3DX
     assert lookup("Pioneer", "amigo") is None
+
+
+def test_implausible_jump_is_ignored():
+    core = DriverCore(P3DX_SH)
+    core.on_sip(codec.Sip(xpos=0), now=0.0)
+    assert core.on_sip(codec.Sip(xpos=150), now=0.1).x == pytest.approx(0.15)
+    assert core.on_sip(codec.Sip(xpos=9000), now=0.2) is None     # 8.85 m in 0.1 s
+    assert "implausible" in core.take_warnings()[0]
+    # after a long gap a long way is possible
+    assert core.on_sip(codec.Sip(xpos=2000), now=2.0).x == pytest.approx(2.0)

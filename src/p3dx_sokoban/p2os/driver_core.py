@@ -68,6 +68,7 @@ class DriverCore:
         self.params = params
         self.settings = settings or DriverSettings()
         self._prev_raw = None
+        self._prev_time = None
         self._x_mm = 0.0
         self._y_mm = 0.0
         self.sonar_ranges = [params.sonar_max_range] * self.settings.sonar_count
@@ -101,21 +102,35 @@ class DriverCore:
         """cmd_motor_state: 1 enable, 0 disable (sent on the next due_commands)."""
         self._motor_request = 1 if state else 0
 
-    def reset_link(self):
-        """After a reconnect: the robot knows nothing of earlier commands or odometry."""
+    def reset_link(self, params=None):
+        """After a (re)connect: the robot knows nothing of earlier commands or odometry."""
+        if params is not None:
+            self.params = params
         self._sent = None
         self._prev_raw = None
+        self._prev_time = None
 
-    def on_sip(self, sip) -> Reading:
+    def on_sip(self, sip, now=None) -> Optional[Reading]:
+        """The reading of a SIP, or None for a SIP whose position jump is physically
+        impossible since the last one (a corrupted packet that passed the checksum)."""
         raw = (sip.xpos, sip.ypos)
         conv = self.params.dist_conv
         if self._prev_raw is None:
             self._x_mm = signed15(raw[0]) * conv
             self._y_mm = signed15(raw[1]) * conv
         else:
-            self._x_mm += unwrap15(raw[0] - self._prev_raw[0]) * conv
-            self._y_mm += unwrap15(raw[1] - self._prev_raw[1]) * conv
+            dx = unwrap15(raw[0] - self._prev_raw[0]) * conv
+            dy = unwrap15(raw[1] - self._prev_raw[1]) * conv
+            if now is not None and self._prev_time is not None:
+                reach = self.params.max_velocity * 1000.0 * (now - self._prev_time) + 50.0
+                if math.hypot(dx, dy) > reach:
+                    self.warnings.append("implausible SIP ignored: a jump of %.0f mm" %
+                                         math.hypot(dx, dy))
+                    return None
+            self._x_mm += dx
+            self._y_mm += dy
         self._prev_raw = raw
+        self._prev_time = now
         for index, rng in sip.sonars:
             if 0 <= index < len(self.sonar_ranges):
                 self.sonar_ranges[index] = rng * self.params.range_conv / 1000.0

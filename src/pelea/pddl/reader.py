@@ -6,6 +6,8 @@ types, known objects.
 """
 from .model import (OBJECT, Action, Atom, Domain, Function, Increase, Literal, Metric,
                     Predicate, Problem, TypedName)
+import os
+
 from .sexpr import PddlError, SList, Symbol, describe, parse_sexpr
 
 SUPPORTED_REQUIREMENTS = (":strips", ":typing", ":negative-preconditions", ":action-costs")
@@ -461,3 +463,24 @@ def load_domain(path):
 
 def load_problem(path, domain=None):
     return parse_problem(read_file(path), str(path), domain)
+
+
+def find_domain_file(problem_path, domain_name):
+    """The domain file for a problem: DOMAIN_NAME.pddl or domain.pddl next to it."""
+    folder = os.path.dirname(os.path.abspath(problem_path))
+    for name in (domain_name + ".pddl", "domain.pddl"):
+        candidate = os.path.join(folder, name)
+        if os.path.isfile(candidate):
+            return candidate
+    raise PddlError("no domain file for domain '%s': pass the domain, or put %s.pddl next to "
+                    "the problem" % (domain_name, domain_name), str(problem_path))
+
+
+def load_problem_and_domain(problem_path, domain_path=None):
+    """(domain file, domain, problem checked against it) for a problem file; without
+    domain_path the domain is found next to the problem (find_domain_file)."""
+    text = read_file(problem_path)
+    bare = parse_problem(text, str(problem_path))
+    domain_path = domain_path or find_domain_file(problem_path, bare.domain_name)
+    domain = load_domain(domain_path)
+    return domain_path, domain, parse_problem(text, str(problem_path), domain)

@@ -1,0 +1,19 @@
+<!-- One robot's p2os-compatible driver, in the robot's namespace.
+     roslaunch p3dx_sokoban p2os_driver.launch robot:=player_01 port:=/dev/ttyUSB0
+     port: a device (/dev/ttyUSB0, the simulator's /tmp/p3dx_sokoban/ROBOT pty) or a pyserial
+     URL such as socket://127.0.0.1:8101 (MobileSim, or this package's simulator over TCP). -->
+<launch>
+  <arg name="robot" default="player_01"/>
+  <arg name="port" default="/tmp/p3dx_sokoban/$(arg robot)"/>
+  <arg name="use_sonar" default="true"/>
+  <arg name="cmd_vel_timeout" default="0.5"/>
+  <group ns="$(arg robot)">
+    <node pkg="p3dx_sokoban" type="p2os_driver" name="p2os_driver" output="screen" respawn="false">
+      <param name="port" value="$(arg port)"/>
+      <param name="use_sonar" value="$(arg use_sonar)"/>
+      <param name="cmd_vel_timeout" value="$(arg cmd_vel_timeout)"/>
+      <param name="odom_frame_id" value="$(arg robot)/odom"/>
+      <param name="base_link_frame_id" value="$(arg robot)/base_link"/>
+    </node>
+  </group>
+</launch>

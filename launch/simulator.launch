@@ -1,0 +1,26 @@
+<!-- The built-in P3-DX simulator: the world is a Sokoban PDDL problem.
+     roslaunch p3dx_sokoban simulator.launch problem:=$(rospack find p3dx_sokoban)/domains/experiment-2.pddl
+     Each robot's serial end appears at pty_dir/ROBOT (e.g. /tmp/p3dx_sokoban/player_01);
+     tcp_base_port:=8101 also serves robot i on TCP port 8101+i, as MobileSim does. -->
+<launch>
+  <arg name="problem" default="$(find p3dx_sokoban)/domains/experiment-2.pddl"/>
+  <arg name="robots" default=""/>
+  <arg name="pty_dir" default="/tmp/p3dx_sokoban"/>
+  <arg name="tcp_base_port" default="0"/>
+  <arg name="motors_start_enabled" default="false"/>
+  <arg name="odom_noise" default="0.0"/>
+  <arg name="wheel_slip" default="0.0"/>
+  <arg name="serial_corrupt" default="0.0"/>
+  <arg name="serial_drop" default="0.0"/>
+  <node pkg="p3dx_sokoban" type="p3dx_sim" name="p3dx_sim" output="screen" required="true">
+    <param name="problem" value="$(arg problem)"/>
+    <param name="robots" value="$(arg robots)"/>
+    <param name="pty_dir" value="$(arg pty_dir)"/>
+    <param name="tcp_base_port" value="$(arg tcp_base_port)"/>
+    <param name="motors_start_enabled" value="$(arg motors_start_enabled)"/>
+    <param name="odom_noise" value="$(arg odom_noise)"/>
+    <param name="wheel_slip" value="$(arg wheel_slip)"/>
+    <param name="serial_corrupt" value="$(arg serial_corrupt)"/>
+    <param name="serial_drop" value="$(arg serial_drop)"/>
+  </node>
+</launch>

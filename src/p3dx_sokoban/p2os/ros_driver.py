@@ -1,0 +1,204 @@
+"""The p2os-compatible driver node: ROS parameters, topics and tf around DriverCore and Link.
+
+Same interface as p2os_driver (fact sheet section 6): private parameters ~port, ~use_sonar,
+~pulse, ~bumpstall, ~max_xspeed, ~max_yawspeed, ~max_xaccel, ~max_xdecel, ~max_yawaccel,
+~max_yawdecel, the PID gains, ~odom_frame_id, ~base_link_frame_id; subscribes cmd_vel and
+cmd_motor_state; publishes pose (nav_msgs/Odometry), tf odom->base_link, sonar,
+battery_state and motor_state in the node's namespace. Differences are listed in README.md.
+"""
+import math
+import threading
+import time
+
+import rospy
+import serial
+import tf2_ros
+from geometry_msgs.msg import TransformStamped, Twist
+from nav_msgs.msg import Odometry
+
+from p3dx_sokoban.msg import BatteryState, MotorState, SonarArray
+from p3dx_sokoban.p2os import codec
+from p3dx_sokoban.p2os.driver_core import DriverCore, DriverSettings
+from p3dx_sokoban.p2os.link import Link, LinkError
+from p3dx_sokoban.p2os.params import P3DX_SH
+
+# p2os_driver's fixed covariances: x, y, z, roll, pitch, yaw
+COVARIANCE = (1e-3, 1e-3, 1e6, 1e6, 1e6, 1e3)
+
+
+def yaw_quaternion(yaw):
+    return 0.0, 0.0, math.sin(yaw / 2.0), math.cos(yaw / 2.0)
+
+
+def odometry_message(reading, stamp, odom_frame, base_frame):
+    msg = Odometry()
+    msg.header.stamp = stamp
+    msg.header.frame_id = odom_frame
+    msg.child_frame_id = base_frame
+    msg.pose.pose.position.x = reading.x
+    msg.pose.pose.position.y = reading.y
+    q = msg.pose.pose.orientation
+    q.x, q.y, q.z, q.w = yaw_quaternion(reading.yaw)
+    msg.twist.twist.linear.x = reading.linear
+    msg.twist.twist.angular.z = reading.angular
+    for i, value in enumerate(COVARIANCE):
+        msg.pose.covariance[i * 7] = value
+        msg.twist.covariance[i * 7] = value
+    return msg
+
+
+class DriverNode:
+    def __init__(self):
+        p = lambda name, default: rospy.get_param("~" + name, default)
+        self.port_name = p("port", "/dev/ttyUSB0")
+        self.use_sonar = bool(p("use_sonar", False))
+        self.odom_frame = p("odom_frame_id", "odom")
+        self.base_frame = p("base_link_frame_id", "base_link")
+        self.pulse = float(p("pulse", -1.0))
+        self.bumpstall = int(p("bumpstall", -1))
+        self.accels = [(codec.SETA, p("max_xaccel", 0.0), 1000.0, +1),
+                       (codec.SETA, p("max_xdecel", 0.0), 1000.0, -1),
+                       (codec.SETRA, p("max_yawaccel", 0.0), math.degrees(1.0), +1),
+                       (codec.SETRA, p("max_yawdecel", 0.0), math.degrees(1.0), -1)]
+        self.gains = [(number, int(p(name, -1))) for number, name in (
+            (codec.ROTKP, "rot_kp"), (codec.ROTKV, "rot_kv"), (codec.ROTKI, "rot_ki"),
+            (codec.TRANSKP, "trans_kp"), (codec.TRANSKV, "trans_kv"), (codec.TRANSKI, "trans_ki"))]
+        self.link_timeout = float(p("link_timeout", 1.0))
+        self.reconnect_interval = float(p("reconnect_interval", 1.0))
+        settings = DriverSettings(
+            max_xspeed=float(p("max_xspeed", 0.5)),
+            max_yawspeed=float(p("max_yawspeed", math.radians(100))),
+            cmd_vel_timeout=float(p("cmd_vel_timeout", 0.5)),
+            pulse_interval=self.pulse if self.pulse > 0 else 0.5)
+        self.core = DriverCore(P3DX_SH, settings)
+        self.lock = threading.Lock()
+        self.pose_pub = rospy.Publisher("pose", Odometry, queue_size=10)
+        self.sonar_pub = rospy.Publisher("sonar", SonarArray, queue_size=10)
+        self.battery_pub = rospy.Publisher("battery_state", BatteryState, queue_size=10)
+        self.motor_pub = rospy.Publisher("motor_state", MotorState, queue_size=10)
+        self.tf = tf2_ros.TransformBroadcaster()
+        rospy.Subscriber("cmd_vel", Twist, self.on_cmd_vel, queue_size=1)
+        rospy.Subscriber("cmd_motor_state", MotorState, self.on_motor_state, queue_size=1)
+        self.link = None
+
+    # callbacks run in rospy's threads: they only hand data to the core
+    def on_cmd_vel(self, msg):
+        with self.lock:
+            self.core.on_cmd_vel(msg.linear.x, msg.angular.z, time.monotonic())
+
+    def on_motor_state(self, msg):
+        with self.lock:
+            self.core.on_motor_state(msg.state)
+
+    def open_port(self):
+        baud = codec.BAUD_RATES[0]
+        if "://" in self.port_name:
+            return serial.serial_for_url(self.port_name, baudrate=baud, timeout=0.05)
+        return serial.Serial(self.port_name, baudrate=baud, timeout=0.05, exclusive=True)
+
+    def setup_robot(self):
+        """What p2os sends after OPEN (PTZ left out: there is no camera)."""
+        send = self.link.send
+        send(codec.command(codec.SONAR, 0))
+        for number, value, scale, sign in self.accels:
+            value = float(value)
+            # p2os sends decelerations only when given as negative numbers; any non-zero
+            # magnitude counts here
+            if value:
+                send(codec.command(number, sign * int(round(abs(value) * scale))))
+        for number, gain in self.gains:
+            if gain >= 0:
+                send(codec.command(number, gain))
+        if 0 <= self.bumpstall <= 3:
+            send(codec.command(codec.BUMPSTALL, self.bumpstall))
+        if self.use_sonar:
+            send(codec.command(codec.SONAR, 1))
+        send(codec.command(codec.SETO))
+
+    def run(self):
+        while not rospy.is_shutdown():
+            try:
+                self.link = Link(self.open_port(), log=rospy.loginfo)
+                for attempt, baud in enumerate(codec.BAUD_RATES):
+                    if "://" not in self.port_name:
+                        self.link.port.baudrate = baud
+                    try:
+                        identity = self.link.synchronise(attempts=2 if attempt else 3)
+                        break
+                    except LinkError:
+                        if attempt == len(codec.BAUD_RATES) - 1 or "://" in self.port_name:
+                            raise
+                rospy.loginfo("connected to robot %s (%s %s) on %s"
+                              % (identity + (self.port_name,)))
+                with self.lock:
+                    self.core.reset_link(self.link.params)
+                self.setup_robot()
+                self.serve()
+            except (LinkError, serial.SerialException, OSError) as e:
+                rospy.logwarn("link to %s: %s; retrying in %.1f s"
+                              % (self.port_name, e, self.reconnect_interval))
+                if self.link:
+                    try:
+                        self.link.port.close()
+                    except Exception:
+                        pass
+                    self.link = None
+                rospy.sleep(self.reconnect_interval)
+        if self.link:
+            rospy.loginfo("shutting down: STOP and CLOSE")
+            self.link.close()
+
+    def serve(self):
+        last_packet = time.monotonic()
+        while not rospy.is_shutdown():
+            packets = self.link.read_packets()
+            now = time.monotonic()
+            stamp = rospy.Time.now()
+            for packet in packets:
+                last_packet = now
+                if packet.type in codec.SIP_TYPES:
+                    try:
+                        sip = codec.decode_sip(packet)
+                    except codec.ProtocolError as e:
+                        rospy.logwarn("bad SIP dropped: %s" % e)
+                        continue
+                    with self.lock:
+                        reading = self.core.on_sip(sip, now)
+                    if reading is not None:
+                        self.publish(reading, stamp)
+            with self.lock:
+                commands = self.core.due_commands(now)
+                warnings = self.core.take_warnings()
+            for w in warnings:
+                rospy.logwarn(w)
+            for packet in commands:
+                self.link.send(packet)
+            if now - last_packet > self.link_timeout:
+                raise LinkError("no packet from the robot for %.1f s" % self.link_timeout)
+
+    def publish(self, reading, stamp):
+        odom = odometry_message(reading, stamp, self.odom_frame, self.base_frame)
+        self.pose_pub.publish(odom)
+        t = TransformStamped()
+        t.header = odom.header
+        t.child_frame_id = self.base_frame
+        t.transform.translation.x = reading.x
+        t.transform.translation.y = reading.y
+        t.transform.rotation = odom.pose.pose.orientation
+        self.tf.sendTransform(t)
+        sonar = SonarArray()
+        sonar.header.stamp = stamp
+        sonar.header.frame_id = self.base_frame
+        sonar.ranges = reading.sonar_ranges
+        sonar.ranges_count = len(reading.sonar_ranges)
+        self.sonar_pub.publish(sonar)
+        battery = BatteryState()
+        battery.header.stamp = stamp
+        battery.voltage = reading.battery
+        self.battery_pub.publish(battery)
+        self.motor_pub.publish(MotorState(state=1 if reading.motors_enabled else 0))
+
+
+def main():
+    rospy.init_node("p2os_driver")
+    DriverNode().run()

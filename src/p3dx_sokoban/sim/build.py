@@ -1,0 +1,52 @@
+"""Build a whole simulation (world, ARCOS robots, ports) from a Sokoban PDDL problem, so one
+file drives both planning and simulation."""
+import os
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional
+
+from pelea.pddl.reader import load_problem_and_domain
+from pelea.sokoban import SokobanGrid, parse_location
+from p3dx_sokoban.names import pddl_name, ros_name
+from p3dx_sokoban.sim.arcos import ArcosRobot
+from p3dx_sokoban.sim.server import DEFAULT_PTY_DIR, RobotPort, SerialFaults, SimServer
+from p3dx_sokoban.sim.world import Faults, World
+
+
+@dataclass
+class SimConfig:
+    problem: str
+    domain: Optional[str] = None
+    robots: List[str] = field(default_factory=list)        # PDDL or ROS names; [] = all
+    pty_dir: str = DEFAULT_PTY_DIR
+    tcp_base_port: int = 0                                  # 0: no TCP; 8101: MobileSim's
+    tcp_host: str = "127.0.0.1"
+    motors_start_enabled: bool = False                     # a real P3-DX starts disabled
+    watchdog: float = 2.0
+    battery: float = 13.0
+    battery_drain: tuple = (1e-4, 0.002)                   # V/s, V/m
+    world_faults: Faults = field(default_factory=Faults)
+    serial_faults: SerialFaults = field(default_factory=SerialFaults)
+    extra_walls: List[str] = field(default_factory=list)   # pos-C-R cells not in the problem
+
+
+def load_grid(problem, domain=None):
+    _, domain_model, problem_model = load_problem_and_domain(problem, domain)
+    return SokobanGrid.from_problem(problem_model, domain_model)
+
+
+def build(config: SimConfig, log=print):
+    grid = load_grid(config.problem, config.domain)
+    names = [pddl_name(r) for r in config.robots] or [n for n, _ in grid.players]
+    world = World(grid, robots=names, faults=config.world_faults, battery=config.battery,
+                  battery_drain=config.battery_drain,
+                  extra_walls=[parse_location(c) for c in config.extra_walls])
+    robots, ports = {}, {}
+    for i, name in enumerate(names):
+        ros = ros_name(name)
+        robots[name] = ArcosRobot(world.robots[name], world, name=ros, watchdog=config.watchdog,
+                                  motors_start_enabled=config.motors_start_enabled, log=log)
+        tcp = config.tcp_base_port + i if config.tcp_base_port else None
+        ports[name] = RobotPort(os.path.join(config.pty_dir, ros), tcp, config.tcp_host)
+        log("robot %s: serial %s -> %s%s" % (name, ports[name].link_path, ports[name].slave_path,
+                                             ", tcp %s:%d" % (config.tcp_host, tcp) if tcp else ""))
+    return SimServer(world, robots, ports, serial_faults=config.serial_faults, log=log)

@@ -1,0 +1,99 @@
+"""The simulator as a ROS node: parameters -> SimConfig, and the ground truth published on
+/sim/ground_truth (p3dx_sokoban/GroundTruth) and per robot on ROBOT/ground_truth
+(nav_msgs/Odometry in the map frame, for rviz)."""
+import math
+
+import rospy
+from nav_msgs.msg import Odometry
+
+from p3dx_sokoban.msg import GroundTruth, SimObject
+from p3dx_sokoban.names import ros_name
+from p3dx_sokoban.sim.build import SimConfig, build
+from p3dx_sokoban.sim.server import DEFAULT_PTY_DIR, SerialFaults
+from p3dx_sokoban.sim.world import Faults, cell_at
+
+
+def _list(value):
+    if isinstance(value, str):
+        return [v.strip() for v in value.replace(" ", ",").split(",") if v.strip()]
+    return list(value or [])
+
+
+def config_from_params():
+    p = lambda name, default: rospy.get_param("~" + name, default)
+    stuck = {name: 1 for name in _list(p("stuck_boxes", ""))}
+    return SimConfig(
+        problem=p("problem", ""), domain=p("domain", "") or None,
+        robots=_list(p("robots", "")), pty_dir=p("pty_dir", DEFAULT_PTY_DIR),
+        tcp_base_port=int(p("tcp_base_port", 0)), tcp_host=p("tcp_host", "127.0.0.1"),
+        motors_start_enabled=bool(p("motors_start_enabled", False)),
+        watchdog=float(p("watchdog", 2.0)), battery=float(p("battery", 13.0)),
+        battery_drain=(float(p("battery_drain_per_s", 1e-4)),
+                       float(p("battery_drain_per_m", 0.002))),
+        world_faults=Faults(float(p("odom_noise", 0.0)), float(p("odom_drift", 0.0)),
+                            float(p("wheel_slip", 0.0)), stuck, int(p("seed", 1))),
+        serial_faults=SerialFaults(float(p("serial_corrupt", 0.0)), float(p("serial_drop", 0.0)),
+                                   int(p("seed", 1)) + 1),
+        extra_walls=_list(p("extra_walls", "")))
+
+
+def _pose2d(target, x, y, th):
+    target.x, target.y, target.theta = x, y, th
+
+
+def ground_truth_message(world, stamp):
+    msg = GroundTruth()
+    msg.header.stamp = stamp
+    msg.header.frame_id = "map"
+    for name, r in world.robots.items():
+        o = SimObject(name=name, kind="robot")
+        _pose2d(o.pose, r.x, r.y, r.th)
+        _pose2d(o.odometry, r.odom_x, r.odom_y, r.odom_th)
+        c = cell_at(r.x, r.y, world.cell)
+        o.columns, o.rows = [c[0]], [c[1]]
+        msg.robots.append(o)
+    cells = world.box_cells()
+    for name, box in world.boxes.items():
+        o = SimObject(name=name, kind=box.kind)
+        _pose2d(o.pose, box.x, box.y, 0.0)
+        o.columns = [c for c, _ in cells[name]]
+        o.rows = [r for _, r in cells[name]]
+        msg.boxes.append(o)
+    return msg
+
+
+def main():
+    rospy.init_node("p3dx_sim")
+    config = config_from_params()
+    if not config.problem:
+        rospy.logfatal("~problem is not set: give the Sokoban PDDL problem that is the world")
+        raise SystemExit(2)
+    server = build(config, log=rospy.loginfo)
+    rate = float(rospy.get_param("~ground_truth_rate", 10.0))
+    truth_pub = rospy.Publisher("/sim/ground_truth", GroundTruth, queue_size=10)
+    odom_pubs = {name: rospy.Publisher("/%s/ground_truth" % ros_name(name), Odometry,
+                                       queue_size=10) for name in server.world.robots}
+    period = 1.0 / rate if rate > 0 else math.inf
+    next_publish = [0.0]
+
+    def on_step(world):
+        if world.time + 1e-9 < next_publish[0]:
+            return
+        next_publish[0] = world.time + period
+        stamp = rospy.Time.now()
+        truth_pub.publish(ground_truth_message(world, stamp))
+        for name, r in world.robots.items():
+            odom = Odometry()
+            odom.header.stamp = stamp
+            odom.header.frame_id = "map"
+            odom.child_frame_id = "%s/base_link_truth" % ros_name(name)
+            odom.pose.pose.position.x, odom.pose.pose.position.y = r.x, r.y
+            odom.pose.pose.orientation.z = math.sin(r.th / 2)
+            odom.pose.pose.orientation.w = math.cos(r.th / 2)
+            odom.twist.twist.linear.x, odom.twist.twist.angular.z = r.v, r.w
+            odom_pubs[name].publish(odom)
+
+    try:
+        server.run(should_stop=rospy.is_shutdown, on_step=on_step)
+    finally:
+        server.close()

@@ -1,0 +1,185 @@
+"""The simulator's I/O, without ROS: each robot's serial end is a pty whose slave device is
+linked at a stable path (PTY_DIR/ROBOT), and optionally a TCP port (8101 + i, as MobileSim);
+one loop steps the world in real time and carries bytes between the ports and the robots.
+
+  python3 -m p3dx_sokoban.sim --problem domains/experiment-2.pddl     (no ROS needed)
+"""
+import errno
+import os
+import pty
+import random
+import select
+import socket
+import termios
+import time
+import tty
+from dataclasses import dataclass
+
+DEFAULT_PTY_DIR = "/tmp/p3dx_sokoban"
+
+
+@dataclass
+class SerialFaults:
+    corrupt: float = 0.0     # probability that a byte is replaced by a random one
+    drop: float = 0.0        # probability that a byte is lost
+    seed: int = 2
+
+    def apply(self, data, rng):
+        if not (self.corrupt or self.drop) or not data:
+            return data
+        out = bytearray()
+        for b in data:
+            r = rng.random()
+            if r < self.drop:
+                continue
+            if r < self.drop + self.corrupt:
+                b = rng.randrange(256)
+            out.append(b)
+        return bytes(out)
+
+
+class RobotPort:
+    """One robot's serial end: a pty (and an optional TCP listener). Bytes from whichever
+    transport spoke last are answered there."""
+
+    def __init__(self, link_path, tcp_port=None, tcp_host="127.0.0.1"):
+        self.link_path = link_path
+        self.master, self.slave = pty.openpty()
+        # raw, no echo, before any client opens it (else our SIPs would be echoed back)
+        tty.setraw(self.slave, termios.TCSANOW)
+        tty.setraw(self.master, termios.TCSANOW)
+        os.set_blocking(self.master, False)
+        self.slave_path = os.ttyname(self.slave)
+        os.makedirs(os.path.dirname(link_path) or ".", exist_ok=True)
+        tmp = "%s.%d.tmp" % (link_path, os.getpid())
+        os.symlink(self.slave_path, tmp)
+        os.replace(tmp, link_path)            # atomic: a driver never sees a missing link
+        self.listener = None
+        self.client = None
+        self.active = "pty"
+        if tcp_port:
+            self.listener = socket.create_server((tcp_host, tcp_port), reuse_port=False)
+            self.listener.setblocking(False)
+
+    def fds(self):
+        fds = [self.master]
+        if self.listener:
+            fds.append(self.listener)
+        if self.client:
+            fds.append(self.client)
+        return fds
+
+    def handle_readable(self, fd):
+        """Bytes that arrived on fd (b"" if none), accepting a new TCP client if asked."""
+        if fd is self.listener:
+            client, _ = self.listener.accept()
+            client.setblocking(False)
+            client.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+            if self.client:
+                self.client.close()
+            self.client = client
+            return b""
+        if fd is self.client:
+            try:
+                data = self.client.recv(4096)
+            except (BlockingIOError, InterruptedError):
+                return b""
+            except OSError:
+                data = b""
+            if not data:
+                self.client.close()
+                self.client = None
+                self.active = "pty"
+                return None                    # the TCP client went away
+            self.active = "tcp"
+            return data
+        try:
+            data = os.read(self.master, 4096)
+        except BlockingIOError:
+            return b""
+        except OSError as e:
+            if e.errno == errno.EIO:           # no client has the slave open
+                return b""
+            raise
+        self.active = "pty"
+        return data
+
+    def write(self, data):
+        """Best effort, never blocking: a client that does not read loses bytes, as a serial
+        line would."""
+        if not data:
+            return
+        try:
+            if self.active == "tcp" and self.client:
+                self.client.send(data)
+            else:
+                os.write(self.master, data)
+        except (BlockingIOError, BrokenPipeError, ConnectionError, OSError):
+            pass
+
+    def close(self):
+        for fd in (self.master, self.slave):
+            try:
+                os.close(fd)
+            except OSError:
+                pass
+        for s in (self.listener, self.client):
+            if s:
+                s.close()
+        try:
+            if os.path.islink(self.link_path) and os.readlink(self.link_path) == self.slave_path:
+                os.unlink(self.link_path)
+        except OSError:
+            pass
+
+
+class SimServer:
+    def __init__(self, world, robots, ports, dt=0.01, serial_faults=None, log=print):
+        """robots: {name: ArcosRobot}; ports: {name: RobotPort}."""
+        self.world = world
+        self.robots = robots
+        self.ports = ports
+        self.dt = dt
+        self.faults = serial_faults or SerialFaults()
+        self.rng = random.Random(self.faults.seed)
+        self.log = log
+        self._fd_owner = {}
+
+    def run(self, should_stop=lambda: False, on_step=None):
+        """Real-time loop until should_stop(); on_step(world) after each physics step."""
+        start = time.monotonic()
+        while not should_stop():
+            self.poll(max(0.0, start + self.world.time + self.dt - time.monotonic()))
+            now = time.monotonic() - start
+            steps = 0
+            while self.world.time + self.dt <= now and steps < 20:
+                self.world.step(self.dt)
+                steps += 1
+                for name, robot in self.robots.items():
+                    self.ports[name].write(self.faults.apply(robot.tick(self.world.time),
+                                                             self.rng))
+                if on_step:
+                    on_step(self.world)
+            if steps == 20:                     # far behind (suspended?): do not race
+                start = time.monotonic() - self.world.time
+
+    def poll(self, timeout):
+        owners = {}
+        for name, port in self.ports.items():
+            for fd in port.fds():
+                owners[fd] = (name, port)
+        readable, _, _ = select.select(list(owners), [], [], timeout)
+        for fd in readable:
+            name, port = owners[fd]
+            data = port.handle_readable(fd)
+            if data is None:                    # a TCP client left: as if it sent CLOSE
+                self.robots[name].close()
+                continue
+            data = self.faults.apply(data, self.rng)
+            if data:
+                port.write(self.faults.apply(self.robots[name].receive(data, self.world.time),
+                                             self.rng))
+
+    def close(self):
+        for port in self.ports.values():
+            port.close()
