@@ -1,22 +1,13 @@
-"""Shared test fixtures: paths to the package's files, and a private ROS master per session."""
+"""Test fixtures: IPC data, a private ROS master, this process as a node, roslaunch
+subprocesses, topic listeners, world files. Plain helpers live in support.py."""
 import os
-import socket
+import shutil
 import subprocess
 import time
 
 import pytest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-DOMAINS = os.path.join(ROOT, "domains")
-# shared/ sits beside the repository (a clone in another folder finds it through P3DX_SHARED).
-SHARED = os.environ.get("P3DX_SHARED", os.path.join(os.path.dirname(ROOT), "shared"))
-IPC = os.path.join(SHARED, "data", "sokoban-ipc")
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+from support import DOMAINS, IPC, Latest, Launched, free_port
 
 
 @pytest.fixture(scope="session")
@@ -44,6 +35,9 @@ def rosmaster(tmp_path_factory):
             proc.kill()
             raise RuntimeError("rosmaster did not start on port %d" % port)
         time.sleep(0.05)
+    # what roscore's own roslaunch would set: launches on this master find their run id here
+    import uuid
+    rosgraph.Master("/pytest").setParam("/run_id", str(uuid.uuid1()))
     yield uri
     proc.terminate()
     proc.wait(10)
@@ -56,3 +50,48 @@ def ros_node(rosmaster):
     rospy.init_node("pytest", anonymous=True, disable_signals=True)
     yield rospy
     rospy.signal_shutdown("tests done")
+
+
+@pytest.fixture
+def launch(rosmaster, tmp_path):
+    """launch('simulator.launch', 'problem:=...') -> Launched; all are stopped at the end."""
+    started = []
+
+    def start(launch_file, *args):
+        log = tmp_path / ("launch-%d-%s.log" % (len(started), launch_file))
+        item = Launched(["p3dx_sokoban", launch_file] + list(args), log)
+        started.append(item)
+        return item
+
+    yield start
+    for item in reversed(started):
+        item.stop()
+
+
+@pytest.fixture
+def listen(ros_node):
+    opened = []
+
+    def make(topic, msg_type):
+        item = Latest(ros_node, topic, msg_type)
+        opened.append(item)
+        return item
+
+    yield make
+    for item in opened:
+        item.close()
+
+
+@pytest.fixture
+def world_file(tmp_path):
+    """world_file(map_text, domain) -> a problem file (with its domain beside it)."""
+    from pelea.pddl import problem_to_pddl
+    from pelea.sokoban import grid_to_problem, read_map
+
+    def make(map_text, domain="sokoban-twoplayer", name="test-world"):
+        shutil.copy(os.path.join(DOMAINS, domain + ".pddl"), tmp_path / (domain + ".pddl"))
+        path = tmp_path / (name + ".pddl")
+        path.write_text(problem_to_pddl(grid_to_problem(read_map(map_text), name, domain)))
+        return str(path)
+
+    return make

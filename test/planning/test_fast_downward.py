@@ -4,7 +4,7 @@ import os
 
 import pytest
 
-from conftest import DOMAINS
+from support import DOMAINS
 from pelea.pddl import load_domain, load_problem, validate
 from pelea.planners import fast_downward
 

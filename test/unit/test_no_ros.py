@@ -3,7 +3,7 @@ import os
 import subprocess
 import sys
 
-from conftest import DOMAINS, ROOT
+from support import DOMAINS, ROOT
 
 # Run in a fresh interpreter without site-packages (-S: no rospy, genpy, lxml to be found),
 # with an import hook that fails loudly if anything ROS is imported anyway.

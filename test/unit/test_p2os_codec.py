@@ -116,3 +116,11 @@ def test_truncated_sip_is_a_protocol_error():
         codec.decode_sip(codec.Packet(0x32, b"\x00" * 5))
     with pytest.raises(codec.ProtocolError, match="SYNC2"):
         codec.decode_sync2_reply(codec.Packet(0x32, b""))
+
+
+def test_a_corrupted_count_does_not_hold_up_the_packets_behind_it():
+    fake = codec.HEADER + bytes([200]) + b"\x0b\x3b"          # claims 200 more bytes
+    good = codec.command(codec.VEL, 100) + codec.command(codec.STOP)
+    d = codec.Deframer()
+    assert [p.type for p in d.feed(fake + good)] == [codec.VEL, codec.STOP]
+    assert d.dropped_bytes == len(fake)

@@ -78,22 +78,38 @@ def test_cmd_vel_timeout_stops_the_robot():
     assert "stopping the robot" in core.take_warnings()[0]
 
 
-def test_moving_commands_are_refreshed_and_pulses_keep_the_watchdog_fed():
-    core = DriverCore(P3DX_SH, DriverSettings(cmd_vel_timeout=0, refresh_interval=0.5,
-                                              pulse_interval=0.5))
+def test_commands_are_refreshed_so_lost_ones_are_repaired_and_the_watchdog_is_fed():
+    core = DriverCore(P3DX_SH, DriverSettings(cmd_vel_timeout=0, refresh_interval=0.5))
     core.on_cmd_vel(0.3, 0.0, 0.0)
     core.due_commands(0.0)
+    assert core.due_commands(0.3) == []
     assert decoded(core.due_commands(0.6)) == [(codec.VEL, 300), (codec.RVEL, 0)]
     core.on_cmd_vel(0.0, 0.0, 0.7)
-    core.due_commands(0.7)
-    assert decoded(core.due_commands(1.3)) == [(codec.PULSE, None)]
+    assert decoded(core.due_commands(0.7)) == [(codec.VEL, 0), (codec.RVEL, 0)]
+    assert decoded(core.due_commands(1.3)) == [(codec.VEL, 0), (codec.RVEL, 0)]  # a stop too
 
 
-def test_motor_request_and_reset_link():
-    core = DriverCore(P3DX_SH)
+def test_motor_request_is_repeated_until_the_robot_shows_it():
+    core = DriverCore(P3DX_SH, DriverSettings(motor_retry=0.5, motor_attempts=3))
     core.due_commands(0.0)
     core.on_motor_state(1)
     assert decoded(core.due_commands(0.1)) == [(codec.ENABLE, 1)]
+    core.on_sip(codec.Sip(flags=0), 0.2)             # not yet (or the packet was lost)
+    assert decoded(core.due_commands(0.4)) == []
+    assert decoded(core.due_commands(0.65)) == [(codec.ENABLE, 1), (codec.VEL, 0), (codec.RVEL, 0)]
+    core.on_sip(codec.Sip(flags=1), 0.7)
+    assert decoded(core.due_commands(1.3)) == [(codec.VEL, 0), (codec.RVEL, 0)]  # no ENABLE
+    core.on_motor_state(1)
+    for t in (2.0, 2.6, 3.2):
+        assert (codec.ENABLE, 1) in decoded(core.due_commands(t))
+    core.on_sip(codec.Sip(flags=0), 3.3)
+    core.due_commands(3.8)
+    assert "did not enable its motors after 3 ENABLE" in core.take_warnings()[0]
+
+
+def test_reset_link_resends_the_command():
+    core = DriverCore(P3DX_SH)
+    core.due_commands(0.0)
     core.reset_link()                                 # after a reconnect: send VEL/RVEL again
     assert decoded(core.due_commands(0.2)) == [(codec.VEL, 0), (codec.RVEL, 0)]
 

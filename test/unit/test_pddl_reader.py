@@ -5,7 +5,7 @@ import os
 
 import pytest
 
-from conftest import DOMAINS
+from support import DOMAINS
 from pelea.pddl import (Atom, Literal, PddlError, TypedName, domain_to_pddl, load_domain,
                         load_problem, parse_domain, parse_problem, problem_to_pddl)
 

@@ -3,7 +3,7 @@ import os
 import subprocess
 import sys
 
-from conftest import DOMAINS, ROOT
+from support import DOMAINS, ROOT
 
 
 def pelea_pddl(*args):

@@ -3,7 +3,7 @@ import os
 
 import pytest
 
-from conftest import DOMAINS
+from support import DOMAINS
 from pelea.pddl import Atom, PddlError, PlanError, Step, load_domain, load_problem, parse_plan
 from pelea.pddl import replay, validate
 

@@ -4,7 +4,7 @@ import os
 
 import pytest
 
-from conftest import DOMAINS
+from support import DOMAINS
 from pelea.pddl import Atom, load_domain, load_problem, parse_problem, problem_to_pddl
 from pelea.sokoban import (GridError, SokobanGrid, grid_to_problem, location_name, map_comment,
                            parse_location, read_map)

@@ -126,6 +126,17 @@ class Packet:
         return self.data[2:2 + length]
 
 
+def _valid_at(buf, i):
+    """True if a complete packet with a good checksum starts at buf[i]."""
+    if buf[i:i + 2] != HEADER or len(buf) < i + 3:
+        return False
+    count = buf[i + 2]
+    if count < MIN_COUNT or len(buf) < i + 3 + count:
+        return False
+    body = bytes(buf[i + 3:i + 1 + count])
+    return checksum(body) == struct.unpack_from(">H", buf, i + 1 + count)[0]
+
+
 class Deframer:
     """Turns a byte stream into packets. Garbage before a header, packets with a bad
     checksum and impossible counts are dropped (and counted); the stream resyncs at the
@@ -135,6 +146,15 @@ class Deframer:
         self.buffer = bytearray()
         self.dropped_bytes = 0
         self.bad_checksums = 0
+
+    @staticmethod
+    def _valid_packet_after(buf, start):
+        i = buf.find(HEADER, start)
+        while i >= 0:
+            if _valid_at(buf, i):
+                return i
+            i = buf.find(HEADER, i + 1)
+        return None
 
     def feed(self, data) -> List[Packet]:
         self.buffer += data
@@ -159,7 +179,14 @@ class Deframer:
                 del buf[:2]
                 continue
             if len(buf) < 3 + count:
-                break
+                # A corrupted count would make us wait for bytes that belong to later
+                # packets: if a complete, valid packet already follows, this one was not real.
+                later = self._valid_packet_after(buf, 2)
+                if later is None:
+                    break
+                self.dropped_bytes += later
+                del buf[:later]
+                continue
             body = bytes(buf[3:1 + count])
             (expected,) = struct.unpack_from(">H", buf, 1 + count)
             if checksum(body) != expected:

@@ -7,8 +7,10 @@ Where p2os_driver has defects (fact sheet section 7) this does better:
   resolution instead of whole degrees;
 - velocity: any change of cmd_vel is sent (no 0.01 dead band), VEL rounds instead of
   truncating, and a cmd_vel that stops arriving stops the robot after cmd_vel_timeout;
-- PULSEs keep the robot's 2 s watchdog fed while the driver lives (the cmd_vel timeout is
-  what stops a robot whose commander went quiet); when the driver dies, the watchdog stops it.
+- the current VEL/RVEL (zero too) is re-sent every refresh_interval, so a command lost on a
+  noisy line is repaired, and the robot's 2 s watchdog stays fed while the driver lives
+  (when the driver dies, the watchdog stops the robot);
+- a motor enable/disable request is repeated until the SIPs show it took effect.
 """
 import math
 from dataclasses import dataclass
@@ -16,6 +18,8 @@ from typing import List, Optional
 
 from . import codec
 from .params import ANGLE_CONV
+
+SIP_CYCLE = 0.1     # s: ARCOS's default SIP period
 
 
 def unwrap15(delta):
@@ -52,8 +56,9 @@ class DriverSettings:
     max_xspeed: float = 0.5              # m/s (p2os ~max_xspeed)
     max_yawspeed: float = math.radians(100)   # rad/s (p2os ~max_yawspeed)
     cmd_vel_timeout: float = 0.5         # s without cmd_vel -> stop (0 disables)
-    refresh_interval: float = 0.5        # s between re-sends of a moving command
-    pulse_interval: float = 0.5          # s between PULSEs when nothing else was sent
+    refresh_interval: float = 0.5        # s between re-sends of the current VEL/RVEL
+    motor_retry: float = 0.5             # s before an ENABLE that has not shown is repeated
+    motor_attempts: int = 6
     sonar_count: int = 16
 
 
@@ -69,6 +74,7 @@ class DriverCore:
         self.settings = settings or DriverSettings()
         self._prev_raw = None
         self._prev_time = None
+        self._rejected = []
         self._x_mm = 0.0
         self._y_mm = 0.0
         self.sonar_ranges = [params.sonar_max_range] * self.settings.sonar_count
@@ -77,7 +83,9 @@ class DriverCore:
         self._last_cmd_vel = None       # time of the last cmd_vel
         self._last_send = -math.inf     # time anything was last sent
         self._timed_out = False
-        self._motor_request = None
+        self._motor_request = None      # 0/1 until a SIP shows it
+        self._motor_sent = -math.inf
+        self._motor_attempts = 0
         self.warnings: List[str] = []
 
     # --- inputs -------------------------------------------------------------------------
@@ -99,8 +107,11 @@ class DriverCore:
         self._timed_out = False
 
     def on_motor_state(self, state):
-        """cmd_motor_state: 1 enable, 0 disable (sent on the next due_commands)."""
+        """cmd_motor_state: 1 enable, 0 disable (sent on the next due_commands, and again
+        until the robot reports it)."""
         self._motor_request = 1 if state else 0
+        self._motor_sent = -math.inf
+        self._motor_attempts = 0
 
     def reset_link(self, params=None):
         """After a (re)connect: the robot knows nothing of earlier commands or odometry."""
@@ -122,15 +133,18 @@ class DriverCore:
             dx = unwrap15(raw[0] - self._prev_raw[0]) * conv
             dy = unwrap15(raw[1] - self._prev_raw[1]) * conv
             if now is not None and self._prev_time is not None:
-                reach = self.params.max_velocity * 1000.0 * (now - self._prev_time) + 50.0
+                # SIPs held up on the line arrive in bursts: allow two SIP cycles on top
+                elapsed = now - self._prev_time + 2 * SIP_CYCLE
+                reach = self.params.max_velocity * 1000.0 * elapsed + 50.0
                 if math.hypot(dx, dy) > reach:
-                    self.warnings.append("implausible SIP ignored: a jump of %.0f mm" %
-                                         math.hypot(dx, dy))
-                    return None
+                    return self._implausible(raw, now, math.hypot(dx, dy))
             self._x_mm += dx
             self._y_mm += dy
+        self._rejected = []
         self._prev_raw = raw
         self._prev_time = now
+        if self._motor_request is not None and sip.motors_enabled == bool(self._motor_request):
+            self._motor_request = None
         for index, rng in sip.sonars:
             if 0 <= index < len(self.sonar_ranges):
                 self.sonar_ranges[index] = rng * self.params.range_conv / 1000.0
@@ -146,13 +160,36 @@ class DriverCore:
             left_stall=sip.left_stall, right_stall=sip.right_stall,
             sonar_ranges=list(self.sonar_ranges) if sonar_on else [], sonar_on=sonar_on)
 
+    def _implausible(self, raw, now, jump):
+        """A corrupted SIP that passed the checksum is dropped. But if the robot's odometry
+        really jumped (someone sent SETO), the next SIPs agree with each other: after three
+        of them continue from there."""
+        self._rejected.append(raw)
+        if len(self._rejected) >= 3 and all(
+                math.hypot(unwrap15(a[0] - b[0]), unwrap15(a[1] - b[1])) * self.params.dist_conv
+                < 500 for a, b in zip(self._rejected, self._rejected[1:])):
+            self.warnings.append("the robot's odometry jumped by %.0f mm: continuing from its "
+                                 "new position" % jump)
+            self._prev_raw, self._prev_time, self._rejected = raw, now, []
+        else:
+            self.warnings.append("implausible SIP ignored: a jump of %.0f mm" % jump)
+        return None
+
     # --- outputs ------------------------------------------------------------------------
     def due_commands(self, now) -> List[bytes]:
         """The packets to send now."""
         out = []
-        if self._motor_request is not None:
-            out.append(codec.command(codec.ENABLE, self._motor_request))
-            self._motor_request = None
+        if self._motor_request is not None and now - self._motor_sent >= self.settings.motor_retry:
+            if self._motor_attempts >= self.settings.motor_attempts:
+                self.warnings.append("the robot did not %s its motors after %d ENABLE commands "
+                                     "(is its STOP button latched?)" % (
+                                         "enable" if self._motor_request else "disable",
+                                         self._motor_attempts))
+                self._motor_request = None
+            else:
+                out.append(codec.command(codec.ENABLE, self._motor_request))
+                self._motor_sent = now
+                self._motor_attempts += 1
         timeout = self.settings.cmd_vel_timeout
         if (timeout > 0 and self._last_cmd_vel is not None and not self._timed_out
                 and now - self._last_cmd_vel > timeout):
@@ -161,16 +198,11 @@ class DriverCore:
                 self.warnings.append("no cmd_vel for %.2f s: stopping the robot" % timeout)
             self._wanted = _Command()
         wanted = self._wanted
-        moving = wanted.vel != 0 or wanted.rvel != 0
         changed = self._sent is None or wanted != self._sent
-        refresh = moving and now - self._last_send >= self.settings.refresh_interval
-        if changed or refresh:
+        if changed or now - self._last_send >= self.settings.refresh_interval:
             out.append(codec.command(codec.VEL, wanted.vel))
             out.append(codec.command(codec.RVEL, wanted.rvel))
             self._sent = wanted
-        elif now - self._last_send >= self.settings.pulse_interval:
-            out.append(codec.command(codec.PULSE))
-        if out:
             self._last_send = now
         return out
 

@@ -69,7 +69,8 @@ class DriverNode:
             max_xspeed=float(p("max_xspeed", 0.5)),
             max_yawspeed=float(p("max_yawspeed", math.radians(100))),
             cmd_vel_timeout=float(p("cmd_vel_timeout", 0.5)),
-            pulse_interval=self.pulse if self.pulse > 0 else 0.5)
+            # p2os's ~pulse: how often to feed the watchdog; here the VEL/RVEL refresh does it
+            refresh_interval=min(0.5, self.pulse) if self.pulse > 0 else 0.5)
         self.core = DriverCore(P3DX_SH, settings)
         self.lock = threading.Lock()
         self.pose_pub = rospy.Publisher("pose", Odometry, queue_size=10)
@@ -113,7 +114,17 @@ class DriverNode:
             send(codec.command(codec.BUMPSTALL, self.bumpstall))
         if self.use_sonar:
             send(codec.command(codec.SONAR, 1))
+        # odometry starts at 0 where the driver starts (as p2os): SETO, then wait for the first
+        # SIP that shows it, so no SIP from before the reset is taken for a jump
         send(codec.command(codec.SETO))
+        deadline = time.monotonic() + 1.0
+        while time.monotonic() < deadline:
+            sips = [codec.decode_sip(p) for p in self.link.read_packets()
+                    if p.type in codec.SIP_TYPES]
+            if any(s.xpos == s.ypos == s.thpos == 0 for s in sips):
+                break
+        with self.lock:
+            self.core.reset_link(self.link.params)
 
     def run(self):
         while not rospy.is_shutdown():
@@ -130,8 +141,6 @@ class DriverNode:
                             raise
                 rospy.loginfo("connected to robot %s (%s %s) on %s"
                               % (identity + (self.port_name,)))
-                with self.lock:
-                    self.core.reset_link(self.link.params)
                 self.setup_robot()
                 self.serve()
             except (LinkError, serial.SerialException, OSError) as e:

@@ -1,0 +1,268 @@
+"""The robot link with real parts: the simulator node (ptys), the p2os-compatible driver node,
+a real master, roslaunch; the test talks to them only through ROS topics."""
+import math
+import signal
+import time
+
+import pytest
+from geometry_msgs.msg import Twist
+from nav_msgs.msg import Odometry
+
+from support import DOMAINS, box_cells, kill_node, robot_truth, wait_until, yaw_of
+
+EXPERIMENT_2 = DOMAINS + "/experiment-2.pddl"
+
+
+def start_robot(launch, tmp_path, robot="player_01", problem=EXPERIMENT_2, sim_args=()):
+    pty_dir = str(tmp_path / "pty")
+    sim = launch("simulator.launch", "problem:=" + problem, "pty_dir:=" + pty_dir, *sim_args)
+    driver = launch("p2os_driver.launch", "robot:=" + robot,
+                    "port:=%s/%s" % (pty_dir, robot))
+    return sim, driver
+
+
+class Commander:
+    """Publishes cmd_vel at 10 Hz from a background thread, as a teleop node would."""
+
+    def __init__(self, rospy, robot):
+        import threading
+        self.pub = rospy.Publisher("/%s/cmd_vel" % robot, Twist, queue_size=1)
+        self.twist = Twist()
+        self.running = True
+        self.thread = threading.Thread(target=self._loop, args=(rospy,), daemon=True)
+        self.thread.start()
+
+    def _loop(self, rospy):
+        while self.running and not rospy.is_shutdown():
+            self.pub.publish(self.twist)
+            time.sleep(0.1)
+
+    def drive(self, v, w=0.0):
+        t = Twist()
+        t.linear.x, t.angular.z = v, w
+        self.twist = t
+
+    def stop(self):
+        self.drive(0.0)
+
+    def close(self):
+        self.running = False
+        self.thread.join(2)
+        self.pub.unregister()
+
+
+def enable_motors(ros_node, robot, motor):
+    from p3dx_sokoban.msg import MotorState
+    pub = ros_node.Publisher("/%s/cmd_motor_state" % robot, MotorState, queue_size=1,
+                             latch=True)
+    pub.publish(MotorState(state=1))
+    wait_until(lambda: motor.get() is not None and motor.get().state == 1, 10,
+               "motor_state 1 after cmd_motor_state 1")
+    return pub
+
+
+def still(odom_listener, seconds=0.3):
+    """True once the robot's reported velocity has been zero for a while."""
+    recent = [m for t, m in odom_listener.history if t > time.monotonic() - seconds]
+    return len(recent) >= 2 and all(abs(m.twist.twist.linear.x) < 1e-6 and
+                                    abs(m.twist.twist.angular.z) < 1e-6 for m in recent)
+
+
+@pytest.fixture
+def topics(listen):
+    from p3dx_sokoban.msg import GroundTruth, MotorState, SonarArray
+
+    def make(robot="player_01"):
+        return dict(pose=listen("/%s/pose" % robot, Odometry),
+                    motor=listen("/%s/motor_state" % robot, MotorState),
+                    sonar=listen("/%s/sonar" % robot, SonarArray),
+                    truth=listen("/sim/ground_truth", GroundTruth),
+                    truth_odom=listen("/%s/ground_truth" % robot, Odometry))
+    return make
+
+
+def test_sync_then_motors_enabled_through_cmd_motor_state(ros_node, launch, tmp_path, topics):
+    t = topics()
+    start_robot(launch, tmp_path)
+    pose = wait_until(t["pose"].get, 30, "the driver's first pose")
+    assert pose.header.frame_id == "player_01/odom"
+    assert pose.child_frame_id == "player_01/base_link"
+    assert pose.pose.covariance[0] == 1e-3 and pose.pose.covariance[35] == 1e3
+    wait_until(t["motor"].get, 10, "motor_state")
+    assert t["motor"].get().state == 0          # a P3-DX's motors are off after OPEN
+    enable_motors(ros_node, "player_01", t["motor"])
+
+
+def test_cmd_vel_drives_the_robot_and_pose_follows_the_ground_truth(ros_node, launch, tmp_path,
+                                                                     topics):
+    t = topics()
+    start_robot(launch, tmp_path)
+    wait_until(t["pose"].get, 30, "the driver's first pose")
+    enable_motors(ros_node, "player_01", t["motor"])
+    start = robot_truth(wait_until(t["truth"].get, 10, "ground truth"), "player-01").pose
+    cmd = Commander(ros_node, "player_01")
+    try:
+        cmd.drive(0.25)
+        wait_until(lambda: t["pose"].get().pose.pose.position.x > 0.6, 15, "0.6 m forward")
+        cmd.drive(0.0, math.radians(30))
+        wait_until(lambda: yaw_of(t["pose"].get()) > math.radians(60), 15, "a 60 degree turn")
+        cmd.stop()
+        wait_until(lambda: still(t["pose"]), 10, "the robot to stand still")
+    finally:
+        cmd.close()
+    time.sleep(0.25)    # one more ground-truth period, so both describe the resting robot
+    truth = robot_truth(t["truth"].get(), "player-01")
+    pose = t["pose"].get()
+    # no faults: the robot's odometry is its true motion from the start cell
+    assert pose.pose.pose.position.x == pytest.approx(truth.pose.x - start.x, abs=0.002)
+    assert pose.pose.pose.position.y == pytest.approx(truth.pose.y - start.y, abs=0.002)
+    assert yaw_of(pose) == pytest.approx(truth.pose.theta, abs=0.003)
+    assert truth.pose.x - start.x > 0.6
+
+
+def test_sonar_ranges_match_the_map(ros_node, launch, tmp_path, topics):
+    """Experiment 2's player-01 stands at pos-2-2 facing +x; walls above (row 1) and left
+    (column 1), floor down to row 6, player-02 five cells ahead. Ranges by hand from the
+    P3-DX sonar poses (x, y, heading) of ARIA's p3dx-sh.p."""
+    t = topics()
+    start_robot(launch, tmp_path)
+    wait_until(lambda: t["sonar"].get() and t["sonar"].get().ranges_count == 16, 30,
+               "16 sonar readings")
+    wait_until(lambda: len(t["sonar"].history) > 12, 10, "every sonar to have fired")
+    sonar = t["sonar"].get()
+    r = sonar.ranges
+    expected = {
+        0: 0.25 - 0.136,                                   # (69, 136, +90): the wall above
+        7: (0.25 + 2.0) - 0.136,                           # (69, -136, -90): row 7's wall
+        3: (0.25 - 0.027) / math.sin(math.radians(10)),    # (166, 27, +10): grazes row 1
+        15: 0.25 - 0.136,                                  # (-157, 136, +90): above again
+        # (-255, -27, -170): the west wall's face is 0.25 m behind the centre and the disc
+        # sits 0.255 m behind it, already inside the wall: the minimum range, 0.1 m
+        11: 0.1,
+    }
+    for index, value in expected.items():
+        assert r[index] == pytest.approx(value, abs=0.003), "sonar %d" % index
+    assert sonar.header.frame_id == "player_01/base_link"
+
+
+OPEN_FLOOR = "\n".join(["#" * 14] + ["#@" + " " * 11 + "#"] + ["#" + " " * 12 + "#"] * 8
+                       + ["#" * 14])
+
+
+def test_one_percent_corrupted_bytes_never_produce_a_wrong_pose(ros_node, launch, tmp_path,
+                                                                 topics, world_file):
+    t = topics()
+    start_robot(launch, tmp_path, problem=world_file(OPEN_FLOOR),
+                sim_args=("serial_corrupt:=0.01",))
+    wait_until(t["pose"].get, 30, "the driver's first pose")
+    enable_motors(ros_node, "player_01", t["motor"])
+    cmd = Commander(ros_node, "player_01")
+    try:
+        cmd.drive(0.3, math.radians(-15))        # a curve to the right, into the open floor
+        wait_until(lambda: t["truth_odom"].get() and t["pose"].get().pose.pose.position.x > 1.0,
+                   20, "1 m of driving")
+        cmd.stop()
+        wait_until(lambda: still(t["pose"]), 10, "the robot to stand still")
+    finally:
+        cmd.close()
+    # every pose published on the way lies on the robot's true odometric path
+    truth = [(s, m.odometry) for s, m in
+             [(s, robot_truth(m, "player-01")) for s, m in t["truth"].history]]
+    assert len(t["pose"].history) >= 15        # about 6 of 10 SIPs a second survive the noise
+    worst = 0.0
+    for stamp, pose in t["pose"].history:
+        p = pose.pose.pose.position
+        worst = max(worst, min(math.hypot(p.x - o.x, p.y - o.y) for _, o in truth))
+    assert worst < 0.05        # 0.3 m/s x one ground-truth period; a wrong SIP would be metres
+    time.sleep(0.25)
+    final = robot_truth(t["truth"].get(), "player-01").odometry
+    p = t["pose"].get().pose.pose.position
+    assert (p.x, p.y) == (pytest.approx(final.x, abs=0.002), pytest.approx(final.y, abs=0.002))
+
+
+def test_driver_reconnects_after_the_simulator_restarts(ros_node, launch, tmp_path, topics):
+    t = topics()
+    sim, _ = start_robot(launch, tmp_path)
+    wait_until(t["pose"].get, 30, "the driver's first pose")
+    enable_motors(ros_node, "player_01", t["motor"])
+    sim.stop()
+    stopped = time.monotonic()
+    wait_until(lambda: t["pose"].history[-1][0] < time.monotonic() - 1.0, 10,
+               "poses to stop while the simulator is down")
+    launch("simulator.launch", "problem:=" + EXPERIMENT_2, "pty_dir:=%s/pty" % tmp_path)
+    wait_until(lambda: t["pose"].history[-1][0] > stopped + 1.0, 40,
+               "poses again from the restarted simulator")
+    wait_until(lambda: t["motor"].get().state == 0, 10, "motors off after the new OPEN")
+    enable_motors(ros_node, "player_01", t["motor"])
+
+
+def test_killed_driver_leaves_a_robot_that_stops_within_the_watchdog_time(ros_node, launch,
+                                                                           tmp_path, topics,
+                                                                           world_file):
+    wide = "#" * 30 + "\n#@" + " " * 27 + "#\n" + "#" * 30
+    t = topics()
+    start_robot(launch, tmp_path, problem=world_file(wide))
+    wait_until(t["pose"].get, 30, "the driver's first pose")
+    enable_motors(ros_node, "player_01", t["motor"])
+    cmd = Commander(ros_node, "player_01")
+    try:
+        cmd.drive(0.3)
+        wait_until(lambda: t["truth_odom"].get().twist.twist.linear.x > 0.29, 15,
+                   "full speed")
+        kill_node("/player_01/p2os_driver", signal.SIGKILL)   # no STOP, no CLOSE
+        killed = time.monotonic()
+        wait_until(lambda: t["truth_odom"].get().twist.twist.linear.x == 0.0, 5,
+                   "the robot to stop")
+        stop_time = time.monotonic() - killed
+    finally:
+        cmd.close()
+    # watchdog 2 s after the last command (sent at most 0.5 s before the kill), then 1 s of
+    # braking from 0.3 m/s at 0.3 m/s^2
+    assert stop_time < 2.0 + 1.0 + 0.3
+    assert stop_time > 1.0                    # it was the watchdog, not something else
+
+
+def push(ros_node, launch, tmp_path, topics, problem, robots, seconds):
+    launch("simulator.launch", "problem:=" + problem, "pty_dir:=%s/pty" % tmp_path)
+    listeners = {}
+    for robot in robots:
+        launch("p2os_driver.launch", "robot:=" + robot, "port:=%s/pty/%s" % (tmp_path, robot))
+        listeners[robot] = topics(robot)
+    for robot in robots:
+        wait_until(listeners[robot]["pose"].get, 30, "%s's first pose" % robot)
+        enable_motors(ros_node, robot, listeners[robot]["motor"])
+    commanders = [Commander(ros_node, r) for r in robots]
+    try:
+        for c in commanders:
+            c.drive(0.25)
+        time.sleep(seconds)                   # the push itself: drive for a fixed time
+        for c in commanders:
+            c.stop()
+        for robot in robots:
+            wait_until(lambda: still(listeners[robot]["pose"]), 10, "%s to stop" % robot)
+    finally:
+        for c in commanders:
+            c.close()
+    return listeners[robots[0]]["truth"].get()
+
+
+def test_a_stone_pushed_by_one_robot_moves(ros_node, launch, tmp_path, topics, world_file):
+    truth = push(ros_node, launch, tmp_path, topics, world_file("########\n#@$    #\n########"),
+                 ["player_01"], 2.5)
+    assert box_cells(truth, "stone-01") == [(4, 2)]
+
+
+BIG_BOX = "########\n#@B    #\n#@B    #\n########"
+
+
+def test_a_big_box_pushed_by_one_robot_does_not_move(ros_node, launch, tmp_path, topics,
+                                                     world_file):
+    truth = push(ros_node, launch, tmp_path, topics, world_file(BIG_BOX), ["player_01"], 2.5)
+    assert box_cells(truth, "big-01") == [(3, 2), (3, 3)]
+    assert list(robot_truth(truth, "player-01").columns) == [2]      # stalled against it
+
+
+def test_a_big_box_pushed_by_two_robots_moves(ros_node, launch, tmp_path, topics, world_file):
+    truth = push(ros_node, launch, tmp_path, topics, world_file(BIG_BOX),
+                 ["player_01", "player_02"], 2.5)
+    assert box_cells(truth, "big-01") == [(4, 2), (4, 3)]

@@ -1,0 +1,114 @@
+"""Helpers shared by the tests (imported as 'support'; test/ is on sys.path)."""
+import math
+import os
+import signal
+import socket
+import subprocess
+import threading
+import time
+
+import pytest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+DOMAINS = os.path.join(ROOT, "domains")
+# shared/ sits beside the repository (a clone in another folder finds it through P3DX_SHARED).
+SHARED = os.environ.get("P3DX_SHARED", os.path.join(os.path.dirname(ROOT), "shared"))
+IPC = os.path.join(SHARED, "data", "sokoban-ipc")
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def wait_until(condition, timeout, what):
+    """Poll condition() until it is true; fail the test with what after timeout seconds."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        value = condition()
+        if value:
+            return value
+        time.sleep(0.02)
+    pytest.fail("timed out after %.1f s waiting for %s" % (timeout, what))
+
+
+class Launched:
+    """A roslaunch subprocess; stop() ends it the way Ctrl-C would (or kills it)."""
+
+    def __init__(self, args, log_path):
+        self.log = open(log_path, "w")
+        # stdin from /dev/null: a roslaunch in its own session must not touch the terminal
+        self.proc = subprocess.Popen(["roslaunch"] + list(args), stdin=subprocess.DEVNULL,
+                                     stdout=self.log, stderr=subprocess.STDOUT,
+                                     start_new_session=True)
+
+    def stop(self, sig=signal.SIGINT):
+        if self.proc.poll() is None:
+            os.killpg(self.proc.pid, sig)
+            try:
+                self.proc.wait(20)
+            except subprocess.TimeoutExpired:
+                os.killpg(self.proc.pid, signal.SIGKILL)
+                self.proc.wait(5)
+        self.log.close()
+
+
+
+
+
+class Latest:
+    """The newest message on a topic, and a history of (receive time, message)."""
+
+    def __init__(self, rospy, topic, msg_type):
+        self.lock = threading.Lock()
+        self.msg = None
+        self.history = []
+        self.sub = rospy.Subscriber(topic, msg_type, self._on, queue_size=50)
+
+    def _on(self, msg):
+        with self.lock:
+            self.msg = msg
+            self.history.append((time.monotonic(), msg))
+
+    def get(self):
+        with self.lock:
+            return self.msg
+
+    def close(self):
+        self.sub.unregister()
+
+
+
+
+
+def robot_truth(ground_truth, name):
+    for r in ground_truth.robots:
+        if r.name == name:
+            return r
+    raise KeyError(name)
+
+
+def box_cells(ground_truth, name):
+    for b in ground_truth.boxes:
+        if b.name == name:
+            return list(zip(b.columns, b.rows))
+    raise KeyError(name)
+
+
+def yaw_of(pose_msg):
+    q = pose_msg.pose.pose.orientation
+    return math.atan2(2 * q.w * q.z, 1 - 2 * q.z * q.z)
+
+
+def kill_node(node_name, sig):
+    """Send sig to a running ROS node's process (its pid from the node's own XML-RPC API)."""
+    import xmlrpc.client
+    import rosgraph
+    try:
+        uri = rosgraph.Master("/pytest").lookupNode(node_name)
+    except rosgraph.MasterError:
+        pytest.fail("node %s is not running" % node_name)
+    _, _, pid = xmlrpc.client.ServerProxy(uri).getPid("/pytest")
+    os.kill(pid, sig)
+    return pid
