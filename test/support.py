@@ -23,14 +23,16 @@ def free_port():
 
 
 def wait_until(condition, timeout, what):
-    """Poll condition() until it is true; fail the test with what after timeout seconds."""
+    """Poll condition() until it is true; fail the test with what (a text, or a function
+    that makes one) after timeout seconds."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         value = condition()
         if value:
             return value
         time.sleep(0.02)
-    pytest.fail("timed out after %.1f s waiting for %s" % (timeout, what))
+    pytest.fail("timed out after %.1f s waiting for %s" % (timeout, what() if callable(what)
+                                                           else what))
 
 
 class Launched:

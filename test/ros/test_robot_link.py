@@ -158,9 +158,10 @@ def test_one_percent_corrupted_bytes_never_produce_a_wrong_pose(ros_node, launch
     enable_motors(ros_node, "player_01", t["motor"])
     cmd = Commander(ros_node, "player_01")
     try:
-        cmd.drive(0.3, math.radians(-15))        # a curve to the right, into the open floor
+        cmd.drive(0.3, math.radians(-8))         # a wide curve to the right, into the open floor
         wait_until(lambda: t["truth_odom"].get() and t["pose"].get().pose.pose.position.x > 1.0,
-                   20, "1 m of driving")
+                   20, lambda: "1 m of driving (pose %s, truth %s)" % (
+                       t["pose"].get().pose.pose.position, t["truth_odom"].get().pose.pose))
         cmd.stop()
         wait_until(lambda: still(t["pose"]), 10, "the robot to stand still")
     finally:
