@@ -267,3 +267,22 @@ def test_a_big_box_pushed_by_two_robots_moves(ros_node, launch, tmp_path, topics
     truth = push(ros_node, launch, tmp_path, topics, world_file(BIG_BOX),
                  ["player_01", "player_02"], 2.5)
     assert box_cells(truth, "big-01") == [(4, 2), (4, 3)]
+
+
+def test_driver_over_tcp_as_with_mobilesim(ros_node, launch, tmp_path, topics):
+    """~port may be a pyserial URL: the driver reaches the simulator's TCP port directly
+    (p2os_driver cannot: its ~use_tcp is ignored)."""
+    from support import free_port
+    port = free_port()
+    t = topics()
+    launch("simulator.launch", "problem:=" + EXPERIMENT_2, "pty_dir:=%s/pty" % tmp_path,
+           "tcp_base_port:=%d" % port)
+    launch("p2os_driver.launch", "robot:=player_01", "port:=socket://127.0.0.1:%d" % port)
+    wait_until(t["pose"].get, 30, "the first pose over TCP")
+    enable_motors(ros_node, "player_01", t["motor"])
+    cmd = Commander(ros_node, "player_01")
+    try:
+        cmd.drive(0.2)
+        wait_until(lambda: t["pose"].get().pose.pose.position.x > 0.3, 15, "0.3 m over TCP")
+    finally:
+        cmd.close()
