@@ -286,3 +286,25 @@ def test_driver_over_tcp_as_with_mobilesim(ros_node, launch, tmp_path, topics):
         wait_until(lambda: t["pose"].get().pose.pose.position.x > 0.3, 15, "0.3 m over TCP")
     finally:
         cmd.close()
+
+
+def test_a_driver_shut_down_cleanly_stops_the_robot_at_once(ros_node, launch, tmp_path, topics,
+                                                            world_file):
+    """Ctrl-C on the driver: it sends STOP and CLOSE, so the robot brakes at once rather than
+    after the 2 s watchdog."""
+    wide = "#" * 30 + "\n#@" + " " * 27 + "#\n" + "#" * 30
+    t = topics()
+    _, driver = start_robot(launch, tmp_path, problem=world_file(wide))
+    wait_until(t["pose"].get, 30, "the driver's first pose")
+    enable_motors(ros_node, "player_01", t["motor"])
+    cmd = Commander(ros_node, "player_01")
+    try:
+        cmd.drive(0.3)
+        wait_until(lambda: t["truth_odom"].get().twist.twist.linear.x > 0.29, 15, "full speed")
+        asked = time.monotonic()
+        driver.stop(signal.SIGINT)
+        wait_until(lambda: t["truth_odom"].get().twist.twist.linear.x == 0.0, 5,
+                   "the robot to stop")
+        assert time.monotonic() - asked < 1.0 + 0.6    # braking from 0.3 m/s takes 1 s
+    finally:
+        cmd.close()
