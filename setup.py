@@ -2,8 +2,8 @@
 # alone, as PELEA ran), 'pip install .' installs the pelea package and its command line.
 from setuptools import setup
 
-PACKAGES = ["p3dx_sokoban", "p3dx_sokoban.p2os", "p3dx_sokoban.sim", "pelea", "pelea.pddl",
-            "pelea.planners"]
+PACKAGES = ["p3dx_sokoban", "p3dx_sokoban.control", "p3dx_sokoban.p2os", "p3dx_sokoban.sim",
+            "pelea", "pelea.pddl", "pelea.planners"]
 SCRIPTS = ["scripts/pelea-pddl"]
 
 try:

@@ -22,6 +22,8 @@ from p3dx_sokoban.p2os.driver_core import DriverCore, DriverSettings
 from p3dx_sokoban.p2os.link import Link, LinkError
 from p3dx_sokoban.p2os.params import P3DX_SH
 
+# How long one read waits for bytes: also the longest a new cmd_vel waits to be sent.
+READ_TIMEOUT = 0.02
 # p2os_driver's fixed covariances: x, y, z, roll, pitch, yaw
 COVARIANCE = (1e-3, 1e-3, 1e6, 1e6, 1e6, 1e3)
 
@@ -94,8 +96,8 @@ class DriverNode:
     def open_port(self):
         baud = codec.BAUD_RATES[0]
         if "://" in self.port_name:
-            return serial.serial_for_url(self.port_name, baudrate=baud, timeout=0.05)
-        return serial.Serial(self.port_name, baudrate=baud, timeout=0.05, exclusive=True)
+            return serial.serial_for_url(self.port_name, baudrate=baud, timeout=READ_TIMEOUT)
+        return serial.Serial(self.port_name, baudrate=baud, timeout=READ_TIMEOUT, exclusive=True)
 
     def setup_robot(self):
         """What p2os sends after OPEN (PTZ left out: there is no camera)."""

@@ -1,0 +1,28 @@
+<!-- A whole robot stack in the robot's namespace: p2os-compatible driver, Motion, Sensors and
+     the Controller (the bridge server PELEA's Execution connects to).
+       simulator:   roslaunch p3dx_sokoban robot.launch robot:=player_01 bridge_port:=9001
+       real robot:  roslaunch p3dx_sokoban robot.launch robot:=player_01 port:=/dev/ttyUSB0
+     robot: the ROS name of the PDDL player (player-01 -> player_01). -->
+<launch>
+  <arg name="robot" default="player_01"/>
+  <arg name="port" default="/tmp/p3dx_sokoban/$(arg robot)"/>
+  <arg name="bridge_port" default="9000"/>
+  <arg name="bind_address" default="0.0.0.0"/>
+  <arg name="use_sonar" default="true"/>
+  <include file="$(find p3dx_sokoban)/launch/p2os_driver.launch">
+    <arg name="robot" value="$(arg robot)"/>
+    <arg name="port" value="$(arg port)"/>
+    <arg name="use_sonar" value="$(arg use_sonar)"/>
+  </include>
+  <group ns="$(arg robot)">
+    <node pkg="p3dx_sokoban" type="motion" name="motion" output="screen">
+      <param name="rate" value="20.0"/>
+      <param name="move_timeout" value="1.0"/>
+    </node>
+    <node pkg="p3dx_sokoban" type="sensors" name="sensors" output="screen"/>
+    <node pkg="p3dx_sokoban" type="controller" name="controller" output="screen">
+      <param name="bridge_port" value="$(arg bridge_port)"/>
+      <param name="bind_address" value="$(arg bind_address)"/>
+    </node>
+  </group>
+</launch>

@@ -1,0 +1,271 @@
+"""The Controller node: the bridge server of one robot (docs/bridge-protocol.md).
+
+It accepts one Execution at a time over TCP (~bridge_port, default 9000, on ~bind_address),
+enables the motors if they are off, reports the sensors, then serves advance / turn /
+stand_still / finish requests, running each move (p3dx_sokoban.control.moves) against the
+`sensors` topic and publishing the movement on `move` at ~control_rate. Any protocol error,
+a dropped connection or silence stops the robot at once. `bridge_state` (latched
+std_msgs/String) says "listening", "connected CLIENT", "closed" or "error CODE".
+"""
+import math
+import select
+import socket
+import threading
+import time
+
+import rospy
+from geometry_msgs.msg import Twist
+from std_msgs.msg import String
+
+from pelea import bridge
+from p3dx_sokoban.control.moves import Advance, MoveSettings, Odom, Turn
+from p3dx_sokoban.msg import MotorState, SensorsData
+
+
+def yaw_of(q):
+    return math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
+
+
+def sensors_dict(msg):
+    """The report's 'sensors' object from a SensorsData (units: docs/bridge-protocol.md)."""
+    o = msg.odometry
+    return {"stamp": o.header.stamp.to_sec(), "frame": o.header.frame_id,
+            "x": o.pose.pose.position.x, "y": o.pose.pose.position.y,
+            "yaw": yaw_of(o.pose.pose.orientation), "linear": o.twist.twist.linear.x,
+            "angular": o.twist.twist.angular.z, "motors": msg.motor.state,
+            "battery": round(msg.battery.voltage, 3), "sonar": list(msg.sonar.ranges)}
+
+
+def odom_of(msg):
+    o = msg.odometry
+    return Odom(o.pose.pose.position.x, o.pose.pose.position.y, yaw_of(o.pose.pose.orientation),
+                o.twist.twist.linear.x, o.twist.twist.angular.z, o.header.stamp.to_sec())
+
+
+class SessionEnded(Exception):
+    """The connection is over (closed by the client, taken over, or after an error)."""
+
+
+class Session:
+    """One Execution's connection."""
+
+    def __init__(self, node, sock, address):
+        self.node = node
+        self.sock = sock
+        self.address = address
+        self.reader = bridge.LineReader()
+        self.pending = []
+        self.client = None
+        self.taken_over = False
+
+    def send(self, message):
+        try:
+            self.sock.sendall(bridge.encode(message))
+        except OSError as e:
+            raise SessionEnded("send failed: %s" % e) from e
+
+    def poll(self, timeout):
+        """Read what arrives within timeout into self.pending; raises on errors/close."""
+        if self.taken_over:
+            raise SessionEnded("taken over by a new connection of %s" % self.client)
+        readable, _, _ = select.select([self.sock], [], [], max(0.0, timeout))
+        if readable:
+            try:
+                data = self.sock.recv(65536)
+            except OSError as e:
+                raise SessionEnded("receive failed: %s" % e) from e
+            if not data:
+                raise SessionEnded("the client closed the connection")
+            self.pending += self.reader.feed(data)
+        if self.reader.partial_expired():
+            raise bridge.BridgeError("incomplete", "half a message and then %.0f s of silence"
+                                     % bridge.PARTIAL_TIMEOUT)
+
+    def next_message(self, idle_timeout):
+        deadline = time.monotonic() + idle_timeout
+        while not self.pending:
+            if time.monotonic() > deadline:
+                raise bridge.BridgeError("idle", "no message for %.0f s" % idle_timeout)
+            self.poll(0.1)
+        return self.pending.pop(0)
+
+
+class ControllerNode:
+    def __init__(self):
+        p = lambda name, default: rospy.get_param("~" + name, default)
+        self.port = int(p("bridge_port", 9000))
+        self.bind = p("bind_address", "0.0.0.0")
+        self.control_rate = float(p("control_rate", 50.0))
+        self.idle_timeout = float(p("idle_timeout", 600.0))
+        self.motor_timeout = float(p("motor_timeout", 5.0))
+        self.sensors_timeout = float(p("sensors_timeout", 1.0))
+        defaults = MoveSettings()
+        self.settings = MoveSettings(**{k: float(p(k, v)) if isinstance(v, float) else int(p(k, v))
+                                        for k, v in vars(defaults).items()})
+        self.robot = rospy.get_namespace().strip("/") or "robot"
+        self.lock = threading.Lock()
+        self.latest = None
+        self.latest_time = None
+        self.session = None
+        self.move_pub = rospy.Publisher("move", Twist, queue_size=1)
+        self.motor_pub = rospy.Publisher("cmd_motor_state", MotorState, queue_size=1)
+        self.state_pub = rospy.Publisher("bridge_state", String, queue_size=1, latch=True)
+        rospy.Subscriber("sensors", SensorsData, self.on_sensors, queue_size=1)
+
+    def on_sensors(self, msg):
+        with self.lock:
+            self.latest, self.latest_time = msg, time.monotonic()
+
+    def fresh_sensors(self, wait=0.0):
+        deadline = time.monotonic() + wait
+        while True:
+            with self.lock:
+                msg, when = self.latest, self.latest_time
+            if msg is not None and time.monotonic() - when <= self.sensors_timeout:
+                return msg
+            if time.monotonic() >= deadline or rospy.is_shutdown():
+                return None
+            time.sleep(0.02)
+
+    def state(self, text):
+        rospy.loginfo("bridge %s: %s" % (self.robot, text))
+        self.state_pub.publish(String(data=text))
+
+    def stop_robot(self):
+        self.move_pub.publish(Twist())
+
+    # --- the server ---------------------------------------------------------------------
+    def serve_forever(self):
+        listener = socket.create_server((self.bind, self.port), reuse_port=False)
+        listener.settimeout(0.5)
+        self.state("listening on %s:%d" % (self.bind, self.port))
+        while not rospy.is_shutdown():
+            try:
+                sock, address = listener.accept()
+            except socket.timeout:
+                continue
+            sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+            threading.Thread(target=self.handle, args=(sock, address), daemon=True).start()
+        listener.close()
+
+    def handle(self, sock, address):
+        session = Session(self, sock, address)
+        try:
+            hello = bridge.check_request(session.next_message(self.idle_timeout))
+            if hello["type"] != "hello":
+                raise bridge.BridgeError("no_hello", "the first message must be a hello, got "
+                                         "'%s'" % hello["type"])
+            session.client = hello.get("client", "")
+            with self.lock:
+                current = self.session
+                if current is not None and current.client != session.client:
+                    raise bridge.BridgeError("busy", "Execution '%s' is connected to this robot"
+                                             % current.client)
+                if current is not None:
+                    # a reconnect of the same Execution (its old connection died silently)
+                    current.taken_over = True
+                    try:
+                        current.sock.shutdown(socket.SHUT_RDWR)
+                    except OSError:
+                        pass
+                self.session = session
+            session.send({"type": "hello", "version": bridge.VERSION,
+                          "server": "p3dx_sokoban controller", "robot": self.robot})
+            self.state("connected %s from %s:%d" % (session.client, address[0], address[1]))
+            session.send(self.start_report())
+            self.serve(session)
+        except bridge.BridgeError as e:
+            self.stop_robot()
+            rospy.logwarn("bridge %s: %s from %s: stopping the robot and closing" %
+                          (self.robot, e, address[0]))
+            try:
+                session.send({"type": "error", "code": e.code, "message": e.message})
+            except SessionEnded:
+                pass
+            self.state("error %s" % e.code)
+        except SessionEnded as e:
+            self.stop_robot()
+            rospy.logwarn("bridge %s: %s: robot stopped" % (self.robot, e))
+        finally:
+            try:
+                sock.close()
+            except OSError:
+                pass
+            with self.lock:
+                if self.session is session:
+                    self.session = None
+            if session.client is not None and not session.taken_over:
+                self.state("closed")
+
+    def start_report(self):
+        """Thesis step 2: enable the motors if they are off, then the first report."""
+        msg = self.fresh_sensors(wait=self.motor_timeout)
+        if msg is None:
+            return self.report(None, None, "no_sensors")
+        if msg.motor.state == 0:
+            self.motor_pub.publish(MotorState(state=1))
+            deadline = time.monotonic() + self.motor_timeout
+            while time.monotonic() < deadline:
+                msg = self.fresh_sensors(wait=0.5) or msg
+                if msg.motor.state == 1:
+                    break
+                time.sleep(0.05)
+            else:
+                return self.report(None, msg, "motors_off")
+        return self.report(None, msg, None)
+
+    def report(self, request_id, msg, reason, seconds=0.0):
+        return {"type": "sensors", "id": request_id, "status": "failed" if reason else "ok",
+                "reason": reason, "move_seconds": round(seconds, 3),
+                "sensors": sensors_dict(msg) if msg is not None else {}}
+
+    def serve(self, session):
+        while not rospy.is_shutdown():
+            request = bridge.check_request(session.next_message(self.idle_timeout))
+            kind = request["type"]
+            if kind == "hello":
+                raise bridge.BridgeError("bad_request", "a second hello")
+            if kind in ("stand_still", "finish"):
+                self.stop_robot()
+                session.send(self.report(request["id"], self.fresh_sensors(wait=1.0), None))
+                if kind == "finish":
+                    session.sock.shutdown(socket.SHUT_RDWR)
+                    rospy.loginfo("bridge %s: execution finished: socket closed" % self.robot)
+                    return
+                continue
+            session.send(self.perform(session, request))
+
+    def perform(self, session, request):
+        start = time.monotonic()
+        msg = self.fresh_sensors(wait=2.0)
+        if msg is None:
+            return self.report(request["id"], None, "no_sensors")
+        if request["type"] == "advance":
+            move = Advance(odom_of(msg), request["distance"], request["speed"], self.settings)
+        else:
+            move = Turn(odom_of(msg), request["direction"], request["speed"], self.settings)
+        period = 1.0 / self.control_rate
+        status = "running"
+        while status == "running":
+            msg = self.fresh_sensors()
+            if msg is None:
+                self.stop_robot()
+                return self.report(request["id"], self.latest, "no_sensors",
+                                   time.monotonic() - start)
+            v, w, status = move.step(odom_of(msg), rospy.get_time())
+            twist = Twist()
+            twist.linear.x, twist.angular.z = v, w
+            self.move_pub.publish(twist)
+            # the client must stay quiet during a move: anything it sends (or its going away)
+            # is handled now, stopping the robot if it is an error
+            session.poll(period)
+            if rospy.is_shutdown():
+                raise SessionEnded("shutting down")
+        self.stop_robot()
+        return self.report(request["id"], self.fresh_sensors(wait=0.5) or msg,
+                           move.reason if status == "failed" else None, time.monotonic() - start)
+
+
+def main():
+    rospy.init_node("controller")
+    ControllerNode().serve_forever()

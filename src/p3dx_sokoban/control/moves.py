@@ -1,0 +1,212 @@
+"""The Controller's moves, pure: odometry in, velocity commands out, until done or failed.
+
+As the thesis's Controller: an advance ends at an absolute target snapped to the cell grid
+(x = 0.48 told to advance 0.5 stops at x = 1.0, so errors do not add up), a turn ends at the
+nearest right angle 90 degrees away; the stop is commanded before the target by the braking
+distance (v^2 / 2a plus the distance covered during the braking lag), then the move waits
+until the robot is still. Beyond the thesis: while advancing it holds the heading and the
+grid line, and when the robot has settled outside the tolerance it creeps to the target.
+"""
+import math
+from dataclasses import dataclass
+from typing import Optional, Tuple
+
+RUNNING, DONE, FAILED = "running", "done", "failed"
+
+
+@dataclass
+class Odom:
+    x: float
+    y: float
+    yaw: float
+    linear: float
+    angular: float
+    stamp: float          # s, the odometry's own time
+
+
+@dataclass
+class MoveSettings:
+    cell: float = 0.5                         # m, the grid
+    braking_decel: float = 0.3                # m/s^2, the robot's translational deceleration
+    braking_lag: float = 0.06                 # s from deciding to stop to the brakes acting
+    rot_braking_decel: float = math.radians(100)
+    rot_braking_lag: float = 0.06
+    position_tolerance: float = 0.005         # m: closer than this needs no correction
+    yaw_tolerance: float = math.radians(0.4)
+    creep_speed: float = 0.04                 # m/s for corrections
+    creep_rot_speed: float = 0.09             # rad/s for corrections
+    max_corrections: int = 4
+    heading_gain: float = 2.0                 # rad/s per rad of heading error
+    cross_gain: float = 1.5                   # rad of heading per m off the grid line
+    max_steer: float = 0.35                   # rad/s
+    still_linear: float = 0.002               # m/s: slower than this is still
+    still_angular: float = 0.005              # rad/s
+    still_time: float = 0.25                  # s of stillness that ends a move
+    stall_timeout: float = 1.5                # s of commanded motion without any: stalled
+    time_factor: float = 3.0                  # time limit = factor x ideal time + slack
+    time_slack: float = 10.0
+
+
+def wrap(a):
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+def snap_angle(yaw):
+    """The right angle (0, pi/2, pi, -pi/2) nearest to yaw."""
+    return wrap(round(yaw / (math.pi / 2)) * (math.pi / 2))
+
+
+def snap(value, cell):
+    return round(value / cell) * cell
+
+
+class _Move:
+    """Common machinery: phases drive -> settle (-> correct -> settle)* -> done."""
+
+    def __init__(self, settings, start, ideal_seconds):
+        self.s = settings
+        self.phase = "drive"
+        self.corrections = 0
+        self.started = start.stamp
+        self.deadline = start.stamp + settings.time_factor * ideal_seconds + settings.time_slack
+        self.still_since = None
+        self.no_motion_since = None
+        self.reason = None
+        self.direction = 1.0
+
+    def _still(self, odom):
+        if abs(odom.linear) < self.s.still_linear and abs(odom.angular) < self.s.still_angular:
+            if self.still_since is None:
+                self.still_since = odom.stamp
+            return odom.stamp - self.still_since >= self.s.still_time
+        self.still_since = None
+        return False
+
+    def _watch_progress(self, odom, commanding):
+        """Stalled: motion commanded, none measured, for stall_timeout."""
+        moving = abs(odom.linear) >= self.s.still_linear or abs(odom.angular) >= self.s.still_angular
+        if commanding and not moving:
+            if self.no_motion_since is None:
+                self.no_motion_since = odom.stamp
+            elif odom.stamp - self.no_motion_since > self.s.stall_timeout:
+                return "stalled"
+        else:
+            self.no_motion_since = None
+        if odom.stamp > self.deadline:
+            return "timeout"
+        return None
+
+    def _fail(self, reason):
+        self.phase = FAILED
+        self.reason = reason
+        return 0.0, 0.0, FAILED
+
+    def step(self, odom, now=None) -> Tuple[float, float, str]:
+        """(linear, angular, status) for the latest odometry, at time now (default: the
+        odometry's stamp). Called more often than odometry arrives (10 Hz), the move predicts
+        where the robot is by now, so that the stop is not late by up to a SIP period."""
+        if self.phase in (DONE, FAILED):
+            return 0.0, 0.0, self.phase
+        error = self.error(odom)
+        if self.phase in ("drive", "correct"):
+            speed = self.speed if self.phase == "drive" else self.creep
+            age = 0.0 if now is None else max(0.0, now - odom.stamp)
+            remaining = error * self.direction - abs(self.rate(odom)) * age
+            if remaining <= self.stop_distance(speed):
+                self.phase = "settle"
+                self.still_since = None
+                self.no_motion_since = None
+                return self.hold(odom, 0.0) + (RUNNING,)
+            failure = self._watch_progress(odom, True)
+            if failure:
+                return self._fail(failure)
+            return self.command(odom, self.direction * speed) + (RUNNING,)
+        # settle: stopped on purpose; wait until still, then judge
+        failure = self._watch_progress(odom, False)
+        if failure:
+            return self._fail(failure)
+        if not self._still(odom):
+            return self.hold(odom, 0.0) + (RUNNING,)
+        if abs(error) <= self.tolerance:
+            self.phase = DONE
+            return 0.0, 0.0, DONE
+        if self.corrections >= self.s.max_corrections:
+            self.phase = DONE                   # as close as it gets; the report says where
+            return 0.0, 0.0, DONE
+        self.corrections += 1
+        self.phase = "correct"
+        self.direction = 1.0 if error > 0 else -1.0
+        self.no_motion_since = None
+        return self.command(odom, self.direction * self.creep) + (RUNNING,)
+
+
+class Advance(_Move):
+    def __init__(self, start: Odom, distance, speed, settings=None):
+        settings = settings or MoveSettings()
+        super().__init__(settings, start, distance / speed + speed / settings.braking_decel)
+        self.speed = speed
+        self.creep = min(settings.creep_speed, speed)
+        self.tolerance = settings.position_tolerance
+        self.heading = snap_angle(start.yaw)
+        ux, uy = math.cos(self.heading), math.sin(self.heading)
+        along = start.x * ux + start.y * uy
+        cross = -start.x * uy + start.y * ux
+        along_target = snap(along + distance, settings.cell)
+        cross_target = snap(cross, settings.cell)
+        self.target = (along_target * ux - cross_target * uy, along_target * uy + cross_target * ux)
+
+    def error(self, odom):
+        """Signed distance still to go along the heading."""
+        ux, uy = math.cos(self.heading), math.sin(self.heading)
+        return (self.target[0] - odom.x) * ux + (self.target[1] - odom.y) * uy
+
+    def cross_error(self, odom):
+        ux, uy = math.cos(self.heading), math.sin(self.heading)
+        return -(odom.x - self.target[0]) * uy + (odom.y - self.target[1]) * ux
+
+    def stop_distance(self, speed):
+        s = self.s
+        return speed * speed / (2 * s.braking_decel) + speed * s.braking_lag
+
+    @staticmethod
+    def rate(odom):
+        return odom.linear
+
+    def command(self, odom, v):
+        # steer back onto the grid line: aim at a heading that closes the cross error
+        offset = -math.atan(self.s.cross_gain * self.cross_error(odom)) * (1 if v >= 0 else -1)
+        offset = max(-0.25, min(0.25, offset))
+        w = self.s.heading_gain * wrap(self.heading + offset - odom.yaw)
+        return v, max(-self.s.max_steer, min(self.s.max_steer, w))
+
+    def hold(self, odom, v):
+        return v, 0.0
+
+
+class Turn(_Move):
+    def __init__(self, start: Odom, direction, speed, settings=None):
+        settings = settings or MoveSettings()
+        super().__init__(settings, start, (math.pi / 2) / speed + speed / settings.rot_braking_decel)
+        sign = 1.0 if direction == "left" else -1.0
+        self.target = wrap(snap_angle(start.yaw) + sign * math.pi / 2)
+        self.direction = sign
+        self.speed = speed
+        self.creep = min(settings.creep_rot_speed, speed)
+        self.tolerance = settings.yaw_tolerance
+
+    def error(self, odom):
+        return wrap(self.target - odom.yaw)
+
+    def stop_distance(self, speed):
+        s = self.s
+        return speed * speed / (2 * s.rot_braking_decel) + speed * s.rot_braking_lag
+
+    @staticmethod
+    def rate(odom):
+        return odom.angular
+
+    def command(self, odom, w):
+        return 0.0, w
+
+    def hold(self, odom, v):
+        return 0.0, 0.0

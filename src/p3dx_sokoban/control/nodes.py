@@ -1,0 +1,69 @@
+"""Motion and Sensors, the two simple nodes of the control module (thesis 3.2.2.1).
+
+Motion republishes the current movement from `move` to `cmd_vel` at ~rate (default 20 Hz;
+the thesis: every 10 ms), and a new movement at once; by default, and when `move` has been silent for ~move_timeout
+(1 s; 0 = hold the last movement forever, as the thesis did), the movement is "stand still".
+Sensors gathers the driver's pose, sonar, battery_state and motor_state into one SensorsData
+on `sensors`, published with every new pose (one per SIP, 10 Hz).
+"""
+import threading
+
+import rospy
+from geometry_msgs.msg import Twist
+from nav_msgs.msg import Odometry
+
+from p3dx_sokoban.msg import BatteryState, MotorState, SensorsData, SonarArray
+
+
+def motion_main():
+    rospy.init_node("motion")
+    rate_hz = float(rospy.get_param("~rate", 20.0))
+    timeout = float(rospy.get_param("~move_timeout", 1.0))
+    pub = rospy.Publisher("cmd_vel", Twist, queue_size=1)
+    lock = threading.Lock()
+    current = {"twist": Twist(), "time": None}
+
+    def on_move(msg):
+        with lock:
+            changed = msg != current["twist"]
+            current["twist"], current["time"] = msg, rospy.get_time()
+        if changed:          # a new movement goes out at once, not at the next tick
+            pub.publish(msg)
+
+    rospy.Subscriber("move", Twist, on_move, queue_size=1)
+    rate = rospy.Rate(rate_hz)
+    while not rospy.is_shutdown():
+        with lock:
+            twist, when = current["twist"], current["time"]
+        if timeout > 0 and when is not None and rospy.get_time() - when > timeout:
+            twist = Twist()
+        pub.publish(twist)
+        try:
+            rate.sleep()
+        except rospy.ROSInterruptException:
+            break
+    pub.publish(Twist())
+
+
+def sensors_main():
+    rospy.init_node("sensors")
+    pub = rospy.Publisher("sensors", SensorsData, queue_size=10)
+    lock = threading.Lock()
+    latest = SensorsData()
+
+    def keep(field):
+        def store(msg):
+            with lock:
+                setattr(latest, field, msg)
+        return store
+
+    def on_pose(msg):
+        with lock:
+            latest.odometry = msg
+            pub.publish(latest)
+
+    rospy.Subscriber("sonar", SonarArray, keep("sonar"), queue_size=10)
+    rospy.Subscriber("battery_state", BatteryState, keep("battery"), queue_size=10)
+    rospy.Subscriber("motor_state", MotorState, keep("motor"), queue_size=10)
+    rospy.Subscriber("pose", Odometry, on_pose, queue_size=10)
+    rospy.spin()

@@ -1,0 +1,68 @@
+"""The bridge wire format (docs/bridge-protocol.md): framing, limits, validation."""
+import pytest
+
+from pelea import bridge
+
+
+def test_round_trip_and_line_splitting():
+    messages = [{"type": "hello", "version": 1, "client": "PLAYER-01"},
+                {"type": "advance", "id": 1, "distance": 0.5, "speed": 0.2}]
+    stream = b"".join(bridge.encode(m) for m in messages)
+    reader = bridge.LineReader()
+    got = []
+    for i in range(len(stream)):                 # one byte at a time
+        got += reader.feed(stream[i:i + 1], now=0.0)
+    assert got == messages
+    assert not reader.partial_expired(now=100.0)
+
+
+@pytest.mark.parametrize("data,code", [
+    (b"\x00\xffgarbage\n", "bad_json"),
+    (b"[1, 2]\n", "bad_json"),
+    (b'{"id": 3}\n', "bad_request"),
+    (b"{not json\n", "bad_json"),
+    (b"x" * (bridge.MAX_LINE + 10), "oversized"),
+    (b'{"type": "x", "pad": "' + b"y" * bridge.MAX_LINE + b'"}\n', "oversized"),
+])
+def test_bad_frames(data, code):
+    with pytest.raises(bridge.BridgeError) as info:
+        bridge.LineReader().feed(data)
+    assert info.value.code == code
+
+
+def test_half_a_frame_expires():
+    reader = bridge.LineReader()
+    assert reader.feed(b'{"type": "adv', now=10.0) == []
+    assert not reader.partial_expired(now=14.0)
+    assert reader.partial_expired(now=15.5)
+    reader.feed(b'ance"}\n', now=15.6)
+    assert not reader.partial_expired(now=30.0)
+
+
+@pytest.mark.parametrize("message,code,words", [
+    ({"type": "hello", "version": 2}, "version", "version 2"),
+    ({"type": "jump", "id": 1}, "unknown_type", "'jump' is not a request"),
+    ({"type": "advance", "distance": 0.5, "speed": 0.2}, "bad_request", "integer 'id'"),
+    ({"type": "advance", "id": 1, "distance": -0.5, "speed": 0.2}, "bad_request", "distance"),
+    ({"type": "advance", "id": 1, "distance": 0.5, "speed": 3}, "bad_request", "speed"),
+    ({"type": "advance", "id": 1, "distance": "far", "speed": 0.2}, "bad_request", "number"),
+    ({"type": "turn", "id": 1, "direction": "up", "speed": 0.5}, "bad_request", "direction"),
+    ({"type": "turn", "id": True, "direction": "left", "speed": 0.5}, "bad_request", "'id'"),
+])
+def test_request_validation(message, code, words):
+    with pytest.raises(bridge.BridgeError) as info:
+        bridge.check_request(message)
+    assert info.value.code == code and words in info.value.message
+
+
+def test_valid_requests_pass():
+    for m in ({"type": "hello", "version": 1, "client": "E"},
+              {"type": "advance", "id": 4, "distance": 0.5, "speed": 0.3},
+              {"type": "turn", "id": 5, "direction": "left", "speed": 0.8},
+              {"type": "stand_still", "id": 6}, {"type": "finish", "id": 7}):
+        assert bridge.check_request(m) is m
+
+
+def test_nan_cannot_be_sent():
+    with pytest.raises(ValueError):
+        bridge.encode({"type": "advance", "id": 1, "distance": float("nan"), "speed": 0.2})

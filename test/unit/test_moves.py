@@ -1,0 +1,89 @@
+"""The Controller's moves on a simulated robot (world physics + ARCOS + the driver's logic,
+in simulated time): grid targets, braking margin, corrections, failures."""
+import math
+import random
+
+import pytest
+
+from pelea.sokoban import read_map
+from p3dx_sokoban.control.moves import Advance, MoveSettings, Odom, Turn, snap_angle
+from p3dx_sokoban.sim.loopback import LoopbackRobot
+from p3dx_sokoban.sim.world import Faults
+
+OPEN = "\n".join(["#" * 12] + ["#" + " " * 10 + "#"] * 4 + ["#    @     #"]
+                 + ["#" + " " * 10 + "#"] * 4 + ["#" * 12])
+
+
+def test_targets_snap_to_the_grid():
+    a = Advance(Odom(0.48, 0.01, math.radians(3), 0, 0, 0.0), 0.5, 0.2)
+    assert a.target == pytest.approx((1.0, 0.0))                    # the thesis's example
+    a = Advance(Odom(0.02, 0.97, math.radians(88), 0, 0, 0.0), 0.5, 0.2)
+    assert a.target == pytest.approx((0.0, 1.5))
+    t = Turn(Odom(0, 0, math.radians(-87), 0, 0, 0.0), "right", 0.5)
+    assert t.target == pytest.approx(-math.pi) or t.target == pytest.approx(math.pi)
+    assert snap_angle(math.radians(136)) == pytest.approx(math.pi)
+
+
+def test_random_moves_end_on_the_grid_without_growing_error():
+    robot = LoopbackRobot(read_map(OPEN))
+    rng = random.Random(11)
+    cell = [6, 6]
+    heading = 0                         # quarter turns, counter-clockwise from +x
+    errors = []
+    for i in range(40):
+        dx, dy = [(1, 0), (0, -1), (-1, 0), (0, 1)][heading]        # +x is column +1
+        ahead = (cell[0] + dx, cell[1] + dy)
+        if rng.random() < 0.5 and 2 <= ahead[0] <= 11 and 2 <= ahead[1] <= 10:
+            move = Advance(robot.odom(), 0.5, 0.3)
+            cell = list(ahead)
+        else:
+            direction = rng.choice(["left", "right"])
+            move = Turn(robot.odom(), direction, math.radians(45))
+            heading = (heading + (1 if direction == "left" else 3)) % 4
+        status, seconds = robot.perform(move)
+        assert status == "done", (i, move.reason)
+        robot.run(0.3)
+        o = robot.odom()
+        tx, ty = (cell[0] - 6) * 0.5, -(cell[1] - 6) * 0.5
+        yaw_error = math.degrees(abs(math.atan2(math.sin(o.yaw - heading * math.pi / 2),
+                                                math.cos(o.yaw - heading * math.pi / 2))))
+        errors.append((math.hypot(o.x - tx, o.y - ty), yaw_error))
+        assert errors[-1][0] < 0.01 and yaw_error < 1.0, (i, errors[-1])
+    first = sum(e for e, _ in errors[:20]) / 20
+    last = sum(e for e, _ in errors[20:]) / 20
+    assert last < first + 0.003
+
+
+def test_blocked_advance_fails_as_stalled():
+    robot = LoopbackRobot(read_map("#####\n#@ ##\n#####"))
+    robot.perform(Advance(robot.odom(), 0.5, 0.2))
+    status, _ = robot.perform(move := Advance(robot.odom(), 0.5, 0.2))   # into the wall
+    assert status == "failed" and move.reason == "stalled"
+    robot.run(1.0)
+    assert robot.robot.v == 0.0 and robot.robot.v_set == 0.0          # told to stop
+
+
+def test_slow_robot_fails_with_timeout():
+    robot = LoopbackRobot(read_map(OPEN))
+    settings = MoveSettings(time_factor=0.2, time_slack=0.0)
+    status, _ = robot.perform(move := Advance(robot.odom(), 0.5, 0.2, settings))
+    assert status == "failed" and move.reason == "timeout"
+
+
+def test_corrections_bring_a_badly_braked_robot_back():
+    robot = LoopbackRobot(read_map(OPEN))
+    # a wrong braking model: the stop comes far too late
+    settings = MoveSettings(braking_decel=3.0, braking_lag=0.0)
+    status, _ = robot.perform(move := Advance(robot.odom(), 0.5, 0.4, settings))
+    assert status == "done" and move.corrections >= 1
+    robot.run(0.3)
+    assert abs(robot.odom().x - 0.5) < 0.006
+
+
+def test_wheel_slip_shows_in_truth_not_in_odometry():
+    robot = LoopbackRobot(read_map(OPEN), faults=Faults(wheel_slip=0.05))
+    x0 = robot.robot.x
+    robot.perform(Advance(robot.odom(), 0.5, 0.3))
+    robot.run(0.3)
+    assert abs(robot.odom().x - 0.5) < 0.006
+    assert robot.robot.x - x0 == pytest.approx(0.5 * 0.95, abs=0.01)
