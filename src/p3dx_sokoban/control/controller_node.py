@@ -150,6 +150,7 @@ class ControllerNode:
 
     def handle(self, sock, address):
         session = Session(self, sock, address)
+        failed = False
         try:
             hello = bridge.check_request(session.next_message(self.idle_timeout))
             if hello["type"] != "hello":
@@ -182,6 +183,7 @@ class ControllerNode:
                 session.send({"type": "error", "code": e.code, "message": e.message})
             except SessionEnded:
                 pass
+            failed = True
             self.state("error %s" % e.code)
         except SessionEnded as e:
             self.stop_robot()
@@ -194,7 +196,7 @@ class ControllerNode:
             with self.lock:
                 if self.session is session:
                     self.session = None
-            if session.client is not None and not session.taken_over:
+            if session.client is not None and not session.taken_over and not failed:
                 self.state("closed")
 
     def start_report(self):

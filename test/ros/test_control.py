@@ -1,0 +1,211 @@
+"""The control module with real parts: simulator + robot.launch (driver, Motion, Sensors,
+Controller) on a private master; PELEA's bridge client over real TCP."""
+import json
+import math
+import random
+import socket
+import subprocess
+import time
+
+import pytest
+from nav_msgs.msg import Odometry
+from std_msgs.msg import String
+
+from pelea.bridge import BridgeClient, BridgeError
+from support import free_port, robot_truth, wait_until
+
+OPEN = "\n".join(["#" * 12] + ["#" + " " * 10 + "#"] * 4 + ["#    @     #"]
+                 + ["#" + " " * 10 + "#"] * 4 + ["#" * 12])
+START = (6, 6)
+
+
+@pytest.fixture
+def stack(launch, tmp_path, world_file, listen):
+    """Simulator on an open floor and one whole robot stack; returns its bridge port."""
+    from p3dx_sokoban.msg import GroundTruth
+    port = free_port()
+    launch("simulator.launch", "problem:=" + world_file(OPEN), "pty_dir:=%s/pty" % tmp_path)
+    launch("robot.launch", "robot:=player_01", "port:=%s/pty/player_01" % tmp_path,
+           "bridge_port:=%d" % port)
+    topics = {"truth": listen("/sim/ground_truth", GroundTruth),
+              "truth_odom": listen("/player_01/ground_truth", Odometry),
+              "state": listen("/player_01/bridge_state", String)}
+    wait_until(lambda: topics["state"].get() and "listening" in topics["state"].get().data, 30,
+               "the Controller to listen")
+    topics["port"] = port
+    return topics
+
+
+def connect(port, name="PLAYER-01"):
+    return BridgeClient("127.0.0.1", port, name, connect_timeout=10, reply_timeout=60)
+
+
+def test_pu001_rostopic_echo_sensors_shows_live_data(ros_node, stack):
+    run = subprocess.run(["rostopic", "echo", "-n", "2", "/player_01/sensors"],
+                         capture_output=True, text=True, timeout=60)
+    assert run.returncode == 0, run.stderr
+    out = run.stdout
+    assert out.count("odometry:") == 2 and 'frame_id: "player_01/odom"' in out
+    assert out.count("ranges_count: 16") == 2 and "voltage: 13" in out
+    assert "state: 0" in out                         # motors off until the Controller is used
+    seqs = [line.split()[1] for line in out.splitlines() if line.strip().startswith("seq:")]
+    assert len(set(seqs)) > 1                        # two different, live messages
+
+
+def test_pu002_rostopic_pub_move_moves_the_robot(ros_node, stack):
+    subprocess.run(["rostopic", "pub", "-1", "/player_01/cmd_motor_state",
+                    "p3dx_sokoban/MotorState", "1"], check=True, timeout=60,
+                   stdout=subprocess.DEVNULL)
+    start = robot_truth(wait_until(stack["truth"].get, 10, "ground truth"), "player-01").pose
+    pub = subprocess.Popen(["rostopic", "pub", "-r", "10", "/player_01/move",
+                            "geometry_msgs/Twist", "{linear: {x: 0.2}}"],
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        wait_until(lambda: robot_truth(stack["truth"].get(), "player-01").pose.x - start.x > 0.3,
+                   20, "the robot to move 0.3 m")
+    finally:
+        pub.terminate()
+        pub.wait(10)
+    # Motion falls back to "stand still" once move goes quiet
+    wait_until(lambda: stack["truth_odom"].get().twist.twist.linear.x == 0.0, 5,
+               "the robot to stop after move went quiet")
+
+
+def test_forty_random_moves_end_on_their_grid_targets(ros_node, stack):
+    client = connect(stack["port"])
+    assert client.initial.ok and client.initial.sensors["motors"] == 1   # enabled on connect
+    start = robot_truth(stack["truth"].get(), "player-01").pose
+    rng = random.Random(5)
+    cell, heading = list(START), 0
+    errors = []
+    for i in range(40):
+        dx, dy = [(1, 0), (0, -1), (-1, 0), (0, 1)][heading]
+        ahead = (cell[0] + dx, cell[1] + dy)
+        if rng.random() < 0.5 and 2 <= ahead[0] <= 11 and 2 <= ahead[1] <= 10:
+            report = client.advance(0.5, 0.3)
+            cell = list(ahead)
+        else:
+            direction = rng.choice(["left", "right"])
+            report = client.turn(direction, math.radians(45))
+            heading = (heading + (1 if direction == "left" else 3)) % 4
+        assert report.ok, (i, report.reason)
+        s = report.sensors
+        tx, ty = (cell[0] - START[0]) * 0.5, -(cell[1] - START[1]) * 0.5
+        yaw = heading * math.pi / 2
+        pos_error = math.hypot(s["x"] - tx, s["y"] - ty)
+        yaw_error = abs(math.degrees(math.atan2(math.sin(s["yaw"] - yaw), math.cos(s["yaw"] - yaw))))
+        errors.append(pos_error)
+        assert pos_error < 0.01 and yaw_error < 1.0, (i, pos_error, yaw_error)
+    time.sleep(0.25)
+    truth = robot_truth(stack["truth"].get(), "player-01").pose
+    # the odometry is the truth here (no faults): the robot is on its cell in the world too
+    assert math.hypot(truth.x - start.x - tx, truth.y - start.y - ty) < 0.01
+    assert sum(errors[20:]) / 20 < sum(errors[:20]) / 20 + 0.003        # no growth
+    client.finish()
+
+
+def raw(port):
+    s = socket.create_connection(("127.0.0.1", port), timeout=15)
+    return s
+
+
+def read_reply(sock, timeout=15):
+    sock.settimeout(timeout)
+    data = b""
+    while not data.endswith(b"\n"):
+        chunk = sock.recv(65536)
+        if not chunk:
+            break
+        data += chunk
+    return [json.loads(line) for line in data.splitlines() if line.strip()]
+
+
+def closed_by_server(sock):
+    sock.settimeout(10)
+    try:
+        return sock.recv(1) == b""
+    except ConnectionResetError:
+        return True
+
+
+HELLO = b'{"type": "hello", "version": 1, "client": "PLAYER-01"}\n'
+
+
+@pytest.mark.parametrize("after_hello,payload,code", [
+    (False, b"\x00\xff\x13garbage\n", "bad_json"),
+    (False, b"x" * 70000, "oversized"),
+    (False, b'{"type": "hello", "version": 7, "client": "PLAYER-01"}\n', "version"),
+    (True, b'{"type": "teleport", "id": 1}\n', "unknown_type"),
+    (True, b'{"type": "advance", "id": 1, "distance": 0.5}\n', "bad_request"),
+    (True, b'{"type": "advance", "id": 1, "dist', "incomplete"),
+])
+def test_bad_input_gets_a_clear_error_and_the_server_keeps_serving(ros_node, stack,
+                                                                    after_hello, payload, code):
+    sock = raw(stack["port"])
+    if after_hello:
+        sock.sendall(HELLO)
+        replies = read_reply(sock)
+        while len(replies) < 2:
+            replies += read_reply(sock)
+        assert replies[0]["type"] == "hello" and replies[1]["type"] == "sensors"
+    sock.sendall(payload)
+    (error,) = read_reply(sock, timeout=15)
+    assert error["type"] == "error" and error["code"] == code, error
+    assert error["message"]
+    assert closed_by_server(sock)
+    sock.close()
+    wait_until(lambda: stack["state"].get().data == "error %s" % code, 10, "bridge_state error")
+    client = connect(stack["port"])                     # and it serves the next Execution
+    assert client.stand_still().ok
+    client.finish()
+
+
+def test_garbage_during_a_move_stops_the_robot(ros_node, stack):
+    sock = raw(stack["port"])
+    sock.sendall(HELLO)
+    replies = []
+    while len(replies) < 2:
+        replies += read_reply(sock)
+    sock.sendall(b'{"type": "advance", "id": 1, "distance": 2.0, "speed": 0.3}\n')
+    wait_until(lambda: stack["truth_odom"].get().twist.twist.linear.x > 0.25, 10, "full speed")
+    start = robot_truth(stack["truth"].get(), "player-01").pose.x
+    sock.sendall(b"\xde\xad\xbe\xef\n")
+    (error,) = read_reply(sock)
+    assert error["code"] == "bad_json"
+    wait_until(lambda: stack["truth_odom"].get().twist.twist.linear.x == 0.0, 3,
+               "the robot to stop")
+    stopped_at = robot_truth(stack["truth"].get(), "player-01").pose.x
+    assert stopped_at - start < 1.0                    # it did not go on to the 2 m target
+    sock.close()
+
+
+def test_dropped_connection_stops_the_robot_and_a_reconnect_is_served(ros_node, stack):
+    client = connect(stack["port"])
+    client.send({"type": "advance", "id": 99, "distance": 2.0, "speed": 0.3})
+    wait_until(lambda: stack["truth_odom"].get().twist.twist.linear.x > 0.25, 10, "full speed")
+    client.close()                                      # Execution crashed mid-move
+    wait_until(lambda: stack["truth_odom"].get().twist.twist.linear.x == 0.0, 3,
+               "the robot to stop")
+    again = connect(stack["port"])
+    assert again.initial.ok
+    again.finish()
+
+
+def test_one_execution_at_a_time(ros_node, stack):
+    first = connect(stack["port"], "PLAYER-01")
+    with pytest.raises(BridgeError) as info:
+        connect(stack["port"], "PLAYER-02")
+    assert info.value.code == "busy"
+    assert first.stand_still().ok                       # the first one is undisturbed
+    takeover = connect(stack["port"], "PLAYER-01")      # the same Execution reconnecting
+    assert takeover.stand_still().ok
+    with pytest.raises(BridgeError):
+        first.stand_still()
+    takeover.finish()
+
+
+def test_finish_closes_the_socket(ros_node, stack):
+    client = connect(stack["port"])
+    report = client.finish()
+    assert report.ok and report.sensors["frame"] == "player_01/odom"
+    wait_until(lambda: stack["state"].get().data == "closed", 10, "bridge_state closed")
