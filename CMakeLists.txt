@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.0.2)
 project(p3dx_sokoban)
 
 find_package(catkin REQUIRED COMPONENTS
-  rospy std_msgs geometry_msgs nav_msgs sensor_msgs message_generation)
+  rospy std_msgs geometry_msgs nav_msgs sensor_msgs visualization_msgs message_generation)
 
 catkin_python_setup()
 
@@ -18,13 +18,14 @@ add_message_files(FILES
 )
 generate_messages(DEPENDENCIES std_msgs nav_msgs geometry_msgs)
 
-catkin_package(CATKIN_DEPENDS rospy std_msgs geometry_msgs nav_msgs sensor_msgs message_runtime)
+catkin_package(CATKIN_DEPENDS rospy std_msgs geometry_msgs nav_msgs sensor_msgs visualization_msgs
+  message_runtime)
 
 file(GLOB NODE_SCRIPTS ${PROJECT_SOURCE_DIR}/nodes/*)
 if(NODE_SCRIPTS)
   catkin_install_python(PROGRAMS ${NODE_SCRIPTS} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endif()
-install(DIRECTORY launch domains msg DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY launch domains msg rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)

@@ -18,9 +18,11 @@
   <depend>geometry_msgs</depend>
   <depend>nav_msgs</depend>
   <depend>sensor_msgs</depend>
+  <depend>visualization_msgs</depend>
 
   <exec_depend>message_runtime</exec_depend>
   <exec_depend>tf2_ros</exec_depend>
+  <exec_depend>rviz</exec_depend>
   <exec_depend>roslaunch</exec_depend>
   <exec_depend>python3-serial</exec_depend>
   <exec_depend>python3-lxml</exec_depend>

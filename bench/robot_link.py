@@ -13,40 +13,11 @@ import math
 import os
 import signal
 import statistics
-import subprocess
-import sys
 import tempfile
 import threading
 import time
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-
-
-def free_port():
-    import socket
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def cpu_seconds(pid):
-    with open("/proc/%d/stat" % pid) as f:
-        fields = f.read().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-
-
-def start_master():
-    import rosgraph
-    port = free_port()
-    uri = "http://127.0.0.1:%d" % port
-    os.environ.update(ROS_MASTER_URI=uri, ROS_IP="127.0.0.1",
-                      ROS_HOME=tempfile.mkdtemp(prefix="bench-ros-"))
-    proc = subprocess.Popen(["rosmaster", "--core", "-p", str(port)], stdout=subprocess.DEVNULL,
-                            stderr=subprocess.STDOUT)
-    while not rosgraph.is_master_online(uri):
-        time.sleep(0.05)
-    rosgraph.Master("/bench").setParam("/run_id", "bench")
-    return proc
+from common import cpu_seconds, node_pid, roslaunch, start_master, write_world
 
 
 def live_benchmark(robots, seconds):
@@ -57,17 +28,9 @@ def live_benchmark(robots, seconds):
     from geometry_msgs.msg import Twist
     from p3dx_sokoban.p2os import codec
     from p3dx_sokoban.sim.build import SimConfig, build
-    from pelea.pddl import problem_to_pddl
-    from pelea.sokoban import grid_to_problem, read_map
-
     work = tempfile.mkdtemp(prefix="bench-link-")
     rows = ["#" * 24] + ["#@" + " " * 21 + "#"] * robots + ["#" + " " * 22 + "#"] + ["#" * 24]
-    problem = os.path.join(work, "floor.pddl")
-    with open(problem, "w") as f:
-        f.write(problem_to_pddl(grid_to_problem(read_map("\n".join(rows)), "floor",
-                                                "sokoban-twoplayer")))
-    import shutil
-    shutil.copy(os.path.join(ROOT, "domains", "sokoban-twoplayer.pddl"), work)
+    problem = write_world("\n".join(rows), work)
     server = build(SimConfig(problem=problem, pty_dir=os.path.join(work, "pty")),
                    log=lambda m: None)
     sip_times = {}                              # (robot, xpos) -> time the SIP was written
@@ -95,10 +58,8 @@ def live_benchmark(robots, seconds):
     names = list(server.ports)
     for name in names:
         ros = name.replace("-", "_")
-        launches.append(subprocess.Popen(
-            ["roslaunch", "p3dx_sokoban", "p2os_driver.launch", "robot:=" + ros,
-             "port:=%s/pty/%s" % (work, ros)], stdin=subprocess.DEVNULL,
-            stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT, start_new_session=True))
+        launches.append(roslaunch("p2os_driver.launch", "robot:=" + ros,
+                                  "port:=%s/pty/%s" % (work, ros)))
     latencies, stamp_latencies = [], []
 
     def on_pose(msg, name):
@@ -122,12 +83,7 @@ def live_benchmark(robots, seconds):
         m.publish(MotorState(state=1))
         pubs.append(rospy.Publisher("/%s/cmd_vel" % ros, Twist, queue_size=1))
     time.sleep(1.5)
-    driver_pids = []
-    import rosgraph
-    import xmlrpc.client
-    for n in names:
-        uri = rosgraph.Master("/bench").lookupNode("/%s/p2os_driver" % n.replace("-", "_"))
-        driver_pids.append(xmlrpc.client.ServerProxy(uri).getPid("/bench")[2])
+    driver_pids = [node_pid("/%s/p2os_driver" % n.replace("-", "_")) for n in names]
     cpu0 = [cpu_seconds(p) for p in driver_pids]
     t0 = time.monotonic()
     twist = Twist()
@@ -218,7 +174,6 @@ def main():
     parser.add_argument("--robots", type=int, default=2)
     parser.add_argument("--seconds", type=float, default=20.0)
     args = parser.parse_args()
-    sys.path.insert(0, os.path.join(ROOT, "src"))
     from p3dx_sokoban.sim.world import Faults
 
     print("== odometry after a 20 m drive (driver logic on the simulated robot's SIPs)")

@@ -8,6 +8,7 @@ Map signs: '#' wall, ' ' floor, '.' goal, '@' player, '+' player on a goal, '$' 
 '*' stone on a goal, 'B' a big box's cell, 'X' a big box's cell on a goal. Big boxes cover
 two adjacent cells.
 """
+import math
 import re
 import textwrap
 from dataclasses import dataclass
@@ -43,6 +44,17 @@ def parse_location(name):
     if not m:
         raise GridError("location '%s' is not named pos-COLUMN-ROW" % name)
     return int(m.group(1)), int(m.group(2))
+
+
+def cell_centre(cell, size=0.5):
+    """The metric centre (x, y) of a cell in the map frame: cell 1,1 at the origin, columns
+    along +x, rows (drawn downwards) along -y, so that z is up (REP 103)."""
+    return (cell[0] - 1) * size, -(cell[1] - 1) * size
+
+
+def cell_at(x, y, size=0.5):
+    """The cell whose square holds the point (x, y) of the map frame."""
+    return int(math.floor(x / size + 0.5)) + 1, int(math.floor(-y / size + 0.5)) + 1
 
 
 def step(cell, direction):

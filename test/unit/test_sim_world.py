@@ -3,8 +3,8 @@ import math
 
 import pytest
 
-from pelea.sokoban import read_map
-from p3dx_sokoban.sim.world import Faults, World, cell_at, cell_centre
+from pelea.sokoban import cell_at, cell_centre, read_map
+from p3dx_sokoban.sim.world import Faults, World
 
 DT = 0.01
 

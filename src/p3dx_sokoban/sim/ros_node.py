@@ -1,16 +1,19 @@
 """The simulator as a ROS node: parameters -> SimConfig, and the ground truth published on
-/sim/ground_truth (p3dx_sokoban/GroundTruth) and per robot on ROBOT/ground_truth
-(nav_msgs/Odometry in the map frame, for rviz)."""
+/sim/ground_truth (p3dx_sokoban/GroundTruth), per robot on ROBOT/ground_truth
+(nav_msgs/Odometry in the map frame) and as /sim/markers (visualization_msgs/MarkerArray),
+for tests and rviz."""
 import math
 
 import rospy
 from nav_msgs.msg import Odometry
+from visualization_msgs.msg import Marker, MarkerArray
 
 from p3dx_sokoban.msg import GroundTruth, SimObject
 from p3dx_sokoban.names import ros_name
 from p3dx_sokoban.sim.build import SimConfig, build
 from p3dx_sokoban.sim.server import DEFAULT_PTY_DIR, SerialFaults
-from p3dx_sokoban.sim.world import Faults, cell_at
+from pelea.sokoban import cell_at
+from p3dx_sokoban.sim.world import Faults
 
 
 def _list(value):
@@ -62,6 +65,36 @@ def ground_truth_message(world, stamp):
     return msg
 
 
+def markers_message(world, stamp):
+    """Robots (cylinders) and boxes (cubes; green when on their goal) for rviz."""
+    out = MarkerArray()
+    cells = world.box_cells()
+    items = [(n, "robot", r.x, r.y, r.th) for n, r in world.robots.items()]
+    items += [(n, b.kind, b.x, b.y, 0.0) for n, b in world.boxes.items()]
+    for i, (name, kind, x, y, th) in enumerate(items):
+        m = Marker()
+        m.header.stamp, m.header.frame_id = stamp, "map"
+        m.ns, m.id, m.action = "sim", i, Marker.ADD
+        m.pose.position.x, m.pose.position.y = x, y
+        m.pose.orientation.z, m.pose.orientation.w = math.sin(th / 2), math.cos(th / 2)
+        if kind == "robot":
+            m.type = Marker.CYLINDER
+            m.scale.x = m.scale.y = 0.44
+            m.scale.z = 0.25
+            m.pose.position.z = 0.125
+            m.color.r, m.color.g, m.color.b = 0.8, 0.1, 0.1
+        else:
+            box = world.boxes[name]
+            m.type = Marker.CUBE
+            m.scale.x, m.scale.y, m.scale.z = 2 * box.half_x, 2 * box.half_y, 0.3
+            m.pose.position.z = 0.15
+            on_goal = all(c in world.grid.goals for c in cells[name])
+            m.color.r, m.color.g, m.color.b = (0.1, 0.7, 0.1) if on_goal else (0.7, 0.5, 0.1)
+        m.color.a = 0.9
+        out.markers.append(m)
+    return out
+
+
 def main():
     rospy.init_node("p3dx_sim")
     config = config_from_params()
@@ -71,6 +104,7 @@ def main():
     server = build(config, log=rospy.loginfo)
     rate = float(rospy.get_param("~ground_truth_rate", 10.0))
     truth_pub = rospy.Publisher("/sim/ground_truth", GroundTruth, queue_size=10)
+    marker_pub = rospy.Publisher("/sim/markers", MarkerArray, queue_size=2)
     odom_pubs = {name: rospy.Publisher("/%s/ground_truth" % ros_name(name), Odometry,
                                        queue_size=10) for name in server.world.robots}
     period = 1.0 / rate if rate > 0 else math.inf
@@ -82,6 +116,7 @@ def main():
         next_publish[0] = world.time + period
         stamp = rospy.Time.now()
         truth_pub.publish(ground_truth_message(world, stamp))
+        marker_pub.publish(markers_message(world, stamp))
         for name, r in world.robots.items():
             odom = Odometry()
             odom.header.stamp = stamp

@@ -17,20 +17,12 @@ import random
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional, Set, Tuple
 
-from pelea.sokoban import SokobanGrid
+from pelea.sokoban import SokobanGrid, cell_at, cell_centre
 
 CELL = 0.5
 BODY_RADIUS = 0.22       # m: a P3-DX is 0.425 m wide; its disc must fit a 0.5 m corridor
 STONE_HALF = 0.23        # m: boxes are nearly a cell
 _EPS = 1e-9
-
-
-def cell_centre(cell, size=CELL):
-    return (cell[0] - 1) * size, -(cell[1] - 1) * size
-
-
-def cell_at(x, y, size=CELL):
-    return int(math.floor(x / size + 0.5)) + 1, int(math.floor(-y / size + 0.5)) + 1
 
 
 @dataclass

@@ -1,0 +1,129 @@
+#!/usr/bin/env python3
+"""Benchmark of the control module (not a test): a real simulator + robot.launch stack driven
+over the bridge by PELEA's client. Prints per-move position and heading error against the
+grid target (mean, max; in odometry and in the simulator's ground truth), time per move
+against the ideal at the commanded speed, and the CPU of one idle robot stack.
+
+  source env.bash && python bench/control.py [--moves 30] [--speed 0.3] [--turn-speed 45]
+"""
+import argparse
+import math
+import os
+import random
+import signal
+import statistics
+import tempfile
+import threading
+import time
+
+from common import cpu_seconds, free_port, node_pid, roslaunch, start_master, write_world
+
+OPEN = "\n".join(["#" * 12] + ["#" + " " * 10 + "#"] * 4 + ["#    @     #"]
+                 + ["#" + " " * 10 + "#"] * 4 + ["#" * 12])
+START = (6, 6)
+STACK = ("p2os_driver", "motion", "sensors", "controller")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--moves", type=int, default=30)
+    parser.add_argument("--speed", type=float, default=0.3, help="m/s")
+    parser.add_argument("--turn-speed", type=float, default=45.0, help="deg/s")
+    parser.add_argument("--idle-seconds", type=float, default=20.0)
+    args = parser.parse_args()
+    import rospy
+    from p3dx_sokoban.msg import GroundTruth
+    from pelea.bridge import BridgeClient
+
+    master = start_master()
+    work = tempfile.mkdtemp(prefix="bench-control-")
+    port = free_port()
+    launches = [roslaunch("simulator.launch", "problem:=" + write_world(OPEN, work),
+                          "pty_dir:=%s/pty" % work),
+                roslaunch("robot.launch", "robot:=player_01", "port:=%s/pty/player_01" % work,
+                          "bridge_port:=%d" % port)]
+    try:
+        rospy.init_node("bench", anonymous=True, disable_signals=True)
+        truth = {}
+        lock = threading.Lock()
+
+        def on_truth(msg):
+            with lock:
+                truth["pose"] = next(r.pose for r in msg.robots if r.name == "player-01")
+        rospy.Subscriber("/sim/ground_truth", GroundTruth, on_truth)
+        deadline = time.monotonic() + 60
+        while True:
+            try:
+                client = BridgeClient("127.0.0.1", port, "BENCH", connect_timeout=5)
+                break
+            except OSError:
+                if time.monotonic() > deadline:
+                    raise
+                time.sleep(0.5)
+        time.sleep(0.5)
+        with lock:
+            start = truth["pose"]
+        # idle stack CPU: connected, motors on, nothing to do
+        pids = {n: node_pid("/player_01/%s" % n) for n in STACK}
+        cpu0 = {n: cpu_seconds(p) for n, p in pids.items()}
+        t0 = time.monotonic()
+        time.sleep(args.idle_seconds)
+        elapsed = time.monotonic() - t0
+        idle = {n: (cpu_seconds(p) - cpu0[n]) / elapsed * 100 for n, p in pids.items()}
+
+        rng = random.Random(1)
+        cell, heading = list(START), 0
+        rows = {"advance": [], "turn": []}
+        w = math.radians(args.turn_speed)
+        for _ in range(args.moves):
+            dx, dy = [(1, 0), (0, -1), (-1, 0), (0, 1)][heading]
+            ahead = (cell[0] + dx, cell[1] + dy)
+            if rng.random() < 0.5 and 2 <= ahead[0] <= 11 and 2 <= ahead[1] <= 10:
+                report, kind, ideal = client.advance(0.5, args.speed), "advance", 0.5 / args.speed
+                cell = list(ahead)
+            else:
+                direction = rng.choice(["left", "right"])
+                report, kind, ideal = client.turn(direction, w), "turn", (math.pi / 2) / w
+                heading = (heading + (1 if direction == "left" else 3)) % 4
+            time.sleep(0.2)                    # one more ground-truth message
+            with lock:
+                p = truth["pose"]
+            s = report.sensors
+            tx, ty = (cell[0] - START[0]) * 0.5, -(cell[1] - START[1]) * 0.5
+            yaw = heading * math.pi / 2
+            rows[kind].append({
+                "odom_pos": math.hypot(s["x"] - tx, s["y"] - ty),
+                "true_pos": math.hypot(p.x - start.x - tx, p.y - start.y - ty),
+                "odom_yaw": abs(math.degrees(math.atan2(math.sin(s["yaw"] - yaw),
+                                                        math.cos(s["yaw"] - yaw)))),
+                "seconds": report.move_seconds, "ideal": ideal, "ok": report.ok})
+        client.finish()
+    finally:
+        for p in launches:
+            os.killpg(p.pid, signal.SIGINT)
+        for p in launches:
+            p.wait(30)
+        master.terminate()
+        master.wait(10)
+
+    print("== %d moves over the bridge (advance 0.5 m at %.2f m/s, turn 90 deg at %.0f deg/s)"
+          % (args.moves, args.speed, args.turn_speed))
+    for kind, items in rows.items():
+        if not items:
+            continue
+        f = lambda key: (statistics.mean(i[key] for i in items), max(i[key] for i in items))
+        ok = sum(i["ok"] for i in items)
+        print("  %-7s %2d moves (%d ok)" % (kind, len(items), ok))
+        print("    position error, odometry:    mean %.1f mm, max %.1f mm" % tuple(1000 * v for v in f("odom_pos")))
+        print("    position error, true:        mean %.1f mm, max %.1f mm" % tuple(1000 * v for v in f("true_pos")))
+        print("    heading error, odometry:     mean %.2f deg, max %.2f deg" % f("odom_yaw"))
+        print("    time per move: mean %.2f s (max %.2f s) against %.2f s ideal at the "
+              "commanded speed (x%.2f)" % (f("seconds") + (items[0]["ideal"],
+                                            f("seconds")[0] / items[0]["ideal"])))
+    print("== one idle robot stack, %.0f s, CPU %% of one core: %s; total %.1f %%"
+          % (args.idle_seconds, ", ".join("%s %.1f" % (n, v) for n, v in idle.items()),
+             sum(idle.values())))
+
+
+if __name__ == "__main__":
+    main()

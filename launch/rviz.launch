@@ -1,0 +1,12 @@
+<!-- rviz on a Sokoban problem: map_frames puts the floor on /map and each robot's odom frame
+     at its start cell; rviz shows every robot's odometry and the simulator's ground truth.
+       roslaunch p3dx_sokoban rviz.launch problem:=$(rospack find p3dx_sokoban)/domains/experiment-2.pddl -->
+<launch>
+  <arg name="problem" default="$(find p3dx_sokoban)/domains/experiment-2.pddl"/>
+  <arg name="rviz" default="true"/>
+  <node pkg="p3dx_sokoban" type="map_frames" name="map_frames" output="screen">
+    <param name="problem" value="$(arg problem)"/>
+  </node>
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
+        args="-d $(find p3dx_sokoban)/rviz/p3dx_sokoban.rviz"/>
+</launch>

@@ -1,0 +1,46 @@
+"""map_frames node: the problem's floor on /map (nav_msgs/OccupancyGrid, latched) and a static
+tf map -> ROBOT/odom at each robot's start cell, so rviz shows every robot's odometry in one
+frame. Works the same with the simulator and with real robots (~problem: the PDDL problem)."""
+import math
+
+import rospy
+import tf2_ros
+from geometry_msgs.msg import TransformStamped
+from nav_msgs.msg import OccupancyGrid
+
+from p3dx_sokoban.map_view import occupancy, odom_origins
+from p3dx_sokoban.names import ros_name
+from p3dx_sokoban.sim.build import load_grid
+
+
+def main():
+    rospy.init_node("map_frames")
+    problem = rospy.get_param("~problem", "")
+    if not problem:
+        rospy.logfatal("~problem is not set: give the Sokoban PDDL problem")
+        raise SystemExit(2)
+    size = float(rospy.get_param("~cell_size", 0.5))
+    grid = load_grid(problem, rospy.get_param("~domain", "") or None)
+    stamp = rospy.Time.now()
+    width, height, ox, oy, data = occupancy(grid, size)
+    msg = OccupancyGrid()
+    msg.header.stamp, msg.header.frame_id = stamp, "map"
+    msg.info.map_load_time = stamp
+    msg.info.resolution, msg.info.width, msg.info.height = size, width, height
+    msg.info.origin.position.x, msg.info.origin.position.y = ox, oy
+    msg.info.origin.orientation.w = 1.0
+    msg.data = data
+    pub = rospy.Publisher("/map", OccupancyGrid, queue_size=1, latch=True)
+    pub.publish(msg)
+    transforms = []
+    for name, (x, y, yaw) in odom_origins(grid, size).items():
+        t = TransformStamped()
+        t.header.stamp, t.header.frame_id = stamp, "map"
+        t.child_frame_id = "%s/odom" % ros_name(name)
+        t.transform.translation.x, t.transform.translation.y = x, y
+        t.transform.rotation.z, t.transform.rotation.w = math.sin(yaw / 2), math.cos(yaw / 2)
+        transforms.append(t)
+    tf2_ros.StaticTransformBroadcaster().sendTransform(transforms)
+    rospy.loginfo("map %dx%d cells; odom frames of %s" % (width, height,
+                                                        ", ".join(t.child_frame_id for t in transforms)))
+    rospy.spin()
