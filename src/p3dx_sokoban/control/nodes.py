@@ -4,7 +4,7 @@ Motion republishes the current movement from `move` to `cmd_vel` at ~rate (defau
 the thesis: every 10 ms), and a new movement at once; by default, and when `move` has been silent for ~move_timeout
 (1 s; 0 = hold the last movement forever, as the thesis did), the movement is "stand still".
 Sensors gathers the driver's pose, sonar, battery_state and motor_state into one SensorsData
-on `sensors`, published with every new pose (one per SIP, 10 Hz).
+on `sensors`, published with every new pose (one per SIP, 10 Hz) once all four have arrived.
 """
 import threading
 
@@ -50,17 +50,25 @@ def sensors_main():
     pub = rospy.Publisher("sensors", SensorsData, queue_size=10)
     lock = threading.Lock()
     latest = SensorsData()
+    heard = set()
 
     def keep(field):
         def store(msg):
             with lock:
                 setattr(latest, field, msg)
+                heard.add(field)
         return store
 
     def on_pose(msg):
         with lock:
             latest.odometry = msg
-            pub.publish(latest)
+            # a report with a default battery of 0 V or motors "off" would mislead the
+            # Controller: publish once every part has been heard from
+            if len(heard) == 3:
+                pub.publish(latest)
+            else:
+                rospy.loginfo_throttle(5, "sensors: waiting for %s" % ", ".join(
+                    sorted({"sonar", "battery", "motor"} - heard)))
 
     rospy.Subscriber("sonar", SonarArray, keep("sonar"), queue_size=10)
     rospy.Subscriber("battery_state", BatteryState, keep("battery"), queue_size=10)
