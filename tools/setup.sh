@@ -23,13 +23,13 @@ APT_PACKAGES=(
   ros-std-msgs ros-geometry-msgs ros-nav-msgs ros-sensor-msgs
   libstd-msgs-dev libgeometry-msgs-dev libnav-msgs-dev libsensor-msgs-dev
   python3-std-msgs python3-geometry-msgs python3-nav-msgs python3-sensor-msgs python3-tf2-ros
-  python3-pytest python3-venv python3-serial python3-lxml
+  python3-pytest python3-venv python3-serial python3-lxml python3-zmq
   python3-visualization-msgs ros-visualization-msgs libvisualization-msgs-dev
   rviz xvfb
   iproute2 procps
 )
-# PyPI packages that Debian does not have; they go into the venv.
-PIP_PACKAGES=("up-fast-downward==1.0.0")
+# PyPI packages that Debian does not have; they go into the venv (module to check = package).
+PIP_PACKAGES=("up_fast_downward=up-fast-downward==1.0.0" "up_symk=up-symk==1.6.0")
 
 log() { echo "[setup] $*"; }
 
@@ -61,11 +61,19 @@ install_venv() {
     log "creating venv $VENV over /usr/bin/python3"
     /usr/bin/python3 -m venv --system-site-packages "$VENV"
   fi
-  if "$VENV/bin/python" -c "import importlib.util as u, sys; sys.exit(u.find_spec(\"up_fast_downward\") is None)" 2>/dev/null; then
+  local entry module missing=()
+  for entry in "${PIP_PACKAGES[@]}"; do
+    module="${entry%%=*}"
+    # find_spec, not import: up_fast_downward's __init__ wants unified_planning, which we
+    # do not install (we run the planners' own command lines)
+    "$VENV/bin/python" -c "import importlib.util as u, sys; sys.exit(u.find_spec('$module') is None)" \
+      || missing+=("${entry#*=}")
+  done
+  if [[ ${#missing[@]} -eq 0 ]]; then
     log "pip packages: all present"
   else
-    log "installing ${PIP_PACKAGES[*]} into the venv"
-    "$VENV/bin/python" -m pip install -q --disable-pip-version-check "${PIP_PACKAGES[@]}"
+    log "installing ${missing[*]} into the venv"
+    "$VENV/bin/python" -m pip install -q --disable-pip-version-check "${missing[@]}"
   fi
 }
 

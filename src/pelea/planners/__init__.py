@@ -1,1 +1,36 @@
-"""Adapters that run PDDL planners as subprocesses and return their plans."""
+"""The planners Decision Support can run, each through its own command line, by the names a
+configuration gives (PLANNER_CLASS; PELEA's Java class names are understood too)."""
+from . import fast_downward, metric_ff
+from .fast_downward import PlannerError, PlannerResult
+
+
+def _lama(domain_file, problem_file, time_limit):
+    return fast_downward.solve(domain_file, problem_file, fast_downward.LAMA_FIRST, time_limit,
+                               fast_downward.FAST_DOWNWARD)
+
+
+def _symk(domain_file, problem_file, time_limit):
+    return fast_downward.solve(domain_file, problem_file, fast_downward.SYMK_BIDIRECTIONAL,
+                               time_limit, fast_downward.SYMK)
+
+
+def _metric_ff(domain_file, problem_file, time_limit):
+    return metric_ff.solve(domain_file, problem_file, time_limit)
+
+
+PLANNERS = {"lama-first": _lama, "symk": _symk, "metric-ff": _metric_ff}
+ALIASES = {"fd": "lama-first", "fastdownward": "lama-first", "lama": "lama-first",
+           "org.pelea.planners.fd": "lama-first", "optimal": "symk", "ff": "metric-ff",
+           "metricff": "metric-ff", "org.pelea.planners.metricff": "metric-ff"}
+
+
+def planner(name):
+    """The solve(domain_file, problem_file, time_limit) function of a planner name."""
+    key = name.strip().lower()
+    key = ALIASES.get(key, key)
+    if key not in PLANNERS:
+        raise PlannerError("unknown planner %r (known: %s)" % (name, ", ".join(PLANNERS)))
+    return PLANNERS[key]
+
+
+__all__ = ["PLANNERS", "PlannerError", "PlannerResult", "planner"]

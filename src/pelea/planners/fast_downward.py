@@ -1,8 +1,8 @@
-"""Fast Downward through its own command line (fast-downward.py), as planners.md advises:
-the unified-planning API would add about 1.5 s per call.
+"""Fast Downward and its fork SymK through their own command line (fast-downward.py), as
+planners.md advises: the unified-planning API would add about 1.5 s per call.
 
-The driver ships in the PyPI package up-fast-downward; P3DX_FAST_DOWNWARD may name another
-fast-downward.py.
+The drivers ship in the PyPI packages up-fast-downward (LAMA) and up-symk (SymK, optimal);
+P3DX_FAST_DOWNWARD / P3DX_SYMK may name other fast-downward.py files.
 """
 import importlib.util
 import os
@@ -16,6 +16,10 @@ from typing import List, Optional
 from ..pddl.plan import Step, parse_plan
 
 LAMA_FIRST = ["--alias", "lama-first"]
+SYMK_BIDIRECTIONAL = ["--search", "sym_bd()"]
+# (environment variable, PyPI package, folder of fast-downward.py inside it)
+FAST_DOWNWARD = ("P3DX_FAST_DOWNWARD", "up_fast_downward", "downward")
+SYMK = ("P3DX_SYMK", "up_symk", "symk")
 
 # Exit codes of the FD driver (driver/returncodes.py).
 _UNSOLVABLE = {10, 11}            # proved unsolvable by the translator or the search
@@ -40,25 +44,27 @@ class PlannerResult:
         return self.status == "solved"
 
 
-def driver_path():
+def driver_path(planner=FAST_DOWNWARD):
     """The fast-downward.py to run."""
-    path = os.environ.get("P3DX_FAST_DOWNWARD")
+    variable, package, folder = planner
+    path = os.environ.get(variable)
     if path:
         if not os.path.isfile(path):
-            raise PlannerError("P3DX_FAST_DOWNWARD=%s is not a file" % path)
+            raise PlannerError("%s=%s is not a file" % (variable, path))
         return path
-    spec = importlib.util.find_spec("up_fast_downward")
+    spec = importlib.util.find_spec(package)
     if spec is None or not spec.submodule_search_locations:
-        raise PlannerError("Fast Downward is not installed: run tools/setup.sh, or "
-                           "'pip install up-fast-downward', or set P3DX_FAST_DOWNWARD")
-    return os.path.join(list(spec.submodule_search_locations)[0], "downward", "fast-downward.py")
+        raise PlannerError("%s is not installed: run tools/setup.sh, or 'pip install %s', or "
+                           "set %s" % (package, package.replace("_", "-"), variable))
+    return os.path.join(list(spec.submodule_search_locations)[0], folder, "fast-downward.py")
 
 
-def solve(domain_file, problem_file, search=LAMA_FIRST, time_limit=60.0, python=None):
-    """Run FD on two PDDL files; returns a PlannerResult (raises PlannerError on bad input)."""
+def solve(domain_file, problem_file, search=LAMA_FIRST, time_limit=60.0, planner=FAST_DOWNWARD):
+    """Run FD (or SymK) on two PDDL files; returns a PlannerResult (raises PlannerError when
+    the planner fails on its input)."""
     with tempfile.TemporaryDirectory(prefix="p3dx-fd-") as work:
         plan_file = os.path.join(work, "plan")
-        command = [python or sys.executable, driver_path(), "--plan-file", plan_file]
+        command = [sys.executable, driver_path(planner), "--plan-file", plan_file]
         if search and search[0] == "--alias":
             command += search[:2] + [os.path.abspath(domain_file), os.path.abspath(problem_file)]
             command += search[2:]
@@ -73,6 +79,8 @@ def solve(domain_file, problem_file, search=LAMA_FIRST, time_limit=60.0, python=
             return PlannerResult("timeout", None, time.monotonic() - start, out or "")
         seconds = time.monotonic() - start
         code = run.returncode
+        if code in _PLAN_FOUND and not os.path.exists(plan_file) and os.path.exists(plan_file + ".1"):
+            plan_file += ".1"                       # anytime searches number their plans
         if code in _PLAN_FOUND and os.path.exists(plan_file):
             with open(plan_file) as f:
                 return PlannerResult("solved", parse_plan(f.read(), plan_file), seconds,

@@ -1,0 +1,57 @@
+"""The Low-level planner, pure: one high-level action -> the robots' low-level moves
+(thesis 3.2.2.2). A robot first makes the 90 degree turns it needs from its heading to the
+action's direction, then advances one cell. push-big moves both robots: each turns on its
+own, then both advance together (one group, dispatched at once). After the plan, every robot
+gets "finish".
+
+A low-level action is a dict: robot, kind ("turn", "advance", "finish"), direction
+("left"/"right") or distance (m), and speed. A plan is a list of groups: the actions of a
+group are done at the same time, the groups one after another.
+"""
+from dataclasses import dataclass
+from typing import Dict, List
+
+ORDER = ("dir-right", "dir-up", "dir-left", "dir-down")     # counter-clockwise
+
+
+@dataclass
+class Speeds:
+    advance: float = 0.3          # m/s
+    turn: float = 0.8             # rad/s
+    cell: float = 0.5             # m
+
+
+def turns(heading, direction):
+    """The turns ('left'/'right') that take a robot from heading to direction."""
+    delta = (ORDER.index(direction) - ORDER.index(heading)) % 4
+    return {0: [], 1: ["left"], 2: ["left", "left"], 3: ["right"]}[delta]
+
+
+def actors(step):
+    """(robot, direction) pairs of a Sokoban action: who moves, which way."""
+    name, args = step.action, step.args
+    if name.startswith("push-big"):
+        return [(args[0], args[9]), (args[1], args[9])]
+    return [(args[0], args[-1])]
+
+
+def expand(step, headings: Dict[str, str], speeds=None) -> List[List[dict]]:
+    """The groups for one high-level action; headings (robot -> direction) are updated."""
+    speeds = speeds or Speeds()
+    moving = actors(step)
+    # each robot's turns are its own groups (turns of two robots go together, one by one)
+    turn_lists = {robot: turns(headings[robot], direction) for robot, direction in moving}
+    groups = []
+    for i in range(max(len(t) for t in turn_lists.values())):
+        group = [{"robot": robot, "kind": "turn", "direction": t[i], "speed": speeds.turn}
+                 for robot, t in turn_lists.items() if i < len(t)]
+        groups.append(group)
+    groups.append([{"robot": robot, "kind": "advance", "distance": speeds.cell,
+                    "speed": speeds.advance} for robot, _ in moving])
+    for robot, direction in moving:
+        headings[robot] = direction
+    return groups
+
+
+def finish(robots) -> List[List[dict]]:
+    return [[{"robot": r, "kind": "finish"} for r in robots]]

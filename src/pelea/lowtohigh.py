@@ -1,0 +1,104 @@
+"""LowToHigh, pure: robot odometry -> the high-level PDDL state (thesis 3.2.2.2).
+
+The grid model: cell 1,1 at x = 0, y = 0 of the map frame, cells of the configured size
+(0.5 m), each robot's odometry frame at its start cell (from the problem) with its initial
+heading along +x (dir-right). A robot's cell is where its odometry puts it; a box is assumed
+pushed on to the next cell, in the direction the robot came from, when a robot enters its
+cell (a big box moves as a whole). Static facts (IS-GOAL, IS-NONGOAL, MOVE-DIR) come from the
+problem; clear, at, at-goal, big-at and big-at-goal from the model.
+"""
+import math
+from dataclasses import dataclass, field
+from typing import Dict, Tuple
+
+from .pddl.model import Atom
+from .sokoban import (SokobanGrid, cell_at, cell_centre, direction_between, location_name,
+                      parse_location, step)
+
+DYNAMIC = ("at", "clear", "at-goal", "big-at", "big-at-goal")
+HEADING_OF_YAW = ("dir-right", "dir-up", "dir-left", "dir-down")   # yaw 0, 90, 180, 270 deg
+
+
+def heading_of(yaw):
+    """The direction a robot faces, from its yaw in the map frame."""
+    return HEADING_OF_YAW[int(round(yaw / (math.pi / 2))) % 4]
+
+
+@dataclass
+class GridModel:
+    grid: SokobanGrid
+    cell: float = 0.5
+    robots: Dict[str, Tuple[int, int]] = field(default_factory=dict)
+    headings: Dict[str, str] = field(default_factory=dict)
+    stones: Dict[str, Tuple[int, int]] = field(default_factory=dict)
+    bigs: Dict[str, Tuple[Tuple[int, int], Tuple[int, int]]] = field(default_factory=dict)
+    starts: Dict[str, Tuple[float, float]] = field(default_factory=dict)
+
+    @classmethod
+    def from_grid(cls, grid, cell=0.5):
+        model = cls(grid, cell)
+        for name, c in grid.players:
+            model.robots[name] = c
+            model.headings[name] = "dir-right"
+            model.starts[name] = cell_centre(c, cell)
+        model.stones = dict(grid.stones)
+        model.bigs = dict(grid.bigs)
+        return model
+
+    def robot_cell(self, name, x, y):
+        """The cell that odometry (x, y), in the robot's own odom frame, puts the robot in."""
+        sx, sy = self.starts[name]
+        return cell_at(sx + x, sy + y, self.cell)
+
+    def observe(self, name, x, y, yaw):
+        """Move robot name to where its odometry says; push what it entered."""
+        new = self.robot_cell(name, x, y)
+        old = self.robots[name]
+        self.headings[name] = heading_of(yaw)
+        if new == old:
+            return
+        if abs(new[0] - old[0]) + abs(new[1] - old[1]) == 1:
+            direction = direction_between(old, new)
+            for stone, c in self.stones.items():
+                if c == new:
+                    self.stones[stone] = step(c, direction)
+            for big, cells in self.bigs.items():
+                if new in cells:
+                    self.bigs[big] = tuple(sorted(step(c, direction) for c in cells))
+        self.robots[name] = new
+
+    def facts(self, problem):
+        """The whole high-level state: the problem's static facts and the model's dynamic ones."""
+        atoms = {a for a in problem.init if a.predicate not in DYNAMIC}
+        occupied = set()
+        for name, c in self.robots.items():
+            atoms.add(Atom("at", (name, location_name(c))))
+            occupied.add(c)
+        for name, c in self.stones.items():
+            atoms.add(Atom("at", (name, location_name(c))))
+            occupied.add(c)
+            if c in self.grid.goals:
+                atoms.add(Atom("at-goal", (name,)))
+        for name, cells in self.bigs.items():
+            for c in cells:
+                atoms.add(Atom("big-at", (name, location_name(c))))
+                occupied.add(c)
+            if all(c in self.grid.goals for c in cells):
+                atoms.add(Atom("big-at-goal", (name,)))
+        for c in self.grid.floor:
+            if c not in occupied:
+                atoms.add(Atom("clear", (location_name(c),)))
+        return frozenset(atoms)
+
+    def sync_to_state(self, state):
+        """Take the positions of a high-level state (e.g. the planner's expectation)."""
+        stones, bigs = {}, {}
+        for a in state:
+            if a.predicate == "at" and a.args[0] in self.robots:
+                self.robots[a.args[0]] = parse_location(a.args[1])
+            elif a.predicate == "at" and a.args[0] in self.stones:
+                stones[a.args[0]] = parse_location(a.args[1])
+            elif a.predicate == "big-at":
+                bigs.setdefault(a.args[0], []).append(parse_location(a.args[1]))
+        self.stones.update(stones)
+        self.bigs.update({n: tuple(sorted(cs)) for n, cs in bigs.items() if len(cs) == 2})

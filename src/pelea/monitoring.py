@@ -1,0 +1,124 @@
+"""Monitoring's logic, pure (pelea.md 8.2 and 9): the plan with its cursor, expected states,
+the three state comparisons with their intended semantics, and the results file.
+
+The plan is a list of steps, each a group of actions done in parallel; the cursor counts the
+validated steps. A replan keeps the executed prefix and replaces what follows it.
+"""
+import time
+from dataclasses import dataclass, field
+from typing import List, Optional
+
+from lxml import etree
+
+from .core import OUTCOME_NAMES
+from .pddl.plan import ground
+
+
+# --- comparisons (the intended semantics, not the LPELEA snapshot's crash) -------------------
+
+def standard(expected, observed, next_preconditions=()):
+    """Observed is a subset of expected: nothing unexpected happened (a predicted fact may be
+    missing)."""
+    return set(observed) <= set(expected)
+
+
+def strict(expected, observed, next_preconditions=()):
+    """Observed equals expected."""
+    return set(observed) == set(expected)
+
+
+def effects(expected, observed, next_preconditions=()):
+    """Observed satisfies the next action's preconditions (always true after the last)."""
+    return all((lit.atom in observed) == lit.positive for lit in next_preconditions)
+
+
+COMPARISONS = {"standard": standard, "strict": strict, "effects": effects}
+
+
+def comparison(name):
+    """By short name or by LPELEA's class name (...StandardPDDLComparison)."""
+    key = name.rsplit(".", 1)[-1].lower().replace("pddlcomparison", "")
+    if key not in COMPARISONS:
+        raise ValueError("unknown comparison %r (standard, strict, effects)" % name)
+    return COMPARISONS[key]
+
+
+def apply_group(domain, problem, state, group):
+    """The state after a group of parallel actions: all deletes, then all adds (LPELEA
+    applied them one after the other, so only the last action's prediction survived)."""
+    grounded = [ground(domain, problem, s) for s in group]
+    deletes = set().union(*(g.delete for g in grounded))
+    adds = set().union(*(g.add for g in grounded))
+    return frozenset((set(state) - deletes) | adds)
+
+
+def preconditions(domain, problem, group):
+    return tuple(lit for s in group for lit in ground(domain, problem, s).precondition)
+
+
+@dataclass
+class PlanTrack:
+    steps: List[list] = field(default_factory=list)
+    cursor: int = 0
+
+    @property
+    def remaining(self):
+        return self.steps[self.cursor:]
+
+    @property
+    def done(self):
+        return self.cursor >= len(self.steps)
+
+    def current(self):
+        return self.steps[self.cursor]
+
+    def following(self):
+        return self.steps[self.cursor + 1] if self.cursor + 1 < len(self.steps) else []
+
+    def advance(self):
+        self.cursor += 1
+
+    def replace_remaining(self, new_steps):
+        """A replan: keep what was executed, follow it with the new plan."""
+        self.steps = self.steps[:self.cursor] + [list(g) for g in new_steps]
+
+
+@dataclass
+class RunRecord:
+    """One run's figures, written as LPELEA's results XML (pelea.md section 11)."""
+    name: str
+    domain: str
+    problem: str
+    started: float = field(default_factory=time.time)
+    executed_actions: int = 0
+    planning_episodes: List[dict] = field(default_factory=list)
+    low_level_moves: int = 0
+    result: Optional[int] = None
+    message: str = ""
+
+    def to_xml(self):
+        root = etree.Element("EXPERIMENTS")
+        e = etree.SubElement(root, "EXPERIMENT")
+        total = time.time() - self.started
+        values = [("NAME", self.name), ("DATE", time.strftime("%Y-%m-%d %H:%M:%S",
+                                                             time.localtime(self.started))),
+                  ("DOMAIN", self.domain), ("PROBLEM", self.problem),
+                  ("EXECUTEDACTIONS", self.executed_actions),
+                  ("REPLANING", max(0, len(self.planning_episodes) - 1)),
+                  ("LOWLEVELMOVES", self.low_level_moves),
+                  ("RESULT", self.result), ("RESULTNAME", OUTCOME_NAMES.get(self.result, "")),
+                  ("MESSAGE", self.message),
+                  ("FIRSTPLANNINGTIME", self.planning_episodes[0]["time"]
+                   if self.planning_episodes else ""),
+                  ("TOTALTIME", "%.3f" % total)]
+        for key, value in values:
+            etree.SubElement(e, key).text = str(value)
+        episodes = etree.SubElement(e, "EPISODES")
+        for ep in self.planning_episodes:
+            x = etree.SubElement(episodes, "EPISODE", TYPE=ep["type"])
+            for k, v in ep.items():
+                if k != "type":
+                    etree.SubElement(x, k.upper()).text = str(v)
+        etree.SubElement(e, "SEQUENCE").text = ";".join("%.3f" % ep["time"]
+                                                         for ep in self.planning_episodes)
+        return etree.tostring(root, pretty_print=True, xml_declaration=True, encoding="UTF-8")
