@@ -447,3 +447,16 @@ def error_from_xml(el):
     return (code.text.strip() if code is not None and code.text else "",
             message.text.strip() if message is not None and message.text else
             (el.text or "").strip())
+
+
+# --- robot headings (LowToHigh -> Monitoring -> Low-level planner) --------------------------
+
+def headings_to_xml(headings):
+    el = etree.Element("headings")
+    for name in sorted(headings):
+        _sub(el, "robot", name=name, heading=headings[name])
+    return el
+
+
+def headings_from_xml(el):
+    return {_need(r, "name"): _need(r, "heading") for r in _children(el, "robot")}

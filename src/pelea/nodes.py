@@ -1,0 +1,429 @@
+"""PELEA's five node types for Sokoban robots, each run as its own process (pelea/cli.py).
+
+Every client node registers with Monitoring, waits for START, then answers requests until
+STOP; Monitoring drives the run (pelea.md 8.2): initial sensors from every Execution ->
+LowToHigh -> Decision Support's plan -> per step: Low-level planner -> Executions -> LowToHigh
+-> comparison with the expected state -> next step, or a replan from the observed state.
+"""
+import os
+import tempfile
+import time
+
+from lxml import etree
+
+from . import lowlevel, monitoring, xpddl
+from .bridge import BridgeClient, BridgeError
+from .config import ConfigError
+from .core import (BLOCK, DEADEND, ERROR, OUTCOME_NAMES, SOLVED, Message, Msg, NodeType)
+from .lowtohigh import GridModel
+from .pddl import PlanError, domain_to_pddl, problem_to_pddl
+from .pddl.reader import load_problem_and_domain
+from .planners import PlannerError, planner
+from .sokoban import SokobanGrid
+from .transport import Client, Hub, NodeDied
+
+
+def log(name, text):
+    print("[%s] %s" % (name, text), flush=True)
+
+
+def describe_low(action):
+    """'player-01 turn left', 'player-02 advance 0.50 m'."""
+    detail = action.get("direction") or ("%.2f m" % action["distance"]
+                                         if "distance" in action else "")
+    return " ".join(filter(None, (action["robot"], action["kind"], detail)))
+
+
+def load_world(config):
+    """(domain file, domain, problem) named by GENERAL.DOMAIN / GENERAL.PROBLEM."""
+    domain_file = config.path_value("GENERAL", "DOMAIN")
+    problem_file = config.path_value("GENERAL", "PROBLEM")
+    return load_problem_and_domain(problem_file, domain_file)
+
+
+class ClientNode:
+    """Register, wait for START, serve until STOP."""
+    node_type = None
+
+    def __init__(self, config, name):
+        self.config = config
+        self.name = name
+        self.client = Client(config.get("GENERAL", "IP"), config.integer("GENERAL", "PORT"),
+                             name, self.node_type)
+
+    def log(self, text):
+        log(self.name, text)
+
+    def run(self):
+        self.client.register()
+        self.log("registered with Monitoring at %s, waiting for START" % self.client.address)
+        try:
+            while True:
+                message = self.client.receive(1.0)
+                if message is None:
+                    continue
+                if message.type == Msg.STOP:
+                    self.log("STOP")
+                    return 0
+                if message.type == Msg.START:
+                    self.log("START")
+                    continue
+                try:
+                    reply_type, content = self.handle(message)
+                except Exception as e:            # reported, never swallowed
+                    self.log("error: %s" % e)
+                    self.client.send(Msg.ERROR, xpddl.document(xpddl.error_to_xml(100, str(e))))
+                    continue
+                if reply_type is not None:
+                    self.client.send(reply_type, content)
+        finally:
+            self.client.close()
+
+    def handle(self, message):
+        raise NotImplementedError
+
+
+class DecisionSupport(ClientNode):
+    node_type = NodeType.DECISION_SUPPORT
+
+    def __init__(self, config, name):
+        super().__init__(config, name)
+        ids = [p.strip() for p in (config.get(name, "PLANNERS") or "").split(",") if p.strip()]
+        self.planners = []
+        for pid in ids:
+            cls = config.get(pid, "PLANNER_CLASS")
+            if cls is None:
+                raise ConfigError("%s: planner block %r (in %s.PLANNERS) has no PLANNER_CLASS"
+                                  % (config.path, pid, name))
+            self.planners.append((pid, planner(cls), int(config.get(pid, "PLANNER_MODE", "1")),
+                                  config.number(pid, "MAX_PLANNING_TIME", 60.0)))
+        if not self.planners:
+            self.planners = [("lama-first", planner("lama-first"), 1, 60.0)]
+        self.temp = config.path_value("GENERAL", "TEMP_DIR") or tempfile.gettempdir()
+        os.makedirs(self.temp, exist_ok=True)
+
+    def pick(self, mode):
+        for p in self.planners:
+            if p[2] == mode:
+                return p
+        return self.planners[0]
+
+    def handle(self, message):
+        if message.type not in (Msg.GETPLANINFO, Msg.REPAIRORREPLAN):
+            return None, None
+        items = xpddl.read(message.content, "request from %s" % message.sender)
+        domain = xpddl.domain_from_xml(items["domain"])
+        problem = xpddl.problem_from_xml(items["state"])
+        pid, solve, _, limit = self.pick(1 if message.type == Msg.GETPLANINFO else 2)
+        work = tempfile.mkdtemp(prefix="ds-", dir=self.temp)
+        domain_file = os.path.join(work, "domain.pddl")
+        problem_file = os.path.join(work, "problem.pddl")
+        with open(domain_file, "w") as f:
+            f.write(domain_to_pddl(domain))
+        with open(problem_file, "w") as f:
+            f.write(problem_to_pddl(problem))
+        reply = Msg.GETPLANINFO_RES if message.type == Msg.GETPLANINFO else Msg.REPAIRORREPLAN_RES
+        try:
+            result = solve(domain_file, problem_file, limit)
+        except PlannerError as e:
+            return reply, xpddl.document(xpddl.error_to_xml(12, str(e)))
+        if not result.solved:
+            self.log("%s: no plan (%s) in %.2f s" % (pid, result.status, result.seconds))
+            return reply, xpddl.document(xpddl.error_to_xml(1, "no solution: %s" % result.status))
+        self.log("%s: %d actions in %.2f s" % (pid, len(result.steps), result.seconds))
+        groups = [[s] for s in result.steps]          # the planners return sequential plans
+        return reply, xpddl.document(xpddl.plans_to_xml(domain.name, groups, planner=pid,
+                                                        time="%.3f" % result.seconds))
+
+
+class LowToHighNode(ClientNode):
+    node_type = NodeType.LOW_TO_HIGH
+
+    def __init__(self, config, name):
+        super().__init__(config, name)
+        _, self.domain, self.problem = load_world(config)
+        self.model = GridModel.from_grid(SokobanGrid.from_problem(self.problem, self.domain),
+                                         config.number("GENERAL", "CELL_SIZE", 0.5))
+
+    def handle(self, message):
+        if message.type != Msg.TRANSLATELTH:
+            return None, None
+        reports = xpddl.low_state_from_xml(xpddl.item(message.content, "state"))
+        for robot, report in reports.items():
+            s = report["sensors"]
+            if "x" in s:
+                self.model.observe(robot.lower(), s["x"], s["y"], s["yaw"])
+        state = self.model.facts(self.problem)
+        return Msg.TRANSLATELTH_RES, xpddl.document(
+            xpddl.state_to_xml(self.problem, state), xpddl.headings_to_xml(self.model.headings))
+
+
+class LowLevelPlannerNode(ClientNode):
+    node_type = NodeType.LOW_LEVEL_PLANNER
+
+    def __init__(self, config, name):
+        super().__init__(config, name)
+        self.speeds = lowlevel.Speeds(config.number("GENERAL", "ADVANCE_SPEED", 0.3),
+                                      config.number("GENERAL", "TURN_SPEED", 0.8),
+                                      config.number("GENERAL", "CELL_SIZE", 0.5))
+
+    def handle(self, message):
+        if message.type != Msg.TRANSLATEHTL:
+            return None, None
+        items = xpddl.read(message.content)
+        headings = xpddl.headings_from_xml(items["headings"])
+        if "finish" in items:
+            groups = lowlevel.finish(sorted(headings))
+        else:
+            groups = []
+            for step in xpddl.action_plan_from_xml(items["action-plan"]):
+                groups += lowlevel.expand(step, headings, self.speeds)
+        return Msg.TRANSLATEHTL_RES, xpddl.document(xpddl.low_actions_to_xml(groups))
+
+
+class Execution(ClientNode):
+    """One robot, named after its PDDL player; a client of that robot's Controller at the
+    block's IP:PORT (RF-014: on another PC, GENERAL.IP is the main PC's)."""
+    node_type = NodeType.EXECUTION
+
+    def __init__(self, config, name):
+        super().__init__(config, name)
+        self.robot = name.lower()
+        self.host = config.require(name, "IP")
+        self.port = config.integer(name, "PORT")
+        self.bridge = None
+        self.last = None
+
+    def connect(self):
+        deadline = time.monotonic() + 60
+        while True:
+            try:
+                self.bridge = BridgeClient(self.host, self.port, self.name)
+                self.log("connected to the Controller at %s:%d" % (self.host, self.port))
+                return self.bridge.initial
+            except (OSError, BridgeError) as e:
+                if time.monotonic() > deadline:
+                    raise RuntimeError("no Controller at %s:%d: %s" % (self.host, self.port, e))
+                time.sleep(0.5)
+
+    def do(self, action):
+        """One low-level action of this robot -> the bridge report."""
+        kind = action["kind"]
+        if kind == "advance":
+            return self.bridge.advance(action["distance"], action["speed"])
+        if kind == "turn":
+            return self.bridge.turn(action["direction"], action["speed"])
+        if kind == "finish":
+            return self.bridge.finish()
+        raise ValueError("unknown low-level action %r" % kind)
+
+    def report(self, report):
+        self.last = report
+        return Msg.GETSENSORS_RES, xpddl.document(xpddl.low_state_to_xml({self.robot: {
+            "ok": report.ok, "reason": report.reason, "sensors": report.sensors}}))
+
+    def handle(self, message):
+        if message.type == Msg.GETSENSORS:
+            return self.report(self.connect() if self.bridge is None else self.bridge.stand_still())
+        if message.type != Msg.EXECUTEPLAN:
+            return None, None
+        if self.bridge is None:
+            self.connect()
+        mine = [a for group in xpddl.low_actions_from_xml(xpddl.item(message.content,
+                                                                      "action-plan"))
+                for a in group if a["robot"].lower() == self.robot]
+        if not mine:
+            return self.report(self.bridge.stand_still())      # "not you: do nothing"
+        report = None
+        for action in mine:
+            self.log(describe_low(action))
+            report = self.do(action)
+        return self.report(report)
+
+
+class Monitoring:
+    """The hub and the run's driver."""
+
+    def __init__(self, config, name):
+        self.config = config
+        self.name = name
+        self.network = config.network(name)
+        self.domain_file, self.domain, self.problem = load_world(config)
+        self.compare = monitoring.comparison(config.get(name, "COMPARISON_CLASS", "standard"))
+        self.max_replans = config.integer(name, "MAX_REPLANS", 10)
+        self.reply_timeout = config.number(name, "REPLY_TIMEOUT", 300.0)
+        self.output = config.path_value("GENERAL", "OUTPUT_DIR")
+        self.hub = Hub(config.get("GENERAL", "IP"), config.integer("GENERAL", "PORT"), name)
+        self.record = monitoring.RunRecord(config.get("GENERAL", "NAME", self.problem.name),
+                                           self.domain.name, self.problem.name)
+        self.headings = {}
+
+    def log(self, text):
+        log(self.name, text)
+
+    # --- requests through the hub -----------------------------------------------------------
+    def ask(self, node_type, kind, content, reply_kind):
+        targets = self.hub.names_of(node_type)
+        for target in targets:
+            self.hub.send(target, Message(int(kind), self.name, int(NodeType.MONITORING), target,
+                                          int(node_type), content))
+        replies = {}
+        while len(replies) < len(targets):
+            m = self.hub.wait_for(lambda m: m.type == reply_kind and m.sender in targets
+                                  and m.sender not in replies, self.reply_timeout)
+            replies[m.sender] = m
+        return replies
+
+    def ask_one(self, node_type, kind, content, reply_kind):
+        return next(iter(self.ask(node_type, kind, content, reply_kind).values()))
+
+    def wait_for_network(self, timeout=None):
+        counts = lambda: {t: len(self.hub.names_of(t)) for t in self.network}
+        wanted = {t: c for t, c in self.network.items() if t != NodeType.MONITORING}
+        self.log("waiting for %s" % ", ".join("%d %s" % (c, t.name) for t, c in wanted.items()))
+        deadline = None if timeout is None else time.monotonic() + timeout
+        while any(counts()[t] < c for t, c in wanted.items()):
+            if deadline is not None and time.monotonic() > deadline:
+                raise TimeoutError("the network did not complete: %s" % counts())
+            m = self.hub.receive(0.5)
+            if m is not None and m.type == Msg.REGISTER:
+                self.log("registered %s (%s)" % (m.sender, NodeType(m.sender_type).name))
+        self.hub.broadcast(Message(int(Msg.START), self.name, int(NodeType.MONITORING)))
+
+    # --- the steps of a run ---------------------------------------------------------------------
+    def translate(self, reports):
+        reply = self.ask_one(NodeType.LOW_TO_HIGH, Msg.TRANSLATELTH,
+                             xpddl.document(xpddl.low_state_to_xml(reports)), Msg.TRANSLATELTH_RES)
+        items = xpddl.read(reply.content)
+        self.headings = xpddl.headings_from_xml(items["headings"])
+        return xpddl.state_from_xml(items["state"])
+
+    def gather(self, kind, content):
+        replies = self.ask(NodeType.EXECUTION, kind, content, Msg.GETSENSORS_RES)
+        reports = {}
+        for m in replies.values():
+            reports.update(xpddl.low_state_from_xml(xpddl.item(m.content, "state")))
+        return reports
+
+    def plan(self, state, kind):
+        t0 = time.monotonic()
+        content = xpddl.document(xpddl.state_to_xml(self.problem, state),
+                                 xpddl.domain_to_xml(self.domain))
+        reply_kind = Msg.GETPLANINFO_RES if kind == Msg.GETPLANINFO else Msg.REPAIRORREPLAN_RES
+        reply = self.ask_one(NodeType.DECISION_SUPPORT, kind, content, reply_kind)
+        seconds = time.monotonic() - t0
+        items = xpddl.read(reply.content)
+        self.record.planning_episodes.append({"type": "PLANNING" if kind == Msg.GETPLANINFO
+                                              else "REPLANNING", "time": seconds})
+        if "error" in items:
+            code, text = xpddl.error_from_xml(items["error"])
+            self.log("no plan: %s" % text)
+            return None
+        steps = xpddl.plans_from_xml(items["plans"])
+        self.log("plan (%d actions, %.2f s):" % (len(steps), seconds))
+        for i, group in enumerate(steps, 1):
+            self.log("  %3d %s" % (i, "  ".join(str(s) for s in group)))
+        return steps
+
+    def execute_step(self, group):
+        request = xpddl.document(xpddl.action_plan_to_xml(group, self.domain, self.problem),
+                                 xpddl.headings_to_xml(self.headings))
+        reply = self.ask_one(NodeType.LOW_LEVEL_PLANNER, Msg.TRANSLATEHTL, request,
+                             Msg.TRANSLATEHTL_RES)
+        low = xpddl.low_actions_from_xml(xpddl.item(reply.content, "action-plan"))
+        reports = {}
+        for lowgroup in low:
+            self.log("    low level: %s" % ", ".join(describe_low(a) for a in lowgroup))
+            self.record.low_level_moves += len(lowgroup)
+            reports.update(self.gather(Msg.EXECUTEPLAN,
+                                       xpddl.to_text(xpddl.low_actions_to_xml([lowgroup]))))
+        return reports
+
+    def run(self):
+        try:
+            self.wait_for_network()
+            outcome = self.drive()
+        except NodeDied as e:
+            self.log("stopping the run: %s" % e)
+            self.record.message = str(e)
+            outcome = ERROR
+        except (TimeoutError, RuntimeError, PlanError, xpddl.XpddlError) as e:
+            self.log("stopping the run: %s" % e)
+            self.record.message = str(e)
+            outcome = BLOCK if isinstance(e, TimeoutError) else ERROR
+        self.record.result = outcome
+        self.log("result: %s; %d actions, %d low-level moves, %d replans"
+                 % (OUTCOME_NAMES[outcome], self.record.executed_actions,
+                    self.record.low_level_moves, max(0, len(self.record.planning_episodes) - 1)))
+        self.write_results()
+        self.hub.broadcast(Message(int(Msg.STOP), self.name, int(NodeType.MONITORING)))
+        time.sleep(0.5)                       # let STOP leave before the socket closes
+        self.hub.close()
+        return 0 if outcome == SOLVED else 1
+
+    def drive(self):
+        reports = self.gather(Msg.GETSENSORS, None)
+        state = self.translate(reports)
+        self.log("initial state from the sensors: %d facts" % len(state))
+        track = monitoring.PlanTrack()
+        steps = self.plan(state, Msg.GETPLANINFO)
+        if steps is None:
+            return DEADEND
+        track.replace_remaining(steps)
+        replans = 0
+        while not self.problem.goal_holds(state):
+            if track.done:
+                steps = None
+            else:
+                group = track.current()
+                i = track.cursor + 1
+                self.log("action %d of %d: %s" % (i, len(track.steps),
+                                                  "  ".join(str(s) for s in group)))
+                expected = monitoring.apply_group(self.domain, self.problem, state, group)
+                reports = self.execute_step(group)
+                observed = self.translate(reports)
+                following = monitoring.preconditions(self.domain, self.problem,
+                                                     track.following())
+                failed = [r for r, rep in reports.items() if not rep["ok"]]
+                if not failed and self.compare(expected, observed, following):
+                    state = observed
+                    track.advance()
+                    self.record.executed_actions += len(group)
+                    continue
+                state = observed
+                missing = sorted(str(a) for a in set(expected) - set(observed))[:4]
+                extra = sorted(str(a) for a in set(observed) - set(expected))[:4]
+                self.log("    the world is not as expected%s: missing %s; unexpected %s" % (
+                    " (failed: %s)" % ", ".join(failed) if failed else "", missing, extra))
+                steps = None
+            if replans >= self.max_replans:
+                self.log("giving up after %d replans" % replans)
+                return DEADEND
+            replans += 1
+            self.log("replan %d from the observed state" % replans)
+            steps = self.plan(state, Msg.REPAIRORREPLAN)
+            if steps is None:
+                return DEADEND
+            track.replace_remaining(steps)
+        self.log("the goals hold: execution finished")
+        finish = xpddl.document(etree.Element("finish"), xpddl.headings_to_xml(self.headings))
+        reply = self.ask_one(NodeType.LOW_LEVEL_PLANNER, Msg.TRANSLATEHTL, finish,
+                             Msg.TRANSLATEHTL_RES)
+        low = xpddl.low_actions_from_xml(xpddl.item(reply.content, "action-plan"))
+        for lowgroup in low:
+            self.gather(Msg.EXECUTEPLAN, xpddl.to_text(xpddl.low_actions_to_xml([lowgroup])))
+        return SOLVED
+
+    def write_results(self):
+        if not self.output:
+            return
+        os.makedirs(self.output, exist_ok=True)
+        path = os.path.join(self.output, "results_%s.xml" % time.strftime("%H_%M_%S_%d_%m_%Y"))
+        with open(path, "wb") as f:
+            f.write(self.record.to_xml())
+        self.log("results in %s" % path)
+
+
+NODE_CLASSES = {NodeType.MONITORING: Monitoring, NodeType.DECISION_SUPPORT: DecisionSupport,
+                NodeType.EXECUTION: Execution, NodeType.LOW_TO_HIGH: LowToHighNode,
+                NodeType.LOW_LEVEL_PLANNER: LowLevelPlannerNode}

@@ -1,0 +1,110 @@
+"""All five PELEA node types as separate processes over the real transport (pelea-launch),
+with stand-in Executions that do the low-level moves exactly (test/pelea_stand_in.py)."""
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+from lxml import etree
+
+from support import DOMAINS, ROOT, free_port, wait_until
+
+TEST_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def write_config(tmp_path, problem, players, extra=None, planner="lama-first", network=None):
+    port = free_port()
+    extra = extra or {}
+    network = network or "1,%d,0,0,1,1,1,0" % len(players)
+    blocks = ['<node id="M1"><term name="TYPE" value="7"/><term name="NETWORK" value="%s"/>'
+              '<term name="COMPARISON_CLASS" value="org.pelea.languages.pddl.comparison.'
+              'StandardPDDLComparison"/></node>' % network,
+              '<node id="DS1"><term name="TYPE" value="1"/><term name="PLANNERS" value="PL"/></node>',
+              '<node id="PL"><term name="PLANNER_CLASS" value="%s"/><term name="PLANNER_MODE" '
+              'value="1"/><term name="MAX_PLANNING_TIME" value="60"/></node>' % planner,
+              '<node id="LLP"><term name="TYPE" value="5"/></node>',
+              '<node id="L2H"><term name="TYPE" value="6"/></node>']
+    for p in players:
+        terms = "".join('<term name="%s" value="%s"/>' % kv for kv in extra.get(p, {}).items())
+        blocks.append('<node id="%s"><term name="TYPE" value="2"/><term name="CLASS" '
+                      'value="pelea_stand_in.GridExecution"/>%s</node>' % (p, terms))
+    problem_path = os.path.join(DOMAINS, problem)
+    text = ('<configuration>\n  <term name="IP" value="127.0.0.1"/>\n  <term name="PORT" '
+            'value="%d"/>\n  <term name="DOMAIN" value="%s"/>\n  <term name="PROBLEM" '
+            'value="%s"/>\n  <term name="TEMP_DIR" value="%s"/>\n  <term name="OUTPUT_DIR" '
+            'value="%s"/>\n  %s\n</configuration>\n'
+            % (port, os.path.join(DOMAINS, _domain_of(problem_path)), problem_path,
+               tmp_path / "tmp", tmp_path / "out", "\n  ".join(blocks)))
+    path = tmp_path / "configuration.xml"
+    path.write_text(text)
+    return str(path)
+
+
+def _domain_of(problem_path):
+    text = open(problem_path).read()
+    return re.search(r"\(:domain\s+([\w-]+)\)", text).group(1) + ".pddl"
+
+
+def launch(config, **kwargs):
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        [TEST_DIR, os.path.join(ROOT, "src"), os.environ.get("PYTHONPATH", "")]))
+    return subprocess.Popen([os.path.join(ROOT, "scripts", "pelea-launch"), "-c", config],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env,
+                            **kwargs)
+
+
+def results(tmp_path):
+    (path,) = list((tmp_path / "out").glob("results_*.xml"))
+    e = etree.parse(str(path)).getroot().find("EXPERIMENT")
+    return {child.tag: child.text for child in e}
+
+
+@pytest.mark.parametrize("problem,players", [("experiment-2.pddl", ["PLAYER-01", "PLAYER-02"]),
+                                             ("experiment-3.pddl", ["PLAYER-01", "PLAYER-02"])])
+def test_a_full_run_reaches_the_goals(tmp_path, problem, players):
+    proc = launch(write_config(tmp_path, problem, players))
+    out, _ = proc.communicate(timeout=240)
+    assert proc.returncode == 0, out[-3000:]
+    assert "[M1] result: SOLVED" in out
+    r = results(tmp_path)
+    assert r["RESULT"] == "1" and r["REPLANING"] == "0"
+    assert int(r["EXECUTEDACTIONS"]) > 0 and int(r["LOWLEVELMOVES"]) > int(r["EXECUTEDACTIONS"])
+    # every node was registered, started, and stopped
+    for name in players + ["DS1", "LLP", "L2H"]:
+        assert "[%s] START" % name in out and "[%s] STOP" % name in out
+    assert re.search(r"low level: .*player-01 advance.*player-02 advance", out)   # push-big
+
+
+def test_an_injected_mismatch_triggers_a_replan_and_the_goals_are_still_reached(tmp_path):
+    config = write_config(tmp_path, "experiment-2.pddl", ["PLAYER-01", "PLAYER-02"],
+                          extra={"PLAYER-02": {"FAIL_ADVANCE": 2}})
+    proc = launch(config)
+    out, _ = proc.communicate(timeout=240)
+    assert proc.returncode == 0, out[-3000:]
+    assert "injected fault" in out and "the world is not as expected" in out
+    assert "replan 1 from the observed state" in out and "[M1] result: SOLVED" in out
+    assert int(results(tmp_path)["REPLANING"]) >= 1
+
+
+def test_a_node_killed_mid_run_stops_the_run_cleanly(tmp_path):
+    proc = launch(write_config(tmp_path, "experiment-3.pddl", ["PLAYER-01", "PLAYER-02"]))
+    lines = []
+    for line in proc.stdout:
+        lines.append(line)
+        if "action 3 of" in line:
+            break
+    pid = int(subprocess.check_output(["pgrep", "-f", "-n", "pelea.cli -c .* -n LLP"]).split()[0])
+    os.kill(pid, signal.SIGKILL)
+    killed = time.monotonic()
+    rest, _ = proc.communicate(timeout=60)
+    out = "".join(lines) + rest
+    assert proc.returncode != 0
+    assert "node LLP (LOW_LEVEL_PLANNER) has not been heard from" in out
+    assert "[M1] result: ERROR" in out
+    assert time.monotonic() - killed < 30
+    for name in ("DS1", "L2H", "PLAYER-01", "PLAYER-02"):
+        assert "[%s] STOP" % name in out                 # the others were told to stop
+    assert results(tmp_path)["RESULT"] == "3"

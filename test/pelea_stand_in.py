@@ -1,0 +1,51 @@
+"""A stand-in Execution for tests of PELEA without robots: it keeps its robot's odometry and
+does each low-level move exactly (an advance is 0.5 m along the heading, a turn 90 degrees),
+as a perfect robot would. FAIL_ADVANCE = k in its block makes its k-th advance not move (a
+mismatch Monitoring must notice and replan around). Loaded through the block's CLASS."""
+import math
+
+from pelea import xpddl
+from pelea.core import Msg, NodeType
+from pelea.nodes import ClientNode
+
+
+class GridExecution(ClientNode):
+    node_type = NodeType.EXECUTION
+
+    def __init__(self, config, name):
+        super().__init__(config, name)
+        self.robot = name.lower()
+        self.x = self.y = self.yaw = 0.0
+        self.advances = 0
+        self.fail_advance = config.integer(name, "FAIL_ADVANCE", 0)
+
+    def state(self, ok=True, reason=None):
+        sensors = {"x": self.x, "y": self.y, "yaw": self.yaw, "linear": 0.0, "angular": 0.0,
+                   "motors": 1, "battery": 12.5, "sonar": []}
+        return Msg.GETSENSORS_RES, xpddl.document(xpddl.low_state_to_xml(
+            {self.robot: {"ok": ok, "reason": reason, "sensors": sensors}}))
+
+    def handle(self, message):
+        if message.type == Msg.GETSENSORS:
+            return self.state()
+        if message.type != Msg.EXECUTEPLAN:
+            return None, None
+        ok = True
+        for group in xpddl.low_actions_from_xml(xpddl.item(message.content, "action-plan")):
+            for action in group:
+                if action["robot"].lower() != self.robot:
+                    continue
+                if action["kind"] == "turn":
+                    self.yaw += math.pi / 2 if action["direction"] == "left" else -math.pi / 2
+                    self.yaw = math.atan2(math.sin(self.yaw), math.cos(self.yaw))
+                elif action["kind"] == "advance":
+                    self.advances += 1
+                    if self.advances == self.fail_advance:
+                        self.log("injected fault: advance %d does not move" % self.advances)
+                        ok = False
+                        continue
+                    self.x += action["distance"] * math.cos(self.yaw)
+                    self.y += action["distance"] * math.sin(self.yaw)
+                self.log("%s -> x %.2f y %.2f yaw %.0f" % (action["kind"], self.x, self.y,
+                                                           math.degrees(self.yaw)))
+        return self.state(ok, None if ok else "stalled")
