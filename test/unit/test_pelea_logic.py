@@ -1,0 +1,140 @@
+"""LowToHigh, the Low-level planner and Monitoring's logic, pure."""
+import math
+import os
+
+import pytest
+
+from pelea import lowlevel, monitoring
+from pelea.lowtohigh import GridModel, heading_of
+from pelea.pddl import Atom, Step, load_domain, load_problem
+from pelea.sokoban import SokobanGrid, read_map
+from support import DOMAINS
+
+TWO = os.path.join(DOMAINS, "sokoban-twoplayer.pddl")
+
+
+@pytest.fixture(scope="module")
+def experiment_3():
+    domain = load_domain(TWO)
+    problem = load_problem(os.path.join(DOMAINS, "experiment-3.pddl"), domain)
+    return domain, problem
+
+
+# --- Low-level planner --------------------------------------------------------------------
+
+@pytest.mark.parametrize("heading", lowlevel.ORDER)
+@pytest.mark.parametrize("direction", lowlevel.ORDER)
+def test_every_heading_and_direction(heading, direction):
+    headings = {"player-01": heading}
+    groups = lowlevel.expand(Step("move", ("player-01", "a", "b", direction)), headings)
+    turns = [g[0]["direction"] for g in groups[:-1]]
+    yaw = lowlevel.ORDER.index(heading)
+    for t in turns:
+        yaw += 1 if t == "left" else -1
+    assert lowlevel.ORDER[yaw % 4] == direction          # the turns face the direction
+    assert len(turns) == {0: 0, 1: 1, 2: 2, 3: 1}[(lowlevel.ORDER.index(direction) -
+                                                   lowlevel.ORDER.index(heading)) % 4]
+    assert groups[-1] == [{"robot": "player-01", "kind": "advance", "distance": 0.5,
+                           "speed": 0.3}]
+    assert headings["player-01"] == direction
+
+
+def test_push_big_turns_each_robot_then_one_simultaneous_advance():
+    headings = {"player-01": "dir-right", "player-02": "dir-left"}
+    step = Step("push-big-to-goal", ("player-01", "player-02", "big-01", "pos-7-2", "pos-8-2",
+                                     "pos-7-3", "pos-8-3", "pos-7-4", "pos-8-4", "dir-down",
+                                     "dir-right"))
+    groups = lowlevel.expand(step, headings, lowlevel.Speeds(0.2, 0.5, 0.5))
+    assert groups[0] == [{"robot": "player-01", "kind": "turn", "direction": "right",
+                          "speed": 0.5},
+                         {"robot": "player-02", "kind": "turn", "direction": "left",
+                          "speed": 0.5}]
+    assert [a["robot"] for a in groups[-1]] == ["player-01", "player-02"]
+    assert all(a["kind"] == "advance" for a in groups[-1]) and len(groups) == 2
+    assert headings == {"player-01": "dir-down", "player-02": "dir-down"}
+    assert lowlevel.finish(["player-01", "player-02"]) == [[
+        {"robot": "player-01", "kind": "finish"}, {"robot": "player-02", "kind": "finish"}]]
+
+
+# --- LowToHigh ----------------------------------------------------------------------------
+
+def test_robot_cells_from_odometry_and_pushed_boxes(experiment_3):
+    domain, problem = experiment_3
+    model = GridModel.from_grid(SokobanGrid.from_problem(problem, domain))
+    # player-01 starts at pos-6-3 facing +x; its odometry runs in its own frame
+    model.observe("player-01", -0.49, 0.01, math.pi)      # one cell to the -x: pos-5-3
+    assert model.robots["player-01"] == (5, 3) and model.headings["player-01"] == "dir-left"
+    assert model.stones["stone-01"] == (4, 3)             # it was on pos-5-3: pushed on
+    model.observe("player-01", -0.74, 0.0, math.pi)       # still within pos-5-3 (rounding)
+    assert model.robots["player-01"] == (5, 3)
+    model.observe("player-01", -1.02, 0.0, math.pi)
+    assert model.stones["stone-01"] == (3, 3)
+    facts = model.facts(problem)
+    assert Atom("at", ("player-01", "pos-4-3")) in facts
+    assert Atom("at", ("stone-01", "pos-3-3")) in facts
+    assert Atom("clear", ("pos-6-3",)) in facts and Atom("clear", ("pos-3-3",)) not in facts
+    assert Atom("move-dir", ("pos-2-3", "pos-3-3", "dir-right")) in facts      # static facts
+
+
+def test_a_big_box_moves_whole_and_reaches_its_goal(experiment_3):
+    domain, problem = experiment_3
+    model = GridModel.from_grid(SokobanGrid.from_problem(problem, domain))
+    # walk both robots to the cells above the big box (player-01 to pos-7-2, player-02 to 8-2)
+    model.robots.update({"player-01": (7, 2), "player-02": (8, 2)})
+    model.starts.update({"player-01": (3.0, -0.5), "player-02": (3.5, -0.5)})
+    model.observe("player-01", 0.0, -0.5, -math.pi / 2)    # down into pos-7-3
+    model.observe("player-02", 0.0, -0.5, -math.pi / 2)    # down into pos-8-3
+    assert model.bigs["big-01"] == ((7, 4), (8, 4))
+    facts = model.facts(problem)
+    assert Atom("big-at-goal", ("big-01",)) in facts
+    assert Atom("at", ("player-02", "pos-8-3")) in facts
+
+
+def test_heading_of_yaw():
+    assert [heading_of(math.radians(a)) for a in (3, 88, 179, -92, -179)] == [
+        "dir-right", "dir-up", "dir-left", "dir-down", "dir-left"]
+
+
+# --- Monitoring ---------------------------------------------------------------------------
+
+def test_comparisons():
+    expected = {Atom("at", ("p", "a")), Atom("clear", ("b",))}
+    assert monitoring.standard(expected, {Atom("at", ("p", "a"))})          # missing: fine
+    assert not monitoring.standard(expected, expected | {Atom("at", ("s", "c"))})   # extra
+    assert not monitoring.strict(expected, {Atom("at", ("p", "a"))})
+    assert monitoring.strict(expected, set(expected))
+    from pelea.pddl import Literal
+    pre = (Literal(Atom("clear", ("b",))), Literal(Atom("at", ("s", "b")), False))
+    assert monitoring.effects(set(), expected, pre)
+    assert not monitoring.effects(set(), {Atom("at", ("s", "b"))}, pre)
+    assert monitoring.comparison("org.pelea.languages.pddl.comparison.StrictPDDLComparison") \
+        is monitoring.strict
+    with pytest.raises(ValueError):
+        monitoring.comparison("fuzzy")
+
+
+def test_parallel_group_applies_every_action():
+    domain = load_domain(TWO)
+    problem = load_problem(os.path.join(DOMAINS, "experiment-2.pddl"), domain)
+    group = [Step("move", ("player-01", "pos-2-2", "pos-3-2", "dir-right")),
+             Step("move", ("player-02", "pos-8-2", "pos-7-2", "dir-left"))]
+    after = monitoring.apply_group(domain, problem, frozenset(problem.init), group)
+    # both predictions survive (LPELEA applied them one by one and kept only the last)
+    assert {Atom("at", ("player-01", "pos-3-2")), Atom("at", ("player-02", "pos-7-2")),
+            Atom("clear", ("pos-2-2",)), Atom("clear", ("pos-8-2",))} <= after
+    assert Atom("at", ("player-01", "pos-2-2")) not in after
+    assert Atom("clear", ("pos-3-2",)) not in after and Atom("clear", ("pos-7-2",)) not in after
+    pre = monitoring.preconditions(domain, problem, group)
+    assert len(pre) == 6
+
+
+def test_plan_track_keeps_the_executed_prefix():
+    track = monitoring.PlanTrack()
+    a, b, c, d = ([Step(x, ())] for x in "abcd")
+    track.replace_remaining([a, b, c])
+    track.advance()
+    assert track.current() == b and track.following() == c
+    track.replace_remaining([d])
+    assert track.steps == [a, d] and track.cursor == 1 and not track.done
+    track.advance()
+    assert track.done and track.following() == []
