@@ -108,3 +108,14 @@ def test_a_node_killed_mid_run_stops_the_run_cleanly(tmp_path):
     for name in ("DS1", "L2H", "PLAYER-01", "PLAYER-02"):
         assert "[%s] STOP" % name in out                 # the others were told to stop
     assert results(tmp_path)["RESULT"] == "3"
+
+
+def test_the_command_line_checks_type_and_mode(tmp_path):
+    config = write_config(tmp_path, "experiment-2.pddl", ["PLAYER-01", "PLAYER-02"])
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([TEST_DIR, os.path.join(ROOT, "src")]))
+    for args, words in ((["-n", "LLP", "-t", "6", "-m", "2"], "LLP is of type 5"),
+                        (["-n", "M1", "-t", "7", "-m", "2"], "runs as server (-m 1)"),
+                        (["-n", "NOBODY", "-t", "2", "-m", "2"], "no node block with id")):
+        run = subprocess.run([os.path.join(ROOT, "scripts", "pelea"), "-c", config] + args,
+                             capture_output=True, text=True, env=env, timeout=60)
+        assert run.returncode == 2 and words in run.stderr, run.stderr

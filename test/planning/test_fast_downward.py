@@ -44,3 +44,25 @@ def test_planner_input_error_is_raised(tmp_path):
                     " (:init) (:goal (clear x)))")
     with pytest.raises(fast_downward.PlannerError, match="Fast Downward failed"):
         fast_downward.solve(os.path.join(DOMAINS, "sokoban-sequential.pddl"), str(path))
+
+
+@pytest.mark.parametrize("problem_name,domain_name", EXPERIMENTS)
+def test_symk_finds_optimal_plans_that_reach_the_goal(problem_name, domain_name):
+    from pelea.planners import planner
+    domain_file = os.path.join(DOMAINS, domain_name + ".pddl")
+    problem_file = os.path.join(DOMAINS, problem_name + ".pddl")
+    optimal = planner("symk")(domain_file, problem_file, 120)
+    satisficing = planner("lama-first")(domain_file, problem_file, 120)
+    assert optimal.solved, optimal.output[-2000:]
+    domain = load_domain(domain_file)
+    problem = load_problem(problem_file, domain)
+    assert problem.goal_holds(validate(domain, problem, optimal.steps))
+    assert len(optimal.steps) <= len(satisficing.steps)        # never longer than LAMA's
+
+
+def test_metric_ff_without_a_binary_says_so(monkeypatch):
+    from pelea.planners import PlannerError, planner
+    monkeypatch.setenv("PATH", "/nonexistent")
+    monkeypatch.delenv("P3DX_FF", raising=False)
+    with pytest.raises(PlannerError, match="needs an 'ff' binary"):
+        planner("org.pelea.planners.MetricFF")("d.pddl", "p.pddl", 10)
