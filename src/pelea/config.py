@@ -138,6 +138,10 @@ def load(path):
     for key in REQUIRED_GENERAL:
         config.require("GENERAL", key)
     config.integer("GENERAL", "PORT")
+    if config.flag("GENERAL", "TEMPORAL"):
+        raise ConfigError("%s: GENERAL.TEMPORAL = %r: temporal PDDL is not supported (the "
+                          "Sokoban domains are classical)" % (config.where("GENERAL", "TEMPORAL"),
+                                                              config.get("GENERAL", "TEMPORAL")))
     for node in config.nodes:
         config.node_type(node)
     for path_key in ("DOMAIN", "PROBLEM"):

@@ -257,6 +257,7 @@ class Monitoring:
         self.record = monitoring.RunRecord(config.get("GENERAL", "NAME", self.problem.name),
                                            self.domain.name, self.problem.name)
         self.headings = {}
+        self.debug = config.flag("GENERAL", "DEBUG")
 
     def log(self, text):
         log(self.name, text)
@@ -264,6 +265,9 @@ class Monitoring:
     # --- requests through the hub -----------------------------------------------------------
     def ask(self, node_type, kind, content, reply_kind):
         targets = self.hub.names_of(node_type)
+        if self.debug:
+            self.log("-> %s to %s (%d bytes)" % (Msg(kind).name, ", ".join(targets),
+                                                 len(content or "")))
         for target in targets:
             self.hub.send(target, Message(int(kind), self.name, int(NodeType.MONITORING), target,
                                           int(node_type), content))
@@ -272,6 +276,8 @@ class Monitoring:
             m = self.hub.wait_for(lambda m: m.type == reply_kind and m.sender in targets
                                   and m.sender not in replies, self.reply_timeout)
             replies[m.sender] = m
+            if self.debug:
+                self.log("<- %s (%d bytes)" % (m.describe(), len(m.content or "")))
         return replies
 
     def ask_one(self, node_type, kind, content, reply_kind):

@@ -46,6 +46,8 @@ def test_lpelea_rules(tmp_path):
      "needs name and value"),
     (lambda t: t.replace(' id="M1"', ""), "a block needs an id"),
     (lambda t: '<!DOCTYPE c [<!ENTITY x "y">]>' + t, "DOCTYPE"),
+    (lambda t: t.replace("<anything", '<term name="TEMPORAL" value="YES"/><anything'),
+     "temporal PDDL is not supported"),
 ])
 def test_bad_configurations_are_named(tmp_path, change, words):
     with pytest.raises(ConfigError) as info:

@@ -70,7 +70,7 @@ def test_one_robot_pushes_a_stone():
     run(world, 2.0, {"player-01": (0.25, 0.0)})
     run(world, 1.5, {"player-01": (0.0, 0.0)})
     assert world.box_cells()["stone-01"] == ((4, 2),)
-    assert stone.x - robot.x == pytest.approx(0.22 + 0.23)      # still in contact
+    assert stone.x - robot.x == pytest.approx(0.5)       # riding a cell ahead: still in contact
     assert not robot.left_stall
 
 

@@ -4,10 +4,11 @@ World frame ("map"): cell (C, R) has its centre at x = (C-1)*cell, y = -(R-1)*ce
 1,1 is at the origin, columns run along +x and rows (drawn downwards) along -y, z up (REP 103).
 Each robot starts at the centre of its start cell facing +x (dir-right), as LowToHigh assumes.
 
-Robots are discs (radius body_radius); walls are the grid's wall cells plus everything
-outside the map; stones are squares and big boxes 2x1 rectangles, slightly smaller than their
-cells. A robot that drives into a box pushes it along the axis of its motion when the box has
-room; a big box moves only when at least two robots push it the same way at the same time,
+Robots are discs (radius BODY_RADIUS) with a front plate that reaches PUSH_REACH ahead; walls
+are the grid's wall cells plus everything outside the map; stones are squares and big boxes
+2x1 rectangles, slightly smaller than their cells. A robot that drives into a box pushes it
+with its front plate along the axis of its motion when the box has room (so a box pushed from
+one cell centre to the next ends on its cell centre); a big box moves only when at least two robots push it the same way at the same time,
 from different cells. Blocked robots stall: their wheels stop and the stall flags are set.
 Each robot keeps two poses: the true one, and its own odometry (the integral of its wheel
 motion, with optional noise and drift); wheel slip makes the two differ.
@@ -22,6 +23,8 @@ from pelea.sokoban import SokobanGrid, cell_at, cell_centre
 CELL = 0.5
 BODY_RADIUS = 0.22       # m: a P3-DX is 0.425 m wide; its disc must fit a 0.5 m corridor
 STONE_HALF = 0.23        # m: boxes are nearly a cell
+PUSH_REACH = CELL - STONE_HALF       # m: the robot's front plate, ahead of its centre; a box
+                                     # pushed from a cell centre ends on the next cell centre
 _EPS = 1e-9
 
 
@@ -236,18 +239,9 @@ class World:
         for name, (nx, ny, _) in proposals.items():
             robot = self.robots[name]
             for box in self.boxes.values():
-                if not _disc_hits_rect(nx, ny, BODY_RADIUS, box.rect()):
-                    continue
-                dx, dy = nx - robot.x, ny - robot.y
-                if abs(dx) < _EPS and abs(dy) < _EPS:
-                    continue
-                axis = 0 if abs(dx) >= abs(dy) else 1
-                sign = 1 if (dx if axis == 0 else dy) > 0 else -1
-                # how far the box must move along the axis for the disc to clear it
-                centre = nx if axis == 0 else ny
-                face = (box.x - sign * box.half_x) if axis == 0 else (box.y - sign * box.half_y)
-                needed = max(0.0, sign * (centre + sign * BODY_RADIUS - face))
-                contacts[name] = (box.name, axis, sign, needed)
+                contact = self._push_contact(robot, nx, ny, box)
+                if contact is not None:
+                    contacts[name] = (box.name,) + contact
         moves = {}
         blocked = set()
         by_box = {}
@@ -279,6 +273,24 @@ class World:
             box.y += dy
         return {"blocked": blocked, "contacts": {r: c[0] for r, c in contacts.items()}}
 
+    def _push_contact(self, robot, nx, ny, box):
+        """(axis, sign, needed) if moving the robot to (nx, ny) pushes the box with its front:
+        the box lies ahead along the motion's main axis, and the front plate (PUSH_REACH
+        ahead of the centre) would pass the box's near face by needed metres."""
+        dx, dy = nx - robot.x, ny - robot.y
+        if abs(dx) < _EPS and abs(dy) < _EPS:
+            return None
+        axis = 0 if abs(dx) >= abs(dy) else 1
+        sign = 1 if (dx if axis == 0 else dy) > 0 else -1
+        along, cross = (nx, ny) if axis == 0 else (ny, nx)
+        box_along, box_cross = (box.x, box.y) if axis == 0 else (box.y, box.x)
+        half_along, half_cross = (box.half_x, box.half_y) if axis == 0 else (box.half_y,
+                                                                                box.half_x)
+        if sign * (box_along - along) <= 0 or abs(box_cross - cross) >= half_cross:
+            return None                          # not in front of the robot
+        needed = sign * (along + sign * PUSH_REACH - (box_along - sign * half_along))
+        return (axis, sign, needed) if needed > _EPS else None
+
     def _box_can_move(self, box, dx, dy, pushers, proposals):
         rect = box.rect(dx, dy)
         if self._rect_hits_wall(rect):
@@ -299,7 +311,8 @@ class World:
         if any(math.hypot(x - o.x, y - o.y) < 2 * BODY_RADIUS - _EPS
                for o in self.robots.values() if o is not robot):
             return True
-        return any(_disc_hits_rect(x, y, BODY_RADIUS, b.rect()) for b in self.boxes.values())
+        return any(_disc_hits_rect(x, y, BODY_RADIUS, b.rect()) or
+                   self._push_contact(robot, x, y, b) is not None for b in self.boxes.values())
 
     def _move(self, robot, proposal, pushes, dt):
         nx, ny, nth = proposal
