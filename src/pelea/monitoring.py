@@ -91,6 +91,7 @@ class RunRecord:
     problem: str
     started: float = field(default_factory=time.time)
     executed_actions: int = 0
+    pushes: int = 0
     planning_episodes: List[dict] = field(default_factory=list)
     low_level_moves: int = 0
     result: Optional[int] = None
@@ -103,7 +104,7 @@ class RunRecord:
         values = [("NAME", self.name), ("DATE", time.strftime("%Y-%m-%d %H:%M:%S",
                                                              time.localtime(self.started))),
                   ("DOMAIN", self.domain), ("PROBLEM", self.problem),
-                  ("EXECUTEDACTIONS", self.executed_actions),
+                  ("EXECUTEDACTIONS", self.executed_actions), ("PUSHES", self.pushes),
                   ("REPLANING", max(0, len(self.planning_episodes) - 1)),
                   ("LOWLEVELMOVES", self.low_level_moves),
                   ("RESULT", self.result), ("RESULTNAME", OUTCOME_NAMES.get(self.result, "")),

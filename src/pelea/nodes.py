@@ -358,8 +358,8 @@ class Monitoring:
             self.record.message = str(e)
             outcome = BLOCK if isinstance(e, TimeoutError) else ERROR
         self.record.result = outcome
-        self.log("result: %s; %d actions, %d low-level moves, %d replans"
-                 % (OUTCOME_NAMES[outcome], self.record.executed_actions,
+        self.log("result: %s; %d actions (%d pushes), %d low-level moves, %d replans"
+                 % (OUTCOME_NAMES[outcome], self.record.executed_actions, self.record.pushes,
                     self.record.low_level_moves, max(0, len(self.record.planning_episodes) - 1)))
         self.write_results()
         self.hub.broadcast(Message(int(Msg.STOP), self.name, int(NodeType.MONITORING)))
@@ -395,6 +395,7 @@ class Monitoring:
                     state = observed
                     track.advance()
                     self.record.executed_actions += len(group)
+                    self.record.pushes += sum(s.action.startswith("push") for s in group)
                     continue
                 state = observed
                 missing = sorted(str(a) for a in set(expected) - set(observed))[:4]

@@ -1,0 +1,225 @@
+"""One command per experiment: the simulator from a problem, one robot stack per player, the
+PELEA nodes, the bridges connected, no interaction (RF-002); exit 0 when the goals hold in the
+simulator's ground truth, non-zero with the reason otherwise.
+
+  p3dx-experiment domains/experiment-3.pddl [--rviz] [--planner symk]
+
+The pure parts (the PELEA configuration, the launch file, judging the ground truth) are
+functions here; main() runs them.
+"""
+import argparse
+import os
+import re
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+
+from pelea.pddl.reader import load_problem_and_domain
+from pelea.sokoban import SokobanGrid, location_name
+from p3dx_sokoban.names import ros_name
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def pelea_config(domain_file, problem_file, players, hub_port, bridge_ports, work,
+                 planner="lama-first", controller_host="127.0.0.1", hub_host="127.0.0.1",
+                 advance_speed=0.3, turn_speed=0.8):
+    """The configuration.xml for a run (one Execution per player)."""
+    executions = "".join(
+        '  <node id="%s"><term name="TYPE" value="2"/><term name="IP" value="%s"/>'
+        '<term name="PORT" value="%d"/></node>\n' % (p.upper(), controller_host, bridge_ports[p])
+        for p in players)
+    network = "1,%d,0,0,1,1,1,0" % len(players)
+    return """<configuration>
+  <term name="NAME" value="{name}"/>
+  <term name="IP" value="{hub_host}"/>
+  <term name="PORT" value="{hub_port}"/>
+  <term name="DOMAIN" value="{domain}"/>
+  <term name="PROBLEM" value="{problem}"/>
+  <term name="TEMP_DIR" value="{work}/tmp/"/>
+  <term name="OUTPUT_DIR" value="{work}/results/"/>
+  <term name="CELL_SIZE" value="0.5"/>
+  <term name="ADVANCE_SPEED" value="{advance}"/>
+  <term name="TURN_SPEED" value="{turn}"/>
+  <node id="M1"><term name="TYPE" value="7"/><term name="NETWORK" value="{network}"/>
+    <term name="COMPARISON_CLASS" value="standard"/></node>
+  <node id="DS1"><term name="TYPE" value="1"/><term name="PLANNERS" value="PLANNER"/></node>
+  <node id="PLANNER"><term name="PLANNER_CLASS" value="{planner}"/>
+    <term name="PLANNER_MODE" value="1"/><term name="MAX_PLANNING_TIME" value="120"/></node>
+  <node id="LLP"><term name="TYPE" value="5"/></node>
+  <node id="L2H"><term name="TYPE" value="6"/></node>
+{executions}</configuration>
+""".format(name=os.path.basename(problem_file)[:-5], hub_host=hub_host, hub_port=hub_port,
+           domain=domain_file, problem=problem_file, work=work, advance=advance_speed,
+           turn=turn_speed, network=network, planner=planner, executions=executions)
+
+
+def launch_file(problem_file, players, bridge_ports, pty_dir, rviz=False, sim_args=None):
+    """A roslaunch file with the simulator, one robot stack per player and the map frames."""
+    sim_params = "".join('<param name="%s" value="%s"/>' % kv for kv in (sim_args or {}).items())
+    robots = "".join(
+        '  <include file="$(find p3dx_sokoban)/launch/robot.launch">'
+        '<arg name="robot" value="{r}"/><arg name="port" value="{pty}/{r}"/>'
+        '<arg name="bridge_port" value="{port}"/><arg name="bind_address" value="127.0.0.1"/>'
+        '</include>\n'.format(r=ros_name(p), pty=pty_dir, port=bridge_ports[p]) for p in players)
+    return """<launch>
+  <node pkg="p3dx_sokoban" type="p3dx_sim" name="p3dx_sim" output="log" required="true">
+    <param name="problem" value="{problem}"/><param name="pty_dir" value="{pty}"/>{sim}
+  </node>
+{robots}  <include file="$(find p3dx_sokoban)/launch/rviz.launch">
+    <arg name="problem" value="{problem}"/><arg name="rviz" value="{rviz}"/>
+  </include>
+</launch>
+""".format(problem=problem_file, pty=pty_dir, sim=sim_params, robots=robots,
+           rviz="true" if rviz else "false")
+
+
+def judge(problem, grid, truth):
+    """Rows (kind, name, final cells, target, ok) for every box and robot, and whether every
+    goal of the problem holds in the ground truth (truth: name -> list of (column, row))."""
+    rows, ok = [], True
+    goals = {lit.atom.args[0]: lit.atom.predicate for lit in problem.goal if lit.positive}
+    for name, _ in grid.stones + grid.bigs:
+        cells = truth.get(name, [])
+        on_goal = bool(cells) and all(tuple(c) in grid.goals for c in cells)
+        wanted = name in goals
+        rows.append(("box", name, cells, "goal" if wanted else "-", on_goal or not wanted))
+        ok = ok and (on_goal or not wanted)
+    for name, _ in grid.players:
+        rows.append(("robot", name, truth.get(name, []), "-", True))
+    return rows, ok
+
+
+def _cells(cells):
+    return "+".join(location_name(tuple(c)) for c in cells) or "?"
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="p3dx-experiment", description=__doc__.split("\n")[0])
+    parser.add_argument("problem", nargs="?",
+                        default=os.path.join(ROOT, "domains", "experiment-3.pddl"))
+    parser.add_argument("--domain", help="default: found next to the problem")
+    parser.add_argument("--rviz", action="store_true", help="open the rviz view")
+    parser.add_argument("--planner", default="lama-first", help="lama-first, symk, metric-ff")
+    parser.add_argument("--timeout", type=float, default=900.0, help="s for the whole run")
+    parser.add_argument("--sim", action="append", default=[], metavar="PARAM=VALUE",
+                        help="a simulator parameter (e.g. odom_noise=0.01), repeatable")
+    parser.add_argument("--keep", action="store_true", help="keep the work folder")
+    args = parser.parse_args(argv)
+    started = time.monotonic()
+    problem_file = os.path.abspath(args.problem)
+    domain_file, domain, problem = load_problem_and_domain(problem_file, args.domain)
+    grid = SokobanGrid.from_problem(problem, domain)
+    players = [n for n, _ in grid.players]
+    work = tempfile.mkdtemp(prefix="p3dx-experiment-")
+    bridge_ports = {p: free_port() for p in players}
+    hub_port = free_port()
+    sim_args = dict(kv.split("=", 1) for kv in args.sim)
+    with open(os.path.join(work, "experiment.launch"), "w") as f:
+        f.write(launch_file(problem_file, players, bridge_ports, os.path.join(work, "pty"),
+                            args.rviz, sim_args))
+    config_path = os.path.join(work, "configuration.xml")
+    with open(config_path, "w") as f:
+        f.write(pelea_config(os.path.abspath(domain_file), problem_file, players, hub_port,
+                             bridge_ports, work, args.planner))
+    print("[experiment] %s: %d robots (%s); work folder %s" % (
+        problem.name, len(players), ", ".join(players), work), flush=True)
+
+    import rosgraph
+    master_uri = os.environ.get("ROS_MASTER_URI", "")
+    own_master = not rosgraph.is_master_online(master_uri) if master_uri else True
+    env = dict(os.environ)
+    if own_master:
+        port = free_port()
+        env["ROS_MASTER_URI"] = os.environ["ROS_MASTER_URI"] = "http://127.0.0.1:%d" % port
+        env.setdefault("ROS_IP", "127.0.0.1")
+        os.environ.setdefault("ROS_IP", "127.0.0.1")
+    roslaunch = subprocess.Popen(
+        ["roslaunch"] + (["-p", env["ROS_MASTER_URI"].rsplit(":", 1)[1]] if own_master else [])
+        + [os.path.join(work, "experiment.launch")], stdin=subprocess.DEVNULL,
+        stdout=open(os.path.join(work, "ros.log"), "w"), stderr=subprocess.STDOUT, env=env,
+        start_new_session=True)
+    reason = None
+    try:
+        import rospy
+        from p3dx_sokoban.msg import GroundTruth
+        from std_msgs.msg import String
+        deadline = time.monotonic() + 60
+        while not rosgraph.is_master_online(os.environ["ROS_MASTER_URI"]):
+            if time.monotonic() > deadline or roslaunch.poll() is not None:
+                raise RuntimeError("the ROS side did not start (see %s/ros.log)" % work)
+            time.sleep(0.2)
+        rospy.init_node("experiment", anonymous=True, disable_signals=True)
+        truth = {}
+        states = {}
+        lock = threading.Lock()
+
+        def on_truth(msg):
+            with lock:
+                for o in list(msg.robots) + list(msg.boxes):
+                    truth[o.name] = list(zip(o.columns, o.rows))
+
+        rospy.Subscriber("/sim/ground_truth", GroundTruth, on_truth)
+        for p in players:
+            rospy.Subscriber("/%s/bridge_state" % ros_name(p), String,
+                             lambda m, p=p: states.__setitem__(p, m.data))
+        deadline = time.monotonic() + 90
+        while not all("listening" in states.get(p, "") for p in players):
+            if time.monotonic() > deadline or roslaunch.poll() is not None:
+                raise RuntimeError("the robot stacks did not come up: %s (see %s/ros.log)"
+                                   % (states, work))
+            time.sleep(0.2)
+        print("[experiment] simulator and %d robot stacks up; starting PELEA" % len(players),
+              flush=True)
+        pelea = subprocess.Popen([sys.executable, "-m", "pelea.launcher", "-c", config_path],
+                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                                 env=env)
+        summary_lines = []
+        for line in pelea.stdout:
+            sys.stdout.write(line)
+            sys.stdout.flush()
+            if line.startswith("[M1] result:"):
+                summary_lines.append(line.strip())
+        code = pelea.wait(args.timeout)
+        time.sleep(0.5)                                  # one more ground-truth message
+        with lock:
+            final = dict(truth)
+        rows, ok = judge(problem, grid, final)
+        print("\n== summary: %s" % problem.name)
+        for line in summary_lines:
+            print("  PELEA: %s" % line.split("result: ", 1)[1])
+        results = [f for f in os.listdir(os.path.join(work, "results"))] \
+            if os.path.isdir(os.path.join(work, "results")) else []
+        for kind, name, cells, target, good in rows:
+            print("  %-5s %-10s %-22s %-5s %s" % (kind, name, _cells(cells), target,
+                                                  "ok" if good else "NOT ON ITS GOAL"))
+        print("  wall time %.1f s; results %s" % (time.monotonic() - started,
+                                                   ", ".join(os.path.join(work, "results", r)
+                                                             for r in results) or "none"))
+        if code != 0:
+            reason = "PELEA did not solve the problem (exit %d)" % code
+        elif not ok:
+            reason = "PELEA says solved, but the ground truth has boxes off their goals"
+    except RuntimeError as e:
+        reason = str(e)
+    finally:
+        os.killpg(roslaunch.pid, signal.SIGINT)
+        try:
+            roslaunch.wait(30)
+        except subprocess.TimeoutExpired:
+            os.killpg(roslaunch.pid, signal.SIGKILL)
+    if reason:
+        print("== NOT SOLVED: %s" % reason)
+        return 1
+    print("== SOLVED: every goal holds in the simulator's ground truth")
+    return 0
