@@ -8,6 +8,8 @@ The pure parts (the PELEA configuration, the launch file, judging the ground tru
 functions here; main() runs them.
 """
 import argparse
+import json
+import math
 import os
 import re
 import signal
@@ -19,7 +21,7 @@ import threading
 import time
 
 from pelea.pddl.reader import load_problem_and_domain
-from pelea.sokoban import SokobanGrid, location_name
+from pelea.sokoban import SokobanGrid, cell_centre, location_name
 from p3dx_sokoban.names import ros_name
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -84,19 +86,31 @@ def launch_file(problem_file, players, bridge_ports, pty_dir, rviz=False, sim_ar
            rviz="true" if rviz else "false")
 
 
-def judge(problem, grid, truth):
-    """Rows (kind, name, final cells, target, ok) for every box and robot, and whether every
-    goal of the problem holds in the ground truth (truth: name -> list of (column, row))."""
+def position_error(cells, pose, size=0.5):
+    """How far an object's centre is from the centre of its cell(s), m."""
+    if not cells or pose is None:
+        return None
+    xs, ys = zip(*(cell_centre(tuple(c), size) for c in cells))
+    return math.hypot(pose[0] - sum(xs) / len(xs), pose[1] - sum(ys) / len(ys))
+
+
+def judge(problem, grid, truth, poses=None):
+    """Rows (kind, name, final cells, target, ok, position error) for every box and robot, and
+    whether every goal of the problem holds in the ground truth (truth: name -> list of
+    (column, row); poses: name -> (x, y) in the map frame)."""
+    poses = poses or {}
     rows, ok = [], True
     goals = {lit.atom.args[0]: lit.atom.predicate for lit in problem.goal if lit.positive}
     for name, _ in grid.stones + grid.bigs:
         cells = truth.get(name, [])
         on_goal = bool(cells) and all(tuple(c) in grid.goals for c in cells)
         wanted = name in goals
-        rows.append(("box", name, cells, "goal" if wanted else "-", on_goal or not wanted))
+        rows.append(("box", name, cells, "goal" if wanted else "-", on_goal or not wanted,
+                     position_error(cells, poses.get(name))))
         ok = ok and (on_goal or not wanted)
     for name, _ in grid.players:
-        rows.append(("robot", name, truth.get(name, []), "-", True))
+        cells = truth.get(name, [])
+        rows.append(("robot", name, cells, "-", True, position_error(cells, poses.get(name))))
     return rows, ok
 
 
@@ -114,7 +128,7 @@ def main(argv=None):
     parser.add_argument("--timeout", type=float, default=900.0, help="s for the whole run")
     parser.add_argument("--sim", action="append", default=[], metavar="PARAM=VALUE",
                         help="a simulator parameter (e.g. odom_noise=0.01), repeatable")
-    parser.add_argument("--keep", action="store_true", help="keep the work folder")
+    parser.add_argument("--summary", help="also write the summary as JSON to this file")
     args = parser.parse_args(argv)
     started = time.monotonic()
     problem_file = os.path.abspath(args.problem)
@@ -160,7 +174,7 @@ def main(argv=None):
                 raise RuntimeError("the ROS side did not start (see %s/ros.log)" % work)
             time.sleep(0.2)
         rospy.init_node("experiment", anonymous=True, disable_signals=True)
-        truth = {}
+        truth, poses = {}, {}
         states = {}
         lock = threading.Lock()
 
@@ -168,6 +182,7 @@ def main(argv=None):
             with lock:
                 for o in list(msg.robots) + list(msg.boxes):
                     truth[o.name] = list(zip(o.columns, o.rows))
+                    poses[o.name] = (o.pose.x, o.pose.y)
 
         rospy.Subscriber("/sim/ground_truth", GroundTruth, on_truth)
         for p in players:
@@ -191,25 +206,42 @@ def main(argv=None):
             if line.startswith("[M1] result:"):
                 summary_lines.append(line.strip())
         code = pelea.wait(args.timeout)
+        # RF-016: every Controller reports its socket closed at the end
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline and not all(states.get(p) == "closed"
+                                                      for p in players):
+            time.sleep(0.1)
         time.sleep(0.5)                                  # one more ground-truth message
         with lock:
-            final = dict(truth)
-        rows, ok = judge(problem, grid, final)
+            final, final_poses = dict(truth), dict(poses)
+        rows, ok = judge(problem, grid, final, final_poses)
         print("\n== summary: %s" % problem.name)
         for line in summary_lines:
             print("  PELEA: %s" % line.split("result: ", 1)[1])
         results = [f for f in os.listdir(os.path.join(work, "results"))] \
             if os.path.isdir(os.path.join(work, "results")) else []
-        for kind, name, cells, target, good in rows:
-            print("  %-5s %-10s %-22s %-5s %s" % (kind, name, _cells(cells), target,
-                                                  "ok" if good else "NOT ON ITS GOAL"))
-        print("  wall time %.1f s; results %s" % (time.monotonic() - started,
-                                                   ", ".join(os.path.join(work, "results", r)
-                                                             for r in results) or "none"))
+        for kind, name, cells, target, good, error in rows:
+            print("  %-5s %-10s %-22s %-5s %-16s %s" % (
+                kind, name, _cells(cells), target, "ok" if good else "NOT ON ITS GOAL",
+                "%.1f mm from the cell centre" % (1000 * error) if error is not None else ""))
+        print("  bridges: %s" % ", ".join("%s %s" % (p, states.get(p)) for p in players))
+        wall = time.monotonic() - started
+        print("  wall time %.1f s; results %s" % (wall, ", ".join(
+            os.path.join(work, "results", r) for r in results) or "none"))
         if code != 0:
             reason = "PELEA did not solve the problem (exit %d)" % code
         elif not ok:
             reason = "PELEA says solved, but the ground truth has boxes off their goals"
+        elif not all(states.get(p) == "closed" for p in players):
+            reason = "not every Controller closed its socket (RF-016): %s" % states
+        if args.summary:
+            with open(args.summary, "w") as f:
+                json.dump({"problem": problem.name, "solved": reason is None, "reason": reason,
+                           "wall_seconds": wall, "pelea": summary_lines,
+                           "results": [os.path.join(work, "results", r) for r in results],
+                           "objects": [{"kind": k, "name": n, "cells": c, "ok": g,
+                                        "position_error": e} for k, n, c, _, g, e in rows]},
+                          f, indent=1)
     except RuntimeError as e:
         reason = str(e)
     finally:
