@@ -35,7 +35,7 @@ def free_port():
 
 def pelea_config(domain_file, problem_file, players, hub_port, bridge_ports, work,
                  planner="lama-first", controller_host="127.0.0.1", hub_host="127.0.0.1",
-                 advance_speed=0.3, turn_speed=0.8):
+                 advance_speed=0.3, turn_speed=0.8, debug=False):
     """The configuration.xml for a run (one Execution per player)."""
     executions = "".join(
         '  <node id="%s"><term name="TYPE" value="2"/><term name="IP" value="%s"/>'
@@ -50,6 +50,7 @@ def pelea_config(domain_file, problem_file, players, hub_port, bridge_ports, wor
   <term name="PROBLEM" value="{problem}"/>
   <term name="TEMP_DIR" value="{work}/tmp/"/>
   <term name="OUTPUT_DIR" value="{work}/results/"/>
+  <term name="DEBUG" value="{debug}"/>
   <term name="CELL_SIZE" value="0.5"/>
   <term name="ADVANCE_SPEED" value="{advance}"/>
   <term name="TURN_SPEED" value="{turn}"/>
@@ -63,7 +64,8 @@ def pelea_config(domain_file, problem_file, players, hub_port, bridge_ports, wor
 {executions}</configuration>
 """.format(name=os.path.basename(problem_file)[:-5], hub_host=hub_host, hub_port=hub_port,
            domain=domain_file, problem=problem_file, work=work, advance=advance_speed,
-           turn=turn_speed, network=network, planner=planner, executions=executions)
+           turn=turn_speed, network=network, planner=planner, executions=executions,
+           debug="true" if debug else "false")
 
 
 def launch_file(problem_file, players, bridge_ports, pty_dir, rviz=False, sim_args=None):
@@ -129,6 +131,8 @@ def main(argv=None):
     parser.add_argument("--sim", action="append", default=[], metavar="PARAM=VALUE",
                         help="a simulator parameter (e.g. odom_noise=0.01), repeatable")
     parser.add_argument("--summary", help="also write the summary as JSON to this file")
+    parser.add_argument("--debug", action="store_true",
+                        help="PELEA prints its messages (the sensors and states in XML too)")
     args = parser.parse_args(argv)
     started = time.monotonic()
     problem_file = os.path.abspath(args.problem)
@@ -145,7 +149,7 @@ def main(argv=None):
     config_path = os.path.join(work, "configuration.xml")
     with open(config_path, "w") as f:
         f.write(pelea_config(os.path.abspath(domain_file), problem_file, players, hub_port,
-                             bridge_ports, work, args.planner))
+                             bridge_ports, work, args.planner, debug=args.debug))
     print("[experiment] %s: %d robots (%s); work folder %s" % (
         problem.name, len(players), ", ".join(players), work), flush=True)
 

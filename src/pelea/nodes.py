@@ -369,8 +369,14 @@ class Monitoring:
 
     def drive(self):
         reports = self.gather(Msg.GETSENSORS, None)
+        if self.debug:                       # PU-003: the sensors in XML, then the state
+            self.log("sensors (XPDDL, low level):\n" + etree.tostring(
+                xpddl.low_state_to_xml(reports), pretty_print=True, encoding="unicode"))
         state = self.translate(reports)
         self.log("initial state from the sensors: %d facts" % len(state))
+        if self.debug:
+            self.log("high-level state (XPDDL):\n" + etree.tostring(
+                xpddl.state_to_xml(self.problem, state), pretty_print=True, encoding="unicode"))
         track = monitoring.PlanTrack()
         steps = self.plan(state, Msg.GETPLANINFO)
         if steps is None:

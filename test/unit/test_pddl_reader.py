@@ -12,10 +12,11 @@ from pelea.pddl import (Atom, Literal, PddlError, TypedName, domain_to_pddl, loa
 DOMAIN_FILES = ["sokoban-sequential.pddl", "sokoban-twoplayer.pddl"]
 EXPERIMENTS = {"experiment-1.pddl": "sokoban-sequential.pddl",
                "experiment-2.pddl": "sokoban-twoplayer.pddl",
-               "experiment-3.pddl": "sokoban-twoplayer.pddl"}
+               "experiment-3.pddl": "sokoban-twoplayer.pddl",
+               "three-robots.pddl": "sokoban-twoplayer.pddl"}
 
 
-def test_domains_folder_holds_both_domains_and_three_experiments():
+def test_domains_folder_holds_both_domains_the_experiments_and_the_three_robot_map():
     names = sorted(os.path.basename(p) for p in glob.glob(os.path.join(DOMAINS, "*.pddl")))
     assert names == sorted(DOMAIN_FILES + list(EXPERIMENTS))
 

@@ -17,7 +17,7 @@ def test_check_accepts_every_shipped_file(ipc_dir):
     files += sorted(os.path.join(ipc_dir, f) for f in os.listdir(ipc_dir) if f.endswith(".pddl"))
     run = pelea_pddl("check", *files)
     assert run.returncode == 0, run.stdout
-    assert len(run.stdout.splitlines()) == len(files) == 26
+    assert len(run.stdout.splitlines()) == len(files) == 27
     assert all(line.startswith("ok ") for line in run.stdout.splitlines())
 
 
