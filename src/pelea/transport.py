@@ -69,6 +69,13 @@ class Hub:
             return self.inbox.pop(0)
         deadline = time.monotonic() + timeout
         while True:
+            # what arrived while we were not listening comes first (heartbeats included), so
+            # that a hub that was busy does not take a queue of heartbeats for silence
+            message = self._receive_raw(0)
+            while message is None and self.socket.poll(0):
+                message = self._receive_raw(0)
+            if message is not None:
+                return message
             self.check_alive()
             remaining = deadline - time.monotonic()
             if remaining <= 0:

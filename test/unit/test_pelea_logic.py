@@ -138,3 +138,23 @@ def test_plan_track_keeps_the_executed_prefix():
     assert track.steps == [a, d] and track.cursor == 1 and not track.done
     track.advance()
     assert track.done and track.following() == []
+
+
+def test_a_busy_hub_does_not_take_queued_heartbeats_for_a_dead_node():
+    import time
+    from support import free_port
+    from pelea.core import NodeType
+    from pelea.transport import Client, Hub, NodeDied
+    port = free_port()
+    hub = Hub("127.0.0.1", port, dead_after=1.5)
+    client = Client("127.0.0.1", port, "DS1", NodeType.DECISION_SUPPORT)
+    try:
+        client.register()
+        assert hub.receive(5).sender == "DS1"
+        time.sleep(3.0)                       # the hub is busy; heartbeats wait in its queue
+        assert hub.receive(0.2) is None       # no NodeDied: they are read before judging
+        client.close()                        # now the node really goes quiet
+        with pytest.raises(NodeDied, match="DS1"):
+            hub.receive(4.0)
+    finally:
+        hub.close()
