@@ -36,10 +36,10 @@ def main():
                      field("PUSHES"), field("REPLANING"), run.returncode))
     print("== experiments on the simulator (planner %s)" % args.planner)
     for s, mission, moves, actions, pushes, replans, code in rows:
-        print("  %s: %s; mission %.1f s (PELEA's run %s s, whole command %.1f s); %s actions, "
+        print("  %s: %s; mission %.1f s (PELEA's run; the whole command %.1f s); %s actions, "
               "%s pushes, %s low-level moves, %s replans" % (
                   s["problem"], "solved" if s["solved"] else "NOT SOLVED (%s)" % s["reason"],
-                  float(mission), mission, s["wall_seconds"], actions, pushes, moves, replans))
+                  float(mission), s["wall_seconds"], actions, pushes, moves, replans))
         for o in s["objects"]:
             print("      %-5s %-10s %-18s %s" % (o["kind"], o["name"], "+".join(
                 "pos-%d-%d" % tuple(c) for c in o["cells"]),
