@@ -59,3 +59,12 @@ def write_world(map_text, folder, domain="sokoban-twoplayer", name="floor"):
     with open(path, "w") as f:
         f.write(problem_to_pddl(grid_to_problem(read_map(map_text), name, domain)))
     return path
+
+
+def stop_launches(launches):
+    """Ctrl-C to each roslaunch's process group, then wait for them."""
+    import signal
+    for p in launches:
+        os.killpg(p.pid, signal.SIGINT)
+    for p in launches:
+        p.wait(30)

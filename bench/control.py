@@ -8,15 +8,14 @@ against the ideal at the commanded speed, and the CPU of one idle robot stack.
 """
 import argparse
 import math
-import os
 import random
-import signal
 import statistics
 import tempfile
 import threading
 import time
 
-from common import cpu_seconds, free_port, node_pid, roslaunch, start_master, write_world
+from common import (cpu_seconds, free_port, node_pid, roslaunch, start_master, stop_launches,
+                    write_world)
 
 OPEN = "\n".join(["#" * 12] + ["#" + " " * 10 + "#"] * 4 + ["#    @     #"]
                  + ["#" + " " * 10 + "#"] * 4 + ["#" * 12])
@@ -99,10 +98,7 @@ def main():
                 "seconds": report.move_seconds, "ideal": ideal, "ok": report.ok})
         client.finish()
     finally:
-        for p in launches:
-            os.killpg(p.pid, signal.SIGINT)
-        for p in launches:
-            p.wait(30)
+        stop_launches(launches)
         master.terminate()
         master.wait(10)
 

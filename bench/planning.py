@@ -8,7 +8,6 @@
   source env.bash && python bench/planning.py [--planner lama-first] [--ipc 1-20] [--limit 60]
 """
 import argparse
-import glob
 import os
 import statistics
 import subprocess

@@ -11,13 +11,12 @@
 import argparse
 import math
 import os
-import signal
 import statistics
 import tempfile
 import threading
 import time
 
-from common import cpu_seconds, node_pid, roslaunch, start_master, write_world
+from common import cpu_seconds, node_pid, roslaunch, start_master, stop_launches, write_world
 
 
 def live_benchmark(robots, seconds):
@@ -96,10 +95,7 @@ def live_benchmark(robots, seconds):
     elapsed = time.monotonic() - t0
     cpu = [(cpu_seconds(p) - c) / elapsed * 100 for p, c in zip(driver_pids, cpu0)]
     moving.clear()
-    for p in launches:
-        os.killpg(p.pid, signal.SIGINT)
-    for p in launches:
-        p.wait(30)
+    stop_launches(launches)
     stop.set()
     sim_thread.join(5)
     server.close()

@@ -384,9 +384,7 @@ class Monitoring:
         track.replace_remaining(steps)
         replans = 0
         while not self.problem.goal_holds(state):
-            if track.done:
-                steps = None
-            else:
+            if not track.done:
                 group = track.current()
                 i = track.cursor + 1
                 self.log("action %d of %d: %s" % (i, len(track.steps),
@@ -408,7 +406,7 @@ class Monitoring:
                 extra = sorted(str(a) for a in set(observed) - set(expected))[:4]
                 self.log("    the world is not as expected%s: missing %s; unexpected %s" % (
                     " (failed: %s)" % ", ".join(failed) if failed else "", missing, extra))
-                steps = None
+            # the world differs from the expectation, or the plan ended without the goals
             if replans >= self.max_replans:
                 self.log("giving up after %d replans" % replans)
                 return DEADEND

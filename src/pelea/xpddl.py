@@ -6,7 +6,7 @@ sensor reports), action-plan (actions sent to executors; low-level actions too),
 xPddl namespace holding one or more items. Attribute values are trimmed when read, so the
 padded output of PELEA's PDDL2XML (name=" move ") reads too.
 """
-from typing import Dict, List, Optional, Sequence
+from typing import Dict, List, Sequence
 
 from lxml import etree
 

@@ -4,13 +4,12 @@ import os
 import re
 import signal
 import subprocess
-import sys
 import time
 
 import pytest
 from lxml import etree
 
-from support import DOMAINS, ROOT, free_port, wait_until
+from support import DOMAINS, ROOT, free_port
 
 TEST_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 

@@ -2,7 +2,6 @@
 odometry, the ground truth and the map; map_frames places each odom frame at its start cell."""
 import os
 import subprocess
-import time
 
 import pytest
 import rosgraph

@@ -7,7 +7,7 @@ import pytest
 from pelea import lowlevel, monitoring
 from pelea.lowtohigh import GridModel, heading_of
 from pelea.pddl import Atom, Step, load_domain, load_problem
-from pelea.sokoban import SokobanGrid, read_map
+from pelea.sokoban import SokobanGrid
 from support import DOMAINS
 
 TWO = os.path.join(DOMAINS, "sokoban-twoplayer.pddl")

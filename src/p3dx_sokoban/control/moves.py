@@ -9,7 +9,7 @@ grid line, and when the robot has settled outside the tolerance it creeps to the
 """
 import math
 from dataclasses import dataclass
-from typing import Optional, Tuple
+from typing import Tuple
 
 RUNNING, DONE, FAILED = "running", "done", "failed"
 

@@ -2,7 +2,7 @@
 file drives both planning and simulation."""
 import os
 from dataclasses import dataclass, field
-from typing import Dict, List, Optional
+from typing import List, Optional
 
 from pelea.pddl.reader import load_problem_and_domain
 from pelea.sokoban import SokobanGrid, parse_location

@@ -16,7 +16,7 @@ motion, with optional noise and drift); wheel slip makes the two differ.
 import math
 import random
 from dataclasses import dataclass, field
-from typing import Dict, List, Optional, Set, Tuple
+from typing import Dict, List, Set, Tuple
 
 from pelea.sokoban import SokobanGrid, cell_at, cell_centre
 
