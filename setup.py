@@ -12,7 +12,8 @@ try:
 except ImportError:  # no ROS here
     setup(name="p3dx_sokoban", version="0.1.0", license="GPL-3.0-or-later",
           packages=[p for p in PACKAGES if p.startswith("pelea")], package_dir={"": "src"},
-          scripts=SCRIPTS, python_requires=">=3.9")
+          scripts=[s for s in SCRIPTS if "pelea" in s], python_requires=">=3.9",
+          install_requires=["lxml", "pyzmq", "up-fast-downward"])
 else:
     setup(**generate_distutils_setup(packages=PACKAGES, package_dir={"": "src"},
                                      scripts=SCRIPTS))
