@@ -53,5 +53,17 @@ def expand(step, headings: Dict[str, str], speeds=None) -> List[List[dict]]:
     return groups
 
 
+def merge(expansions) -> List[List[dict]]:
+    """The expansions of actions done at the same time (different robots), merged group by
+    group: every robot starts its own moves at once."""
+    merged: List[List[dict]] = []
+    for groups in expansions:
+        for k, group in enumerate(groups):
+            if k == len(merged):
+                merged.append([])
+            merged[k] += group
+    return merged
+
+
 def finish(robots) -> List[List[dict]]:
     return [[{"robot": r, "kind": "finish"} for r in robots]]

@@ -11,7 +11,7 @@ import time
 
 from lxml import etree
 
-from . import lowlevel, monitoring, xpddl
+from . import lowlevel, monitoring, partial_order, xpddl
 from .bridge import BridgeClient, BridgeError
 from .config import ConfigError
 from .core import (BLOCK, DEADEND, ERROR, OUTCOME_NAMES, SOLVED, Message, Msg, NodeType)
@@ -175,9 +175,9 @@ class LowLevelPlannerNode(ClientNode):
         if "finish" in items:
             groups = lowlevel.finish(sorted(headings))
         else:
-            groups = []
-            for step in xpddl.action_plan_from_xml(items["action-plan"]):
-                groups += lowlevel.expand(step, headings, self.speeds)
+            # the actions of one step are different robots' and start together
+            groups = lowlevel.merge([lowlevel.expand(step, headings, self.speeds)
+                                     for step in xpddl.action_plan_from_xml(items["action-plan"])])
         return Msg.TRANSLATEHTL_RES, xpddl.document(xpddl.low_actions_to_xml(groups))
 
 
@@ -250,6 +250,9 @@ class Monitoring:
         self.network = config.network(name)
         self.domain_file, self.domain, self.problem = load_world(config)
         self.compare = monitoring.comparison(config.get(name, "COMPARISON_CLASS", "standard"))
+        # sequential: the thesis's one action at a time; parallel: the plan's partial order
+        # in steps, every step's actions (of different robots) at once
+        self.parallel = config.get(name, "EXECUTION_MODE", "sequential").lower() == "parallel"
         self.max_replans = config.integer(name, "MAX_REPLANS", 10)
         self.reply_timeout = config.number(name, "REPLY_TIMEOUT", 300.0)
         self.output = config.path_value("GENERAL", "OUTPUT_DIR")
@@ -326,7 +329,12 @@ class Monitoring:
             self.log("no plan: %s" % text)
             return None
         steps = xpddl.plans_from_xml(items["plans"])
-        self.log("plan (%d actions, %.2f s):" % (len(steps), seconds))
+        actions = sum(len(g) for g in steps)
+        if self.parallel:
+            steps = partial_order.parallel_steps(self.domain, self.problem,
+                                                 [s for g in steps for s in g])
+        self.log("plan (%d actions%s, %.2f s):" % (
+            actions, ", %d parallel steps" % len(steps) if self.parallel else "", seconds))
         for i, group in enumerate(steps, 1):
             self.log("  %3d %s" % (i, "  ".join(str(s) for s in group)))
         return steps

@@ -118,3 +118,19 @@ def test_the_command_line_checks_type_and_mode(tmp_path):
         run = subprocess.run([os.path.join(ROOT, "scripts", "pelea"), "-c", config] + args,
                              capture_output=True, text=True, env=env, timeout=60)
         assert run.returncode == 2 and words in run.stderr, run.stderr
+
+
+def test_parallel_mode_runs_the_partial_order_in_fewer_steps(tmp_path):
+    config = write_config(tmp_path, "experiment-2.pddl", ["PLAYER-01", "PLAYER-02"])
+    text = open(config).read().replace('<node id="M1"><term name="TYPE" value="7"/>',
+                                       '<node id="M1"><term name="TYPE" value="7"/>'
+                                       '<term name="EXECUTION_MODE" value="parallel"/>')
+    open(config, "w").write(text)
+    proc = launch(config)
+    out, _ = proc.communicate(timeout=240)
+    assert proc.returncode == 0, out[-3000:]
+    steps = int(re.search(r"\[M1\] plan \((\d+) actions, (\d+) parallel steps", out).group(2))
+    assert steps < 9 and "action %d of %d" % (steps, steps) in out
+    # two robots' moves in one low-level group
+    assert re.search(r"low level: player-0\d (turn \w+|advance 0.50 m), player-0\d", out)
+    assert "[M1] result: SOLVED" in out

@@ -158,3 +158,11 @@ def test_a_busy_hub_does_not_take_queued_heartbeats_for_a_dead_node():
             hub.receive(4.0)
     finally:
         hub.close()
+
+
+def test_merge_starts_every_robots_moves_together():
+    a = lowlevel.expand(Step("move", ("player-01", "x", "y", "dir-right")), {"player-01": "dir-right"})
+    b = lowlevel.expand(Step("move", ("player-02", "x", "y", "dir-up")), {"player-02": "dir-right"})
+    merged = lowlevel.merge([a, b])
+    assert [[(m["robot"], m["kind"]) for m in g] for g in merged] == [
+        [("player-01", "advance"), ("player-02", "turn")], [("player-02", "advance")]]

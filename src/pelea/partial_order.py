@@ -1,0 +1,59 @@
+"""A sequential plan turned into a partial order, and into parallel steps (the thesis's future
+work: execute non-conflicting actions of different robots at once).
+
+Computed on the PDDL model: action i must stay before a later action j when
+  - i adds something j needs (a causal link), or deletes something j needs absent;
+  - j deletes something i needs (a threat to i's precondition), or j adds something i needs
+    absent;
+  - their effects interfere (one adds what the other deletes), so the end state would differ;
+  - they share a robot (each robot does one thing at a time).
+Every linearisation of the result is a valid plan with the same final state. Steps: each
+action goes one level after the last action it must follow; the actions of a level run
+together.
+"""
+from typing import Dict, List, Set
+
+from .pddl.plan import ground
+
+
+def robots_of(domain, problem, step):
+    """The plan step's arguments that are players."""
+    action = domain.action(step.action)
+    return {arg for param, arg in zip(action.parameters, step.args)
+            if domain.is_subtype(param.type, "player")}
+
+
+def _needs(g):
+    """(atoms that must hold, atoms that must not hold) before a ground action."""
+    return ({l.atom for l in g.precondition if l.positive},
+            {l.atom for l in g.precondition if not l.positive})
+
+
+def orderings(domain, problem, steps) -> Dict[int, Set[int]]:
+    """{j: {i, ...}}: the earlier actions i that action j must follow."""
+    grounded = [ground(domain, problem, s) for s in steps]
+    robots = [robots_of(domain, problem, s) for s in steps]
+    before: Dict[int, Set[int]] = {j: set() for j in range(len(steps))}
+    for j, gj in enumerate(grounded):
+        pos_j, neg_j = _needs(gj)
+        add_j, del_j = set(gj.add), set(gj.delete)
+        for i in range(j):
+            gi = grounded[i]
+            pos_i, neg_i = _needs(gi)
+            add_i, del_i = set(gi.add), set(gi.delete)
+            if (add_i & pos_j or del_i & neg_j or del_j & pos_i or add_j & neg_i
+                    or add_i & del_j or del_i & add_j or robots[i] & robots[j]):
+                before[j].add(i)
+    return before
+
+
+def parallel_steps(domain, problem, steps) -> List[list]:
+    """The plan as groups of actions that can run together, in order."""
+    before = orderings(domain, problem, steps)
+    level: Dict[int, int] = {}
+    for j in range(len(steps)):
+        level[j] = 1 + max((level[i] for i in before[j]), default=-1)
+    groups: List[list] = [[] for _ in range(1 + max(level.values(), default=-1))]
+    for j, step in enumerate(steps):
+        groups[level[j]].append(step)
+    return groups
