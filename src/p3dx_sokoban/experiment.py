@@ -34,7 +34,7 @@ def free_port():
 
 def pelea_config(domain_file, problem_file, players, hub_port, bridge_ports, work,
                  planner="lama-first", controller_host="127.0.0.1", hub_host="127.0.0.1",
-                 advance_speed=0.3, turn_speed=0.8, debug=False):
+                 advance_speed=0.3, turn_speed=0.8, debug=False, parallel=False):
     """The configuration.xml for a run (one Execution per player)."""
     executions = "".join(
         '  <node id="%s"><term name="TYPE" value="2"/><term name="IP" value="%s"/>'
@@ -54,7 +54,8 @@ def pelea_config(domain_file, problem_file, players, hub_port, bridge_ports, wor
   <term name="ADVANCE_SPEED" value="{advance}"/>
   <term name="TURN_SPEED" value="{turn}"/>
   <node id="M1"><term name="TYPE" value="7"/><term name="NETWORK" value="{network}"/>
-    <term name="COMPARISON_CLASS" value="standard"/></node>
+    <term name="COMPARISON_CLASS" value="standard"/>
+    <term name="EXECUTION_MODE" value="{mode}"/></node>
   <node id="DS1"><term name="TYPE" value="1"/><term name="PLANNERS" value="PLANNER"/></node>
   <node id="PLANNER"><term name="PLANNER_CLASS" value="{planner}"/>
     <term name="PLANNER_MODE" value="1"/><term name="MAX_PLANNING_TIME" value="120"/></node>
@@ -64,7 +65,7 @@ def pelea_config(domain_file, problem_file, players, hub_port, bridge_ports, wor
 """.format(name=os.path.basename(problem_file)[:-5], hub_host=hub_host, hub_port=hub_port,
            domain=domain_file, problem=problem_file, work=work, advance=advance_speed,
            turn=turn_speed, network=network, planner=planner, executions=executions,
-           debug="true" if debug else "false")
+           debug="true" if debug else "false", mode="parallel" if parallel else "sequential")
 
 
 def launch_file(problem_file, players, bridge_ports, pty_dir, rviz=False, sim_args=None):
@@ -130,6 +131,8 @@ def main(argv=None):
     parser.add_argument("--sim", action="append", default=[], metavar="PARAM=VALUE",
                         help="a simulator parameter (e.g. odom_noise=0.01), repeatable")
     parser.add_argument("--summary", help="also write the summary as JSON to this file")
+    parser.add_argument("--parallel", action="store_true",
+                        help="run non-conflicting actions of different robots at once")
     parser.add_argument("--debug", action="store_true",
                         help="PELEA prints its messages (the sensors and states in XML too)")
     args = parser.parse_args(argv)
@@ -148,7 +151,8 @@ def main(argv=None):
     config_path = os.path.join(work, "configuration.xml")
     with open(config_path, "w") as f:
         f.write(pelea_config(os.path.abspath(domain_file), problem_file, players, hub_port,
-                             bridge_ports, work, args.planner, debug=args.debug))
+                             bridge_ports, work, args.planner, debug=args.debug,
+                             parallel=args.parallel))
     print("[experiment] %s: %d robots (%s); work folder %s" % (
         problem.name, len(players), ", ".join(players), work), flush=True)
 
