@@ -18,11 +18,15 @@ from common import ROOT
 
 def mission(problem, parallel):
     summary = os.path.join(tempfile.mkdtemp(prefix="bench-par-"), "summary.json")
-    subprocess.run(["p3dx-experiment", problem, "--summary", summary]
-                   + (["--parallel"] if parallel else []), stdout=subprocess.DEVNULL,
-                   stderr=subprocess.STDOUT)
+    run = subprocess.run(["p3dx-experiment", problem, "--summary", summary]
+                         + (["--parallel"] if parallel else []), stdout=subprocess.PIPE,
+                         stderr=subprocess.STDOUT, text=True)
+    if not os.path.exists(summary):
+        return False, float("nan"), "? (%s)" % run.stdout.strip().splitlines()[-1:]
     with open(summary) as f:
         s = json.load(f)
+    if not s["results"]:
+        return False, float("nan"), "? (%s)" % s["reason"]
     record = etree.parse(s["results"][0]).getroot().find("EXPERIMENT")
     return s["solved"], float(record.find("TOTALTIME").text), record.find("LOWLEVELMOVES").text
 

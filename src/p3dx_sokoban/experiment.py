@@ -249,8 +249,13 @@ def main(argv=None):
                            "objects": [{"kind": k, "name": n, "cells": c, "ok": g,
                                         "position_error": e} for k, n, c, _, g, e in rows]},
                           f, indent=1)
-    except RuntimeError as e:
+    except (RuntimeError, subprocess.TimeoutExpired) as e:
         reason = str(e)
+        if args.summary:
+            with open(args.summary, "w") as f:
+                json.dump({"problem": problem.name, "solved": False, "reason": reason,
+                           "wall_seconds": time.monotonic() - started, "pelea": [],
+                           "results": [], "objects": []}, f, indent=1)
     finally:
         os.killpg(roslaunch.pid, signal.SIGINT)
         try:
