@@ -1,18 +1,15 @@
 """Helpers shared by the benchmark scripts: a private master, free ports, node CPU time."""
 import os
-import socket
 import subprocess
 import tempfile
 import time
 import xmlrpc.client
 
+from pelea.transport import free_port
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def cpu_seconds(pid):

@@ -7,7 +7,8 @@ import time
 
 import pytest
 
-from support import DOMAINS, IPC, Latest, Launched, free_port
+from pelea.transport import free_port
+from support import DOMAINS, IPC, Latest, Launched
 
 
 @pytest.fixture(scope="session")

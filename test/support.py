@@ -2,12 +2,12 @@
 import math
 import os
 import signal
-import socket
 import subprocess
 import threading
 import time
 
 import pytest
+
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DOMAINS = os.path.join(ROOT, "domains")
@@ -16,10 +16,6 @@ SHARED = os.environ.get("P3DX_SHARED", os.path.join(os.path.dirname(ROOT), "shar
 IPC = os.path.join(SHARED, "data", "sokoban-ipc")
 
 
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def wait_until(condition, timeout, what):

@@ -12,7 +12,6 @@ import json
 import math
 import os
 import signal
-import socket
 import subprocess
 import sys
 import tempfile
@@ -20,16 +19,13 @@ import threading
 import time
 
 from pelea.pddl.reader import load_problem_and_domain
+from pelea.transport import free_port
 from pelea.sokoban import SokobanGrid, cell_centre, location_name
 from p3dx_sokoban.names import ros_name
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def pelea_config(domain_file, problem_file, players, hub_port, bridge_ports, work,

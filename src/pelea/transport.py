@@ -7,6 +7,8 @@ machines). Clients never talk to each other. Each client also sends a heartbeat 
 from a thread of its own, so that a node that dies (or hangs) is noticed by the hub within
 ~dead_after seconds, even while it is busy planning or moving a robot.
 """
+import random
+import socket
 import threading
 import time
 
@@ -14,8 +16,27 @@ import zmq
 
 from .core import Message, Msg, NodeType
 
+# Ports for our servers are picked below Linux's ephemeral range (32768-60999), where the
+# system hands out ports to every new connection and listener (each ROS node has several):
+# a port found free there can be taken by someone else before we bind it.
+SERVER_PORTS = (20000, 32000)
+
 HEARTBEAT_PERIOD = 1.0
 DEAD_AFTER = 6.0
+
+
+def free_port(host="127.0.0.1"):
+    """A TCP port that is free now, outside the ephemeral range."""
+    rng = random.Random()
+    for _ in range(200):
+        port = rng.randrange(*SERVER_PORTS)
+        with socket.socket() as s:
+            try:
+                s.bind((host, port))
+            except OSError:
+                continue
+            return port
+    raise OSError("no free port in %d-%d" % SERVER_PORTS)
 
 
 class NodeDied(Exception):

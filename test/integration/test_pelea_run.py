@@ -9,7 +9,8 @@ import time
 import pytest
 from lxml import etree
 
-from support import DOMAINS, ROOT, free_port
+from pelea.transport import free_port
+from support import DOMAINS, ROOT
 
 TEST_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 

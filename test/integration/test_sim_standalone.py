@@ -9,7 +9,8 @@ import time
 import pytest
 import serial
 
-from support import DOMAINS, free_port, wait_until
+from pelea.transport import free_port
+from support import DOMAINS, wait_until
 from p3dx_sokoban.p2os import codec
 from p3dx_sokoban.p2os.driver_core import signed15
 from p3dx_sokoban.p2os.link import Link

@@ -12,7 +12,8 @@ from nav_msgs.msg import Odometry
 from std_msgs.msg import String
 
 from pelea.bridge import BridgeClient, BridgeError
-from support import free_port, robot_truth, wait_until
+from pelea.transport import free_port
+from support import robot_truth, wait_until
 
 OPEN = "\n".join(["#" * 12] + ["#" + " " * 10 + "#"] * 4 + ["#    @     #"]
                  + ["#" + " " * 10 + "#"] * 4 + ["#" * 12])

@@ -272,7 +272,7 @@ def test_a_big_box_pushed_by_two_robots_moves(ros_node, launch, tmp_path, topics
 def test_driver_over_tcp_as_with_mobilesim(ros_node, launch, tmp_path, topics):
     """~port may be a pyserial URL: the driver reaches the simulator's TCP port directly
     (p2os_driver cannot: its ~use_tcp is ignored)."""
-    from support import free_port
+    from pelea.transport import free_port
     port = free_port()
     t = topics()
     launch("simulator.launch", "problem:=" + EXPERIMENT_2, "pty_dir:=%s/pty" % tmp_path,

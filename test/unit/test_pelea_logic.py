@@ -142,7 +142,7 @@ def test_plan_track_keeps_the_executed_prefix():
 
 def test_a_busy_hub_does_not_take_queued_heartbeats_for_a_dead_node():
     import time
-    from support import free_port
+    from pelea.transport import free_port
     from pelea.core import NodeType
     from pelea.transport import Client, Hub, NodeDied
     port = free_port()
