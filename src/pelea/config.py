@@ -47,25 +47,22 @@ class Config:
             return None
         return os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(self.path)), value))
 
-    def integer(self, scope, key, default=None):
+    def _converted(self, scope, key, default, convert, what):
         value = self.get(scope, key)
         if value is None:
             return default
         try:
-            return int(value)
+            return convert(value)
         except ValueError:
-            raise ConfigError("%s: %s.%s must be a whole number, not %r"
-                              % (self.where(scope, key), scope.upper(), key.upper(), value))
+            raise ConfigError("%s: %s.%s must be %s, not %r"
+                              % (self.where(scope, key), scope.upper(), key.upper(), what,
+                                 value)) from None
+
+    def integer(self, scope, key, default=None):
+        return self._converted(scope, key, default, int, "a whole number")
 
     def number(self, scope, key, default=None):
-        value = self.get(scope, key)
-        if value is None:
-            return default
-        try:
-            return float(value)
-        except ValueError:
-            raise ConfigError("%s: %s.%s must be a number, not %r"
-                              % (self.where(scope, key), scope.upper(), key.upper(), value))
+        return self._converted(scope, key, default, float, "a number")
 
     def flag(self, scope, key, default=False):
         value = self.get(scope, key)
