@@ -193,8 +193,9 @@ def test_driver_reconnects_after_the_simulator_restarts(ros_node, launch, tmp_pa
     launch("simulator.launch", "problem:=" + EXPERIMENT_2, "pty_dir:=%s/pty" % tmp_path)
     wait_until(lambda: t["pose"].history[-1][0] > stopped + 1.0, 40,
                "poses again from the restarted simulator")
-    wait_until(lambda: t["motor"].get().state == 0, 10, "motors off after the new OPEN")
-    enable_motors(ros_node, "player_01", t["motor"])
+    # the new robot starts with its motors off; the driver asks again for what it was asked
+    wait_until(lambda: t["motor"].history[-1][0] > stopped + 1.0 and t["motor"].get().state == 1,
+               15, "motors on again after the reconnect")
 
 
 def test_killed_driver_leaves_a_robot_that_stops_within_the_watchdog_time(ros_node, launch,

@@ -127,3 +127,15 @@ def test_implausible_jump_is_ignored():
     assert "implausible" in core.take_warnings()[0]
     # after a long gap a long way is possible
     assert core.on_sip(codec.Sip(xpos=2000), now=2.0).x == pytest.approx(2.0)
+
+
+def test_a_reconnect_asks_again_for_the_motor_state_asked_before():
+    core = DriverCore(P3DX_SH)
+    core.due_commands(0.0)
+    core.reset_link()                               # never asked: nothing to restore
+    assert (codec.ENABLE, 1) not in decoded(core.due_commands(0.1))
+    core.on_motor_state(1)
+    core.due_commands(0.2)
+    core.on_sip(codec.Sip(flags=1), 0.3)            # shown: the request is done
+    core.reset_link()                               # the new OPEN disabled the motors
+    assert (codec.ENABLE, 1) in decoded(core.due_commands(0.4))

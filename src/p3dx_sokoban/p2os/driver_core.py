@@ -84,6 +84,7 @@ class DriverCore:
         self._last_send = -math.inf     # time anything was last sent
         self._timed_out = False
         self._motor_request = None      # 0/1 until a SIP shows it
+        self._motor_wanted = None       # the last state asked for (restored on reconnects)
         self._motor_sent = -math.inf
         self._motor_attempts = 0
         self.warnings: List[str] = []
@@ -109,7 +110,7 @@ class DriverCore:
     def on_motor_state(self, state):
         """cmd_motor_state: 1 enable, 0 disable (sent on the next due_commands, and again
         until the robot reports it)."""
-        self._motor_request = 1 if state else 0
+        self._motor_request = self._motor_wanted = 1 if state else 0
         self._motor_sent = -math.inf
         self._motor_attempts = 0
 
@@ -117,6 +118,9 @@ class DriverCore:
         """After a (re)connect: the robot knows nothing of earlier commands or odometry."""
         if params is not None:
             self.params = params
+        if self._motor_wanted is not None:
+            # the robot disables its motors on OPEN: ask again for what was asked before
+            self.on_motor_state(self._motor_wanted)
         self._sent = None
         self._prev_raw = None
         self._prev_time = None

@@ -83,6 +83,7 @@ class DriverNode:
         rospy.Subscriber("cmd_vel", Twist, self.on_cmd_vel, queue_size=1)
         rospy.Subscriber("cmd_motor_state", MotorState, self.on_motor_state, queue_size=1)
         self.link = None
+        self.odometry_reset = False
 
     # callbacks run in rospy's threads: they only hand data to the core
     def on_cmd_vel(self, msg):
@@ -117,7 +118,11 @@ class DriverNode:
         if self.use_sonar:
             send(codec.command(codec.SONAR, 1))
         # odometry starts at 0 where the driver starts (as p2os): SETO, then wait for the first
-        # SIP that shows it, so no SIP from before the reset is taken for a jump
+        # SIP that shows it, so no SIP from before the reset is taken for a jump. Only on the
+        # first connection: after a reconnect the pose goes on from the robot's odometry.
+        if self.odometry_reset:
+            return self.resume()
+        self.odometry_reset = True
         send(codec.command(codec.SETO))
         deadline = time.monotonic() + 1.0
         while time.monotonic() < deadline:
@@ -125,6 +130,9 @@ class DriverNode:
                     if p.type in codec.SIP_TYPES]
             if any(s.xpos == s.ypos == s.thpos == 0 for s in sips):
                 break
+        self.resume()
+
+    def resume(self):
         with self.lock:
             self.core.reset_link(self.link.params)
 
