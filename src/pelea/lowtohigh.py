@@ -6,12 +6,18 @@ heading along +x (dir-right). A robot's cell is where its odometry puts it; a bo
 pushed on to the next cell, in the direction the robot came from, when a robot enters its
 cell (a big box moves as a whole). Static facts (IS-GOAL, IS-NONGOAL, MOVE-DIR) come from the
 problem; clear, at, at-goal, big-at and big-at-goal from the model.
+
+The sonar adds what the map does not know: an echo from a floor cell the model holds empty
+makes that cell an obstacle (not clear, so the planner goes around it); a later ray through
+the cell, or a robot in it, removes the obstacle. Echoes from cells within two cells of
+another robot are not judged: that robot may be moving, or pushing a box, there.
 """
 import math
 from dataclasses import dataclass, field
-from typing import Dict, Tuple
+from typing import Dict, Set, Tuple
 
 from .pddl.model import Atom
+from .sonar import echoes
 from .sokoban import (SokobanGrid, cell_at, cell_centre, direction_between, location_name,
                       parse_location, step)
 
@@ -33,6 +39,7 @@ class GridModel:
     stones: Dict[str, Tuple[int, int]] = field(default_factory=dict)
     bigs: Dict[str, Tuple[Tuple[int, int], Tuple[int, int]]] = field(default_factory=dict)
     starts: Dict[str, Tuple[float, float]] = field(default_factory=dict)
+    obstacles: Set[Tuple[int, int]] = field(default_factory=set)
 
     @classmethod
     def from_grid(cls, grid, cell=0.5):
@@ -66,6 +73,29 @@ class GridModel:
                 if new in cells:
                     self.bigs[big] = tuple(sorted(step(c, direction) for c in cells))
         self.robots[name] = new
+        self.obstacles.discard(new)
+
+    def occupied(self):
+        cells = set(self.robots.values()) | set(self.stones.values())
+        for pair in self.bigs.values():
+            cells.update(pair)
+        return cells
+
+    def see(self, name, x, y, yaw, ranges):
+        """Robot name's sonar ranges at odometry (x, y, yaw): update the obstacles. Returns the
+        cells that became obstacles."""
+        sx, sy = self.starts[name]
+        occupied = self.occupied()
+        others = [c for r, c in self.robots.items() if r != name]
+        new = set()
+        for hit, crossed in echoes(sx + x, sy + y, yaw, ranges, self.cell):
+            self.obstacles -= crossed
+            if (hit in self.grid.floor and hit not in occupied and
+                    all(abs(hit[0] - c[0]) + abs(hit[1] - c[1]) > 2 for c in others)):
+                if hit not in self.obstacles:
+                    new.add(hit)
+                self.obstacles.add(hit)
+        return new
 
     def facts(self, problem):
         """The whole high-level state: the problem's static facts and the model's dynamic ones."""
@@ -86,7 +116,7 @@ class GridModel:
             if all(c in self.grid.goals for c in cells):
                 atoms.add(Atom("big-at-goal", (name,)))
         for c in self.grid.floor:
-            if c not in occupied:
+            if c not in occupied and c not in self.obstacles:
                 atoms.add(Atom("clear", (location_name(c),)))
         return frozenset(atoms)
 

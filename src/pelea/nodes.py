@@ -19,7 +19,7 @@ from .lowtohigh import GridModel
 from .pddl import PlanError, domain_to_pddl, problem_to_pddl
 from .pddl.reader import load_problem_and_domain
 from .planners import PlannerError, planner
-from .sokoban import SokobanGrid
+from .sokoban import SokobanGrid, location_name
 from .transport import Client, Hub, NodeDied
 
 
@@ -149,10 +149,15 @@ class LowToHighNode(ClientNode):
         if message.type != Msg.TRANSLATELTH:
             return None, None
         reports = xpddl.low_state_from_xml(xpddl.item(message.content, "state"))
-        for robot, report in reports.items():
-            s = report["sensors"]
-            if "x" in s:
-                self.model.observe(robot.lower(), s["x"], s["y"], s["yaw"])
+        poses = {robot.lower(): r["sensors"] for robot, r in reports.items()
+                 if "x" in r["sensors"]}
+        for robot, s in poses.items():
+            self.model.observe(robot, s["x"], s["y"], s["yaw"])
+        for robot, s in poses.items():           # after every robot is in its new cell
+            for cell in sorted(self.model.see(robot, s["x"], s["y"], s["yaw"],
+                                              s.get("sonar") or ())):
+                self.log("sonar of %s: an obstacle in %s, which the map holds free"
+                         % (robot, location_name(cell)))
         state = self.model.facts(self.problem)
         return Msg.TRANSLATELTH_RES, xpddl.document(
             xpddl.state_to_xml(self.problem, state), xpddl.headings_to_xml(self.model.headings))

@@ -3,6 +3,8 @@ import math
 from dataclasses import dataclass
 from typing import Tuple
 
+from pelea import sonar
+
 ANGLE_CONV = 2 * math.pi / 4096      # rad per THPOS unit
 
 
@@ -21,16 +23,10 @@ class RobotParams:
     width: float = 0.425      # m
     length: float = 0.511     # m
     length_front: float = 0.210   # m, from the centre of rotation to the front bumper
-    # Sonar poses (x forward m, y left m, heading rad), ARIA/MobileSim values: front ring 0-7
-    # from the left side clockwise to the right, rear ring 8-15 from right-rear to left-rear.
-    sonar_poses: Tuple[Tuple[float, float, float], ...] = tuple(
-        (x / 1000.0, y / 1000.0, math.radians(th)) for x, y, th in (
-            (69, 136, 90), (114, 119, 50), (148, 78, 30), (166, 27, 10),
-            (166, -27, -10), (148, -78, -30), (114, -119, -50), (69, -136, -90),
-            (-157, -136, -90), (-203, -119, -130), (-237, -78, -150), (-255, -27, -170),
-            (-255, 27, 170), (-237, 78, 150), (-203, 119, 130), (-157, 136, 90)))
-    sonar_max_range: float = 5.0   # m
-    sonar_min_range: float = 0.1   # m
+    # the sonar ring: one table, shared with LowToHigh (pelea.sonar)
+    sonar_poses: Tuple[Tuple[float, float, float], ...] = sonar.P3DX_SONAR_POSES
+    sonar_max_range: float = sonar.P3DX_SONAR_MAX_RANGE   # m
+    sonar_min_range: float = sonar.P3DX_SONAR_MIN_RANGE   # m
 
 
 P3DX = RobotParams("Pioneer", "p3dx", dist_conv=0.485)
