@@ -1,8 +1,6 @@
-"""Monitoring's logic, pure (pelea.md 8.2 and 9): the plan with its cursor, expected states,
-the three state comparisons with their intended semantics, and the results file.
-
-The plan is a list of steps, each a group of actions done in parallel; the cursor counts the
-validated steps. A replan keeps the executed prefix and replaces what follows it.
+"""Monitoring's logic, pure (pelea.md 8.2 and 9): the three state comparisons with their
+intended semantics, the preconditions they check, and the results file. (Which action runs
+when is pelea.partial_order.Schedule.)
 """
 import time
 from dataclasses import dataclass, field
@@ -43,44 +41,8 @@ def comparison(name):
     return COMPARISONS[key]
 
 
-def apply_group(domain, problem, state, group):
-    """The state after a group of parallel actions: all deletes, then all adds (LPELEA
-    applied them one after the other, so only the last action's prediction survived)."""
-    grounded = [ground(domain, problem, s) for s in group]
-    deletes = set().union(*(g.delete for g in grounded))
-    adds = set().union(*(g.add for g in grounded))
-    return frozenset((set(state) - deletes) | adds)
-
-
 def preconditions(domain, problem, group):
     return tuple(lit for s in group for lit in ground(domain, problem, s).precondition)
-
-
-@dataclass
-class PlanTrack:
-    steps: List[list] = field(default_factory=list)
-    cursor: int = 0
-
-    @property
-    def remaining(self):
-        return self.steps[self.cursor:]
-
-    @property
-    def done(self):
-        return self.cursor >= len(self.steps)
-
-    def current(self):
-        return self.steps[self.cursor]
-
-    def following(self):
-        return self.steps[self.cursor + 1] if self.cursor + 1 < len(self.steps) else []
-
-    def advance(self):
-        self.cursor += 1
-
-    def replace_remaining(self, new_steps):
-        """A replan: keep what was executed, follow it with the new plan."""
-        self.steps = self.steps[:self.cursor] + [list(g) for g in new_steps]
 
 
 @dataclass

@@ -5,9 +5,11 @@ STOP; Monitoring drives the run (pelea.md 8.2): initial sensors from every Execu
 LowToHigh -> Decision Support's plan -> per step: Low-level planner -> Executions -> LowToHigh
 -> comparison with the expected state -> next step, or a replan from the observed state.
 """
+import dataclasses
 import os
 import tempfile
 import time
+from dataclasses import dataclass, field
 
 from lxml import etree
 
@@ -16,10 +18,11 @@ from .bridge import BridgeClient, BridgeError
 from .config import ConfigError
 from .core import (BLOCK, DEADEND, ERROR, OUTCOME_NAMES, SOLVED, Message, Msg, NodeType)
 from .lowtohigh import GridModel
-from .pddl import PlanError, domain_to_pddl, problem_to_pddl
+from .pddl import (Atom, Literal, PlanError, Step, domain_to_pddl, ground, problem_to_pddl,
+                   replay)
 from .pddl.reader import load_problem_and_domain
 from .planners import PlannerError, planner
-from .sokoban import SokobanGrid, location_name
+from .sokoban import GridError, SokobanGrid, location_name, parse_location
 from .transport import Client, Hub, NodeDied
 
 
@@ -246,6 +249,17 @@ class Execution(ClientNode):
         return self.report(report)
 
 
+@dataclass
+class Job:
+    """One high-level action under way: its low-level groups, sent one after another."""
+    index: int
+    step: Step
+    groups: list
+    cursor: int = 0
+    waiting: set = field(default_factory=set)       # Executions whose report is due
+    reports: dict = field(default_factory=dict)
+
+
 class Monitoring:
     """The hub and the run's driver."""
 
@@ -255,8 +269,8 @@ class Monitoring:
         self.network = config.network(name)
         self.domain_file, self.domain, self.problem = load_world(config)
         self.compare = monitoring.comparison(config.get(name, "COMPARISON_CLASS", "standard"))
-        # sequential: the thesis's one action at a time; parallel: the plan's partial order
-        # in steps, every step's actions (of different robots) at once
+        # sequential: the thesis's one action at a time; parallel: the plan's partial order,
+        # each action started as soon as the actions it must follow have finished
         self.parallel = config.get(name, "EXECUTION_MODE", "sequential").lower() == "parallel"
         self.max_replans = config.integer(name, "MAX_REPLANS", 10)
         self.reply_timeout = config.number(name, "REPLY_TIMEOUT", 300.0)
@@ -266,6 +280,25 @@ class Monitoring:
                                            self.domain.name, self.problem.name)
         self.headings = {}
         self.debug = config.flag("GENERAL", "DEBUG")
+        # below this voltage a robot is brought to its home cell (its Execution block's HOME,
+        # by default its start cell) and the run stops
+        self.battery_min = config.number(name, "BATTERY_MIN", 11.0)
+        grid = SokobanGrid.from_problem(self.problem, self.domain)
+        self.homes = dict(grid.players)
+        for execution in config.nodes_of_type(NodeType.EXECUTION):
+            home = config.get(execution, "HOME")
+            if home is None:
+                continue
+            try:
+                cell = parse_location(home.strip())
+            except GridError:
+                cell = None
+            if cell not in grid.floor:
+                raise ConfigError("%s: %s.HOME = %r is not a floor cell (pos-COLUMN-ROW) of %s"
+                                  % (config.where(execution, "HOME"), execution, home,
+                                     self.problem.name))
+            self.homes[execution.lower()] = cell
+        self.homing = None                   # (robot, voltage, home cell name)
 
     def log(self, text):
         log(self.name, text)
@@ -319,9 +352,10 @@ class Monitoring:
             reports.update(xpddl.low_state_from_xml(xpddl.item(m.content, "state")))
         return reports
 
-    def plan(self, state, kind):
+    def plan(self, state, kind, target):
+        """Decision Support's plan from state to target's goals, as a Schedule (None: no plan)."""
         t0 = time.monotonic()
-        content = xpddl.document(xpddl.state_to_xml(self.problem, state),
+        content = xpddl.document(xpddl.state_to_xml(target, state),
                                  xpddl.domain_to_xml(self.domain))
         reply_kind = Msg.GETPLANINFO_RES if kind == Msg.GETPLANINFO else Msg.REPAIRORREPLAN_RES
         reply = self.ask_one(NodeType.DECISION_SUPPORT, kind, content, reply_kind)
@@ -333,30 +367,68 @@ class Monitoring:
             code, text = xpddl.error_from_xml(items["error"])
             self.log("no plan: %s" % text)
             return None
-        steps = xpddl.plans_from_xml(items["plans"])
-        actions = sum(len(g) for g in steps)
+        steps = [s for g in xpddl.plans_from_xml(items["plans"]) for s in g]
         if self.parallel:
-            steps = partial_order.parallel_steps(self.domain, self.problem,
-                                                 [s for g in steps for s in g])
+            schedule = partial_order.Schedule.partial(self.domain, self.problem, steps)
+            levels = partial_order.parallel_steps(self.domain, self.problem, steps)
+        else:
+            schedule = partial_order.Schedule.sequential(steps)
+            levels = [[s] for s in steps]
         self.log("plan (%d actions%s, %.2f s):" % (
-            actions, ", %d parallel steps" % len(steps) if self.parallel else "", seconds))
-        for i, group in enumerate(steps, 1):
+            len(steps), ", %d parallel steps" % len(levels) if self.parallel else "", seconds))
+        for i, group in enumerate(levels, 1):
             self.log("  %3d %s" % (i, "  ".join(str(s) for s in group)))
-        return steps
+        return schedule
 
-    def execute_step(self, group):
-        request = xpddl.document(xpddl.action_plan_to_xml(group, self.domain, self.problem),
+    def execution_names(self, robots):
+        """The Execution nodes of these robots (an Execution is named after its player)."""
+        names = {n.lower(): n for n in self.hub.names_of(NodeType.EXECUTION)}
+        missing = sorted(set(robots) - set(names))
+        if missing:
+            raise RuntimeError("no Execution node for %s" % ", ".join(missing))
+        return [names[r] for r in sorted(robots)]
+
+    def start_job(self, schedule, j):
+        step = schedule.steps[j]
+        schedule.start(j)
+        self.log("action %d of %d: %s" % (j + 1, len(schedule.steps), step))
+        request = xpddl.document(xpddl.action_plan_to_xml([step], self.domain, self.problem),
                                  xpddl.headings_to_xml(self.headings))
         reply = self.ask_one(NodeType.LOW_LEVEL_PLANNER, Msg.TRANSLATEHTL, request,
                              Msg.TRANSLATEHTL_RES)
-        low = xpddl.low_actions_from_xml(xpddl.item(reply.content, "action-plan"))
-        reports = {}
-        for lowgroup in low:
-            self.log("    low level: %s" % ", ".join(describe_low(a) for a in lowgroup))
-            self.record.low_level_moves += len(lowgroup)
-            reports.update(self.gather(Msg.EXECUTEPLAN,
-                                       xpddl.to_text(xpddl.low_actions_to_xml([lowgroup]))))
-        return reports
+        job = Job(j, step, xpddl.low_actions_from_xml(xpddl.item(reply.content, "action-plan")))
+        self.send_group(job)
+        return job
+
+    def send_group(self, job):
+        """The job's next low-level group to its robots' Executions, one send after the other
+        (a joint push starts both robots together: nothing waits between the two sends). In
+        the sequential mode every Execution gets it, as in the thesis; the others stand still."""
+        group = job.groups[job.cursor]
+        self.log("    %d low level: %s" % (job.index + 1, ", ".join(describe_low(a)
+                                                               for a in group)))
+        self.record.low_level_moves += len(group)
+        if self.parallel:
+            targets = self.execution_names({a["robot"].lower() for a in group})
+        else:
+            targets = self.hub.names_of(NodeType.EXECUTION)
+        content = xpddl.to_text(xpddl.low_actions_to_xml([group]))
+        job.waiting = set(targets)
+        job.reports = {}
+        for target in targets:
+            self.hub.send(target, Message(int(Msg.EXECUTEPLAN), self.name,
+                                          int(NodeType.MONITORING), target,
+                                          int(NodeType.EXECUTION), content))
+
+    def next_report(self, jobs):
+        """The next Execution report of a job in flight -> that job, with the report added."""
+        waiting = {name: job for job in jobs for name in job.waiting}
+        m = self.hub.wait_for(lambda m: m.type == Msg.GETSENSORS_RES and m.sender in waiting,
+                              self.reply_timeout)
+        job = waiting[m.sender]
+        job.waiting.discard(m.sender)
+        job.reports.update(xpddl.low_state_from_xml(xpddl.item(m.content, "state")))
+        return job
 
     def run(self):
         try:
@@ -390,53 +462,116 @@ class Monitoring:
         if self.debug:
             self.log("high-level state (XPDDL):\n" + etree.tostring(
                 xpddl.state_to_xml(self.problem, state), pretty_print=True, encoding="unicode"))
-        track = monitoring.PlanTrack()
-        steps = self.plan(state, Msg.GETPLANINFO)
-        if steps is None:
+        self.check_batteries(reports)
+        target = self.target()
+        schedule = self.plan(state, Msg.GETPLANINFO, target)
+        if schedule is None:
             return DEADEND
-        track.replace_remaining(steps)
-        replans = 0
-        while not self.problem.goal_holds(state):
-            if not track.done:
-                group = track.current()
-                i = track.cursor + 1
-                self.log("action %d of %d: %s" % (i, len(track.steps),
-                                                  "  ".join(str(s) for s in group)))
-                expected = monitoring.apply_group(self.domain, self.problem, state, group)
-                reports = self.execute_step(group)
-                observed = self.translate(reports)
-                following = monitoring.preconditions(self.domain, self.problem,
-                                                     track.following())
-                failed = [r for r, rep in reports.items() if not rep["ok"]]
-                if not failed and self.compare(expected, observed, following):
-                    state = observed
-                    track.advance()
-                    self.record.executed_actions += len(group)
-                    self.record.pushes += sum(s.action.startswith("push") for s in group)
+        replans, jobs, why = 0, [], None      # why: the reason for the next replan
+        while True:
+            if why is None and self.homing and target is self.problem:
+                why = "low battery"
+            if why is None:
+                for j in schedule.ready():
+                    jobs.append(self.start_job(schedule, j))
+            if not jobs:
+                if target.goal_holds(state):
+                    break
+                # the world differs from the expectation, the plan ended without the goals,
+                # or a robot must go home: replan from the observed state once all stopped
+                if replans >= self.max_replans:
+                    self.log("giving up after %d replans" % replans)
+                    return DEADEND
+                replans += 1
+                target = self.target()
+                self.log("replan %d from the observed state (%s)" % (
+                    replans, why or "the plan ended without the goals"))
+                schedule = self.plan(state, Msg.REPAIRORREPLAN, target)
+                if schedule is None:
+                    return DEADEND
+                why = None
+                continue
+            job = self.next_report(jobs)
+            if job.waiting:
+                continue
+            observed = self.translate(job.reports)
+            self.check_batteries(job.reports)
+            failed = ["%s %s" % (r, rep["reason"]) for r, rep in job.reports.items()
+                      if not rep["ok"]]
+            action = ground(self.domain, self.problem, job.step)
+            job.cursor += 1
+            if not failed and job.cursor < len(job.groups):
+                # before the next move (the advance): the action must still be possible, e.g.
+                # the sonar may now see an obstacle in the cell it goes to
+                if action.applicable(observed):
+                    self.send_group(job)
                     continue
-                state = observed
-                missing = sorted(str(a) for a in set(expected) - set(observed))[:4]
-                extra = sorted(str(a) for a in set(observed) - set(expected))[:4]
-                self.log("    the world is not as expected%s: missing %s; unexpected %s" % (
-                    " (failed: %s)" % ", ".join(failed) if failed else "", missing, extra))
-            # the world differs from the expectation, or the plan ended without the goals
-            if replans >= self.max_replans:
-                self.log("giving up after %d replans" % replans)
-                return DEADEND
-            replans += 1
-            self.log("replan %d from the observed state" % replans)
-            steps = self.plan(state, Msg.REPAIRORREPLAN)
-            if steps is None:
-                return DEADEND
-            track.replace_remaining(steps)
-        self.log("the goals hold: execution finished")
+                failed = ["its way is blocked: %s does not hold" % ", ".join(
+                    str(a) for a in action.unsatisfied(observed))]
+            jobs.remove(job)
+            expected = action.apply(state)
+            state = observed
+            if not failed and self.compare(expected, observed, monitoring.preconditions(
+                    self.domain, self.problem, schedule.successors(job.index))):
+                schedule.finish(job.index)
+                self.record.executed_actions += 1
+                self.record.pushes += job.step.action.startswith("push")
+                self.log("    %d done" % (job.index + 1))
+                problem = self.rest_of_plan_fails(schedule, state, target)
+                if problem and why is None:
+                    self.log("    the rest of the plan no longer applies: %s" % problem)
+                    why = problem
+                continue
+            missing = sorted(str(a) for a in set(expected) - set(observed))[:4]
+            extra = sorted(str(a) for a in set(observed) - set(expected))[:4]
+            self.log("    %d: the world is not as expected%s: missing %s; unexpected %s" % (
+                job.index + 1, " (%s)" % "; ".join(failed) if failed else "", missing, extra))
+            why = why or "action %d did not go as expected" % (job.index + 1)
+        if target is self.problem:
+            self.log("the goals hold: execution finished")
+        self.finish_robots()
+        if target is not self.problem:
+            robot, voltage, home = self.homing
+            self.record.message = ("the battery of %s is at %.2f V, below %.2f V: it went back "
+                                   "to its home cell %s and the run stopped" % (
+                                       robot, voltage, self.battery_min, home))
+            self.log(self.record.message)
+            return BLOCK
+        return SOLVED
+
+    def rest_of_plan_fails(self, schedule, state, target):
+        """Why the plan's unfinished actions cannot run from state, or None."""
+        try:
+            final = replay(self.domain, self.problem, schedule.unfinished(), state)[-1]
+        except PlanError as e:
+            return str(e)
+        return None if target.goal_holds(final) else "the plan no longer ends in the goals"
+
+    def check_batteries(self, reports):
+        """A robot below BATTERY_MIN volts: from now on the run brings it home, then stops."""
+        for robot, report in sorted(reports.items()):
+            voltage = report["sensors"].get("battery")
+            if self.homing or voltage is None or voltage >= self.battery_min:
+                continue
+            home = self.homes.get(robot.lower())
+            self.homing = (robot.lower(), voltage, location_name(home))
+            self.log("the battery of %s is at %.2f V, below %.2f V: it goes home to %s"
+                     % (robot, voltage, self.battery_min, location_name(home)))
+
+    def target(self):
+        """The problem pursued: the mission, or bringing a robot with a low battery home."""
+        if not self.homing:
+            return self.problem
+        robot, _, home = self.homing
+        return dataclasses.replace(self.problem, goal=(Literal(Atom("at", (robot, home))),))
+
+    def finish_robots(self):
         finish = xpddl.document(etree.Element("finish"), xpddl.headings_to_xml(self.headings))
         reply = self.ask_one(NodeType.LOW_LEVEL_PLANNER, Msg.TRANSLATEHTL, finish,
                              Msg.TRANSLATEHTL_RES)
         low = xpddl.low_actions_from_xml(xpddl.item(reply.content, "action-plan"))
         for lowgroup in low:
             self.gather(Msg.EXECUTEPLAN, xpddl.to_text(xpddl.low_actions_to_xml([lowgroup])))
-        return SOLVED
 
     def write_results(self):
         if not self.output:

@@ -57,3 +57,48 @@ def parallel_steps(domain, problem, steps) -> List[list]:
     for j, step in enumerate(steps):
         groups[level[j]].append(step)
     return groups
+
+
+class Schedule:
+    """A plan being executed in its partial order: an action may start when every action it
+    must follow has finished (orderings keep one action per robot at a time). The sequential
+    mode is the chain in which every action follows the one before it."""
+
+    def __init__(self, steps, before):
+        self.steps = list(steps)
+        self.before = before
+        self.started: Set[int] = set()
+        self.finished: Set[int] = set()
+
+    @classmethod
+    def partial(cls, domain, problem, steps):
+        return cls(steps, orderings(domain, problem, steps))
+
+    @classmethod
+    def sequential(cls, steps):
+        return cls(steps, {j: {j - 1} if j else set() for j in range(len(steps))})
+
+    def ready(self) -> List[int]:
+        """The actions that may start now, in plan order."""
+        return [j for j in range(len(self.steps))
+                if j not in self.started and self.before[j] <= self.finished]
+
+    def start(self, j):
+        self.started.add(j)
+
+    def finish(self, j):
+        self.finished.add(j)
+
+    def in_flight(self) -> List[int]:
+        return sorted(self.started - self.finished)
+
+    def unfinished(self) -> List[list]:
+        """The actions not finished yet, in plan order (a valid order from now on)."""
+        return [s for j, s in enumerate(self.steps) if j not in self.finished]
+
+    def successors(self, j) -> List[list]:
+        return [s for k, s in enumerate(self.steps) if j in self.before[k]]
+
+    @property
+    def done(self):
+        return len(self.finished) == len(self.steps)

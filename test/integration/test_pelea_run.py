@@ -131,7 +131,18 @@ def test_parallel_mode_runs_the_partial_order_in_fewer_steps(tmp_path):
     out, _ = proc.communicate(timeout=240)
     assert proc.returncode == 0, out[-3000:]
     steps = int(re.search(r"\[M1\] plan \((\d+) actions, (\d+) parallel steps", out).group(2))
-    assert steps < 9 and "action %d of %d" % (steps, steps) in out
-    # two robots' moves in one low-level group
-    assert re.search(r"low level: player-0\d (turn \w+|advance 0.50 m), player-0\d", out)
+    assert steps < 9
+    # the actions run in the partial order, each as soon as it may: an action starts while
+    # one begun earlier is still under way
+    events = re.findall(r"\[M1\] (?:action (\d+) of 9|    (\d+) done)", out)
+    running, overlapped = set(), False
+    for started, done in events:
+        if started:
+            overlapped = overlapped or bool(running)
+            running.add(started)
+        else:
+            running.discard(done)
+    assert overlapped and not running and len(events) == 18
+    # the joint pushes: both robots' advances in one low-level group, sent together
+    assert len(re.findall(r"low level: player-01 advance 0.50 m, player-02 advance", out)) == 2
     assert "[M1] result: SOLVED" in out

@@ -5,7 +5,7 @@ import os
 
 import pytest
 
-from pelea.partial_order import orderings, parallel_steps
+from pelea.partial_order import Schedule, orderings, parallel_steps
 from pelea.pddl import load_domain, load_problem, parse_plan, validate
 from pelea.pddl.plan import replay
 from support import DOMAINS
@@ -73,3 +73,33 @@ def test_three_robots():
             replay(domain, problem, [s], state)
         state = replay(domain, problem, g, state)[-1]
     assert problem.goal_holds(state)
+
+
+def test_a_schedule_starts_each_action_when_its_predecessors_finished(experiment_2):
+    domain, problem = experiment_2
+    steps = parse_plan(PLAN_2)
+    schedule = Schedule.partial(domain, problem, steps)
+    finished_order = []
+    while not schedule.done:
+        ready = schedule.ready()
+        assert ready or schedule.in_flight(), "nothing runs although actions remain"
+        for j in ready:
+            assert schedule.before[j] <= set(finished_order)
+            schedule.start(j)
+        # finish the in-flight actions one by one, newest first (any order must do)
+        j = schedule.in_flight()[-1]
+        schedule.finish(j)
+        finished_order.append(j)
+    replay(domain, problem, [steps[j] for j in finished_order])     # a valid plan
+    assert finished_order != sorted(finished_order)     # and not just the plan's own order
+
+
+def test_the_sequential_schedule_is_one_action_at_a_time(experiment_2):
+    domain, problem = experiment_2
+    schedule = Schedule.sequential(parse_plan(PLAN_2))
+    for j in range(len(schedule.steps)):
+        assert schedule.ready() == [j]
+        schedule.start(j)
+        assert schedule.ready() == []
+        schedule.finish(j)
+    assert schedule.done

@@ -113,31 +113,15 @@ def test_comparisons():
         monitoring.comparison("fuzzy")
 
 
-def test_parallel_group_applies_every_action():
+def test_preconditions_of_several_actions():
     domain = load_domain(TWO)
     problem = load_problem(os.path.join(DOMAINS, "experiment-2.pddl"), domain)
     group = [Step("move", ("player-01", "pos-2-2", "pos-3-2", "dir-right")),
              Step("move", ("player-02", "pos-8-2", "pos-7-2", "dir-left"))]
-    after = monitoring.apply_group(domain, problem, frozenset(problem.init), group)
-    # both predictions survive (LPELEA applied them one by one and kept only the last)
-    assert {Atom("at", ("player-01", "pos-3-2")), Atom("at", ("player-02", "pos-7-2")),
-            Atom("clear", ("pos-2-2",)), Atom("clear", ("pos-8-2",))} <= after
-    assert Atom("at", ("player-01", "pos-2-2")) not in after
-    assert Atom("clear", ("pos-3-2",)) not in after and Atom("clear", ("pos-7-2",)) not in after
     pre = monitoring.preconditions(domain, problem, group)
-    assert len(pre) == 6
-
-
-def test_plan_track_keeps_the_executed_prefix():
-    track = monitoring.PlanTrack()
-    a, b, c, d = ([Step(x, ())] for x in "abcd")
-    track.replace_remaining([a, b, c])
-    track.advance()
-    assert track.current() == b and track.following() == c
-    track.replace_remaining([d])
-    assert track.steps == [a, d] and track.cursor == 1 and not track.done
-    track.advance()
-    assert track.done and track.following() == []
+    assert {str(lit) for lit in pre} == {
+        "(at player-01 pos-2-2)", "(clear pos-3-2)", "(move-dir pos-2-2 pos-3-2 dir-right)",
+        "(at player-02 pos-8-2)", "(clear pos-7-2)", "(move-dir pos-8-2 pos-7-2 dir-left)"}
 
 
 def test_a_busy_hub_does_not_take_queued_heartbeats_for_a_dead_node():
