@@ -15,6 +15,7 @@ add_message_files(FILES
   SensorsData.msg
   SimObject.msg
   GroundTruth.msg
+  JointPush.msg
 )
 generate_messages(DEPENDENCIES std_msgs nav_msgs geometry_msgs)
 

@@ -169,7 +169,7 @@ def main(argv=None):
     reason = None
     try:
         import rospy
-        from p3dx_sokoban.msg import GroundTruth
+        from p3dx_sokoban.msg import GroundTruth, JointPush
         from std_msgs.msg import String
         deadline = time.monotonic() + 60
         while not rosgraph.is_master_online(os.environ["ROS_MASTER_URI"]):
@@ -188,6 +188,9 @@ def main(argv=None):
                     poses[o.name] = (o.pose.x, o.pose.y)
 
         rospy.Subscriber("/sim/ground_truth", GroundTruth, on_truth)
+        joint_pushes = []
+        rospy.Subscriber("/sim/joint_pushes", JointPush, lambda m: joint_pushes.append(
+            {"box": m.box, "robots": list(m.robots), "start_skew": m.start_skew}))
         for p in players:
             rospy.Subscriber("/%s/bridge_state" % ros_name(p), String,
                              lambda m, p=p: states.__setitem__(p, m.data))
@@ -227,6 +230,10 @@ def main(argv=None):
             print("  %-5s %-10s %-22s %-5s %-16s %s" % (
                 kind, name, _cells(cells), target, "ok" if good else "NOT ON ITS GOAL",
                 "%.1f mm from the cell centre" % (1000 * error) if error is not None else ""))
+        for push in joint_pushes:
+            print("  joint push of %s by %s: the robots' advance commands reached them %.1f ms "
+                  "apart" % (push["box"], " and ".join(push["robots"]),
+                             1000 * push["start_skew"]))
         print("  bridges: %s" % ", ".join("%s %s" % (p, states.get(p)) for p in players))
         wall = time.monotonic() - started
         print("  wall time %.1f s; results %s" % (wall, ", ".join(
@@ -241,6 +248,7 @@ def main(argv=None):
             with open(args.summary, "w") as f:
                 json.dump({"problem": problem.name, "solved": reason is None, "reason": reason,
                            "wall_seconds": wall, "pelea": summary_lines,
+                           "joint_pushes": joint_pushes,
                            "results": [os.path.join(work, "results", r) for r in results],
                            "objects": [{"kind": k, "name": n, "cells": c, "ok": g,
                                         "position_error": e} for k, n, c, _, g, e in rows]},

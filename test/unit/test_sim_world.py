@@ -104,6 +104,18 @@ def test_big_box_waits_for_the_late_robot():
     assert world.box_cells()["big-01"] == ((4, 2), (4, 3))
 
 
+def test_a_joint_push_records_when_each_robot_was_told_to_advance():
+    grid = read_map("########\n#@B    #\n#@B    #\n########")
+    world = World(grid)
+    run(world, 0.03, {"player-01": (0.25, 0.0)})
+    run(world, 2.0, {"player-02": (0.25, 0.0)})
+    run(world, 0.5, {"player-02": (0.25, 0.0)})          # still advancing: no new start
+    (push,) = world.joint_pushes                          # one push, recorded when it began
+    assert push["box"] == "big-01" and push["robots"] == ["player-01", "player-02"]
+    assert push["times"] == [0.0, pytest.approx(0.03)]
+    assert push["skew"] == pytest.approx(0.03)
+
+
 def test_stuck_box_fault_refuses_one_push():
     grid = read_map("########\n#@$    #\n########")
     world = World(grid, faults=Faults(stuck_boxes={"stone-01": 1}))

@@ -8,7 +8,7 @@ import rospy
 from nav_msgs.msg import Odometry
 from visualization_msgs.msg import Marker, MarkerArray
 
-from p3dx_sokoban.msg import GroundTruth, SimObject
+from p3dx_sokoban.msg import GroundTruth, JointPush, SimObject
 from p3dx_sokoban.names import ros_name
 from p3dx_sokoban.sim.build import SimConfig, build
 from p3dx_sokoban.sim.server import DEFAULT_PTY_DIR, SerialFaults
@@ -65,6 +65,15 @@ def ground_truth_message(world, stamp):
     return msg
 
 
+def joint_push_message(push):
+    msg = JointPush(box=push["box"], robots=push["robots"])
+    msg.header.stamp = rospy.Time.now()
+    msg.header.frame_id = "map"
+    msg.command_times = [t if t is not None else float("nan") for t in push["times"]]
+    msg.start_skew = push["skew"] if push["skew"] is not None else float("nan")
+    return msg
+
+
 def markers_message(world, stamp):
     """Robots (cylinders) and boxes (cubes; green when on their goal) for rviz."""
     out = MarkerArray()
@@ -107,10 +116,15 @@ def main():
     marker_pub = rospy.Publisher("/sim/markers", MarkerArray, queue_size=2)
     odom_pubs = {name: rospy.Publisher("/%s/ground_truth" % ros_name(name), Odometry,
                                        queue_size=10) for name in server.world.robots}
+    push_pub = rospy.Publisher("/sim/joint_pushes", JointPush, queue_size=10)
     period = 1.0 / rate if rate > 0 else math.inf
     next_publish = [0.0]
+    pushes_published = [0]
 
     def on_step(world):
+        for push in world.joint_pushes[pushes_published[0]:]:
+            push_pub.publish(joint_push_message(push))
+        pushes_published[0] = len(world.joint_pushes)
         if world.time + 1e-9 < next_publish[0]:
             return
         next_publish[0] = world.time + period

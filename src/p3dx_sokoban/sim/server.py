@@ -144,10 +144,11 @@ class SimServer:
         self.rng = random.Random(self.faults.seed)
         self.log = log
         self._fd_owner = {}
+        self.started = time.monotonic()     # the wall clock's monotonic time at world time 0
 
     def run(self, should_stop=lambda: False, on_step=None):
         """Real-time loop until should_stop(); on_step(world) after each physics step."""
-        start = time.monotonic()
+        start = self.started = time.monotonic()
         while not should_stop():
             self.poll(max(0.0, start + self.world.time + self.dt - time.monotonic()))
             now = time.monotonic() - start
@@ -161,7 +162,7 @@ class SimServer:
                 if on_step:
                     on_step(self.world)
             if steps == 20:                     # far behind (suspended?): do not race
-                start = time.monotonic() - self.world.time
+                start = self.started = time.monotonic() - self.world.time
 
     def poll(self, timeout):
         owners = {}
@@ -177,8 +178,10 @@ class SimServer:
                 continue
             data = self.faults.apply(data, self.rng)
             if data:
-                port.write(self.faults.apply(self.robots[name].receive(data, self.world.time),
-                                             self.rng))
+                # commands take the time they arrived, finer than the physics step (the
+                # start skew of two robots' joint push is measured from it)
+                now = max(self.world.time, time.monotonic() - self.started)
+                port.write(self.faults.apply(self.robots[name].receive(data, now), self.rng))
 
     def close(self):
         for port in self.ports.values():

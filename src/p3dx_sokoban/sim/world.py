@@ -69,10 +69,13 @@ class SimRobot:
     right_stall: bool = False
     battery: float = 13.0         # V
     travelled: float = 0.0        # m (truth)
+    advance_commanded_at: float = None    # s: when the newest advance from standstill came
     _pending: List[Tuple[float, float, float]] = field(default_factory=list)
 
     def command_velocity(self, v, w, now):
         """New setpoints, effective after the motion latency."""
+        if v != 0.0 and self.latest_command()[0] == 0.0:
+            self.advance_commanded_at = now
         self._pending.append((now + self.motion.latency, v, w))
 
     def latest_command(self):
@@ -151,6 +154,7 @@ class World:
             self.boxes[name] = Box(name, "big", (ax + bx) / 2, (ay + by) / 2, hx, hy,
                                    self.faults.stuck_boxes.get(name, 0))
         self.time = 0.0
+        self.joint_pushes: List[dict] = []     # big boxes that began to move, in order
 
     # --- geometry -----------------------------------------------------------------------
     def wall_rect(self, c):
@@ -271,7 +275,19 @@ class World:
             box = self.boxes[box_name]
             box.x += dx
             box.y += dy
+            if box.kind == "big":
+                self._note_joint_push(box_name, sorted(r for r, _, _, _ in by_box[box_name]))
         return {"blocked": blocked, "contacts": {r: c[0] for r, c in contacts.items()}}
+
+    def _note_joint_push(self, box, robots):
+        """One record per push: the first step the robots' advance commands move the box."""
+        times = [self.robots[r].advance_commanded_at for r in robots]
+        if any(p["box"] == box and p["robots"] == robots and p["times"] == times
+               for p in self.joint_pushes):
+            return
+        self.joint_pushes.append({"box": box, "robots": robots, "times": times,
+                                  "skew": max(times) - min(times) if None not in times
+                                  else None})
 
     def _push_contact(self, robot, nx, ny, box):
         """(axis, sign, needed) if moving the robot to (nx, ny) pushes the box with its front:
