@@ -1,6 +1,7 @@
 """One command per experiment: the simulator from a problem, one robot stack per player, the
 PELEA nodes, the bridges connected, no interaction (RF-002); exit 0 when the goals hold in the
-simulator's ground truth, non-zero with the reason otherwise.
+simulator's ground truth, 3 when a robot's low battery stopped the run and the robot is on its
+home cell in the ground truth, 1 with the reason otherwise.
 
   p3dx-experiment domains/experiment-3.pddl [--rviz] [--planner symk]
 
@@ -11,6 +12,7 @@ import argparse
 import json
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -20,21 +22,29 @@ import time
 
 from pelea.pddl.reader import load_problem_and_domain
 from pelea.transport import free_port
-from pelea.sokoban import SokobanGrid, cell_centre, location_name
+from pelea.sokoban import SokobanGrid, cell_centre, location_name, parse_location
 from p3dx_sokoban.names import ros_name
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+# Monitoring's last word when a robot was brought home with a low battery
+BATTERY_STOP = re.compile(r"\[M1\] the battery of (\S+) is at .* its home cell (pos-\d+-\d+) "
+                          r"and the run stopped")
 
 
 
 
 def pelea_config(domain_file, problem_file, players, hub_port, bridge_ports, work,
                  planner="lama-first", controller_host="127.0.0.1", hub_host="127.0.0.1",
-                 advance_speed=0.3, turn_speed=0.8, debug=False, parallel=False):
-    """The configuration.xml for a run (one Execution per player)."""
+                 advance_speed=0.3, turn_speed=0.8, debug=False, parallel=False,
+                 battery_min=11.0, homes=None):
+    """The configuration.xml for a run (one Execution per player; homes: player -> the
+    home cell where a robot goes when its battery is low, by default its start cell)."""
+    homes = homes or {}
     executions = "".join(
         '  <node id="%s"><term name="TYPE" value="2"/><term name="IP" value="%s"/>'
-        '<term name="PORT" value="%d"/></node>\n' % (p.upper(), controller_host, bridge_ports[p])
+        '<term name="PORT" value="%d"/>%s</node>\n' % (
+            p.upper(), controller_host, bridge_ports[p],
+            '<term name="HOME" value="%s"/>' % homes[p] if p in homes else "")
         for p in players)
     network = "1,%d,0,0,1,1,1,0" % len(players)
     return """<configuration>
@@ -51,7 +61,8 @@ def pelea_config(domain_file, problem_file, players, hub_port, bridge_ports, wor
   <term name="TURN_SPEED" value="{turn}"/>
   <node id="M1"><term name="TYPE" value="7"/><term name="NETWORK" value="{network}"/>
     <term name="COMPARISON_CLASS" value="standard"/>
-    <term name="EXECUTION_MODE" value="{mode}"/></node>
+    <term name="EXECUTION_MODE" value="{mode}"/>
+    <term name="BATTERY_MIN" value="{battery_min}"/></node>
   <node id="DS1"><term name="TYPE" value="1"/><term name="PLANNERS" value="PLANNER"/></node>
   <node id="PLANNER"><term name="PLANNER_CLASS" value="{planner}"/>
     <term name="PLANNER_MODE" value="1"/><term name="MAX_PLANNING_TIME" value="120"/></node>
@@ -61,7 +72,8 @@ def pelea_config(domain_file, problem_file, players, hub_port, bridge_ports, wor
 """.format(name=os.path.basename(problem_file)[:-5], hub_host=hub_host, hub_port=hub_port,
            domain=domain_file, problem=problem_file, work=work, advance=advance_speed,
            turn=turn_speed, network=network, planner=planner, executions=executions,
-           debug="true" if debug else "false", mode="parallel" if parallel else "sequential")
+           debug="true" if debug else "false", mode="parallel" if parallel else "sequential",
+           battery_min=battery_min)
 
 
 def launch_file(problem_file, players, bridge_ports, pty_dir, rviz=False, sim_args=None):
@@ -116,6 +128,13 @@ def _cells(cells):
     return "+".join(location_name(tuple(c)) for c in cells) or "?"
 
 
+def _key_values(parser, values, option):
+    bad = [v for v in values if "=" not in v or not v.split("=", 1)[0]]
+    if bad:
+        parser.error("%s takes NAME=VALUE, not %r" % (option, bad[0]))
+    return dict(v.split("=", 1) for v in values)
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="p3dx-experiment", description=__doc__.split("\n")[0])
     parser.add_argument("problem", nargs="?",
@@ -129,6 +148,12 @@ def main(argv=None):
     parser.add_argument("--summary", help="also write the summary as JSON to this file")
     parser.add_argument("--parallel", action="store_true",
                         help="run non-conflicting actions of different robots at once")
+    parser.add_argument("--battery-min", type=float, default=11.0, metavar="V",
+                        help="below this battery voltage a robot goes home and the run stops "
+                        "(default 11.0)")
+    parser.add_argument("--home", action="append", default=[], metavar="PLAYER=CELL",
+                        help="a robot's home cell, e.g. player-01=pos-2-2 (default: its start "
+                        "cell), repeatable")
     parser.add_argument("--debug", action="store_true",
                         help="PELEA prints its messages (the sensors and states in XML too)")
     args = parser.parse_args(argv)
@@ -140,7 +165,7 @@ def main(argv=None):
     work = tempfile.mkdtemp(prefix="p3dx-experiment-")
     bridge_ports = {p: free_port() for p in players}
     hub_port = free_port()
-    sim_args = dict(kv.split("=", 1) for kv in args.sim)
+    sim_args = _key_values(parser, args.sim, "--sim")
     with open(os.path.join(work, "experiment.launch"), "w") as f:
         f.write(launch_file(problem_file, players, bridge_ports, os.path.join(work, "pty"),
                             args.rviz, sim_args))
@@ -148,7 +173,8 @@ def main(argv=None):
     with open(config_path, "w") as f:
         f.write(pelea_config(os.path.abspath(domain_file), problem_file, players, hub_port,
                              bridge_ports, work, args.planner, debug=args.debug,
-                             parallel=args.parallel))
+                             parallel=args.parallel, battery_min=args.battery_min,
+                             homes=_key_values(parser, args.home, "--home")))
     print("[experiment] %s: %d robots (%s); work folder %s" % (
         problem.name, len(players), ", ".join(players), work), flush=True)
 
@@ -166,7 +192,7 @@ def main(argv=None):
         + [os.path.join(work, "experiment.launch")], stdin=subprocess.DEVNULL,
         stdout=open(os.path.join(work, "ros.log"), "w"), stderr=subprocess.STDOUT, env=env,
         start_new_session=True)
-    reason = None
+    reason, battery_stop = None, None
     try:
         import rospy
         from p3dx_sokoban.msg import GroundTruth, JointPush
@@ -211,6 +237,9 @@ def main(argv=None):
             sys.stdout.flush()
             if line.startswith("[M1] result:"):
                 summary_lines.append(line.strip())
+            stopped = BATTERY_STOP.match(line)
+            if stopped:
+                battery_stop = {"robot": stopped.group(1), "home": stopped.group(2)}
         code = pelea.wait(args.timeout)
         # RF-016: every Controller reports its socket closed at the end
         deadline = time.monotonic() + 10
@@ -238,7 +267,15 @@ def main(argv=None):
         wall = time.monotonic() - started
         print("  wall time %.1f s; results %s" % (wall, ", ".join(
             os.path.join(work, "results", r) for r in results) or "none"))
-        if code != 0:
+        if battery_stop:
+            home = parse_location(battery_stop["home"])
+            battery_stop["reached"] = final.get(battery_stop["robot"]) == [home]
+            print("  stopped: %s's battery was low; it is %s its home cell %s" % (
+                battery_stop["robot"], "on" if battery_stop["reached"] else "NOT on",
+                battery_stop["home"]))
+            reason = "stopped for a low battery" + ("" if battery_stop["reached"] else
+                                                    ", and the robot is not home")
+        elif code != 0:
             reason = "PELEA did not solve the problem (exit %d)" % code
         elif not ok:
             reason = "PELEA says solved, but the ground truth has boxes off their goals"
@@ -248,7 +285,7 @@ def main(argv=None):
             with open(args.summary, "w") as f:
                 json.dump({"problem": problem.name, "solved": reason is None, "reason": reason,
                            "wall_seconds": wall, "pelea": summary_lines,
-                           "joint_pushes": joint_pushes,
+                           "joint_pushes": joint_pushes, "battery_stop": battery_stop,
                            "results": [os.path.join(work, "results", r) for r in results],
                            "objects": [{"kind": k, "name": n, "cells": c, "ok": g,
                                         "position_error": e} for k, n, c, _, g, e in rows]},
@@ -266,6 +303,10 @@ def main(argv=None):
             roslaunch.wait(30)
         except subprocess.TimeoutExpired:
             os.killpg(roslaunch.pid, signal.SIGKILL)
+    if reason and battery_stop and battery_stop["reached"]:
+        print("== STOPPED: %s went home with a low battery (in the ground truth)"
+              % battery_stop["robot"])
+        return 3
     if reason:
         print("== NOT SOLVED: %s" % reason)
         return 1

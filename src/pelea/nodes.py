@@ -405,8 +405,8 @@ class Monitoring:
         (a joint push starts both robots together: nothing waits between the two sends). In
         the sequential mode every Execution gets it, as in the thesis; the others stand still."""
         group = job.groups[job.cursor]
-        self.log("    %d low level: %s" % (job.index + 1, ", ".join(describe_low(a)
-                                                               for a in group)))
+        self.log("    low level: %s (action %d)" % (", ".join(describe_low(a) for a in group),
+                                                     job.index + 1))
         self.record.low_level_moves += len(group)
         if self.parallel:
             targets = self.execution_names({a["robot"].lower() for a in group})
@@ -516,7 +516,7 @@ class Monitoring:
                 schedule.finish(job.index)
                 self.record.executed_actions += 1
                 self.record.pushes += job.step.action.startswith("push")
-                self.log("    %d done" % (job.index + 1))
+                self.log("    action %d done" % (job.index + 1))
                 problem = self.rest_of_plan_fails(schedule, state, target)
                 if problem and why is None:
                     self.log("    the rest of the plan no longer applies: %s" % problem)
@@ -524,8 +524,9 @@ class Monitoring:
                 continue
             missing = sorted(str(a) for a in set(expected) - set(observed))[:4]
             extra = sorted(str(a) for a in set(observed) - set(expected))[:4]
-            self.log("    %d: the world is not as expected%s: missing %s; unexpected %s" % (
-                job.index + 1, " (%s)" % "; ".join(failed) if failed else "", missing, extra))
+            self.log("    action %d: the world is not as expected%s: missing %s; unexpected %s"
+                     % (job.index + 1, " (%s)" % "; ".join(failed) if failed else "", missing,
+                        extra))
             why = why or "action %d did not go as expected" % (job.index + 1)
         if target is self.problem:
             self.log("the goals hold: execution finished")

@@ -134,7 +134,7 @@ def test_parallel_mode_runs_the_partial_order_in_fewer_steps(tmp_path):
     assert steps < 9
     # the actions run in the partial order, each as soon as it may: an action starts while
     # one begun earlier is still under way
-    events = re.findall(r"\[M1\] (?:action (\d+) of 9|    (\d+) done)", out)
+    events = re.findall(r"\[M1\] (?:action (\d+) of 9|    action (\d+) done)", out)
     running, overlapped = set(), False
     for started, done in events:
         if started:
