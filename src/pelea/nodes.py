@@ -271,11 +271,14 @@ class Monitoring:
         self.compare = monitoring.comparison(config.get(name, "COMPARISON_CLASS", "standard"))
         # sequential: the thesis's one action at a time; parallel: the plan's partial order,
         # each action started as soon as the actions it must follow have finished
-        self.parallel = config.get(name, "EXECUTION_MODE", "sequential").lower() == "parallel"
+        mode = config.get(name, "EXECUTION_MODE", "sequential").strip().lower()
+        if mode not in ("sequential", "parallel"):
+            raise ConfigError("%s: %s.EXECUTION_MODE = %r is neither sequential nor parallel"
+                              % (config.where(name, "EXECUTION_MODE"), name, mode))
+        self.parallel = mode == "parallel"
         self.max_replans = config.integer(name, "MAX_REPLANS", 10)
         self.reply_timeout = config.number(name, "REPLY_TIMEOUT", 300.0)
         self.output = config.path_value("GENERAL", "OUTPUT_DIR")
-        self.hub = Hub(config.get("GENERAL", "IP"), config.integer("GENERAL", "PORT"), name)
         self.record = monitoring.RunRecord(config.get("GENERAL", "NAME", self.problem.name),
                                            self.domain.name, self.problem.name)
         self.headings = {}
@@ -299,6 +302,7 @@ class Monitoring:
                                      self.problem.name))
             self.homes[execution.lower()] = cell
         self.homing = None                   # (robot, voltage, home cell name)
+        self.hub = Hub(config.get("GENERAL", "IP"), config.integer("GENERAL", "PORT"), name)
 
     def log(self, text):
         log(self.name, text)

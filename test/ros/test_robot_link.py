@@ -56,9 +56,11 @@ def enable_motors(ros_node, robot, motor):
     pub = ros_node.Publisher("/%s/cmd_motor_state" % robot, MotorState, queue_size=1,
                              latch=True)
     pub.publish(MotorState(state=1))
-    wait_until(lambda: motor.get() is not None and motor.get().state == 1, 10,
-               "motor_state 1 after cmd_motor_state 1")
-    return pub
+    try:
+        wait_until(lambda: motor.get() is not None and motor.get().state == 1, 10,
+                   "motor_state 1 after cmd_motor_state 1")
+    finally:
+        pub.unregister()        # a latched message would reach the next test's driver too
 
 
 def still(odom_listener, seconds=0.3):

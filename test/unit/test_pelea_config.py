@@ -59,3 +59,39 @@ def test_network_errors_name_the_line(tmp_path):
     config = load(write(tmp_path, GOOD.format(d=DOMAINS).replace("1,2,0,0,1,1,1,0", "1,2,0")))
     with pytest.raises(ConfigError, match=r"configuration.xml:7: M1.NETWORK needs 8"):
         config.network("M1")
+
+
+@pytest.mark.parametrize("term,words", [
+    ('<x name="HOME" value="pos-1-1"/>', "PLAYER-01.HOME = 'pos-1-1' is not a floor cell"),
+    ('<x name="HOME" value="kitchen"/>', "PLAYER-01.HOME = 'kitchen' is not a floor cell"),
+])
+def test_monitoring_names_a_bad_home_cell(tmp_path, term, words):
+    from pelea.nodes import Monitoring
+    text = GOOD.format(d=DOMAINS).replace('<x name="PORT" value="9001"/>',
+                                          '<x name="PORT" value="9001"/>' + term)
+    with pytest.raises(ConfigError) as info:
+        Monitoring(load(write(tmp_path, text)), "M1")
+    assert words in str(info.value) and "configuration.xml:8" in str(info.value)
+
+
+def test_monitoring_names_a_bad_execution_mode(tmp_path):
+    from pelea.nodes import Monitoring
+    text = GOOD.format(d=DOMAINS).replace(
+        '<term name="NETWORK"', '<term name="EXECUTION_MODE" value="paralel"/><term name="NETWORK"')
+    with pytest.raises(ConfigError, match=r"configuration.xml:7: M1.EXECUTION_MODE = 'paralel' "
+                                          r"is neither sequential nor parallel"):
+        Monitoring(load(write(tmp_path, text)), "M1")
+
+
+def test_monitoring_takes_a_home_cell(tmp_path):
+    from pelea.nodes import Monitoring
+    from pelea.transport import free_port
+    text = GOOD.format(d=DOMAINS).replace('<x name="PORT" value="9001"/>',
+                                          '<x name="PORT" value="9001"/><x name="HOME" '
+                                          'value="pos-3-2"/>').replace("1099", str(free_port()))
+    m = Monitoring(load(write(tmp_path, text)), "M1")
+    try:
+        assert m.homes == {"player-01": (3, 2), "player-02": (8, 2)}   # player-02: its start
+        assert m.battery_min == 11.0
+    finally:
+        m.hub.close()

@@ -75,6 +75,8 @@ class DriverNode:
             refresh_interval=min(0.5, self.pulse) if self.pulse > 0 else 0.5)
         self.core = DriverCore(P3DX_SH, settings)
         self.lock = threading.Lock()
+        self.write_lock = threading.Lock()
+        self.serving = False             # set while serve() runs on an open link
         self.pose_pub = rospy.Publisher("pose", Odometry, queue_size=10)
         self.sonar_pub = rospy.Publisher("sonar", SonarArray, queue_size=10)
         self.battery_pub = rospy.Publisher("battery_state", BatteryState, queue_size=10)
@@ -85,10 +87,27 @@ class DriverNode:
         self.link = None
         self.odometry_reset = False
 
-    # callbacks run in rospy's threads: they only hand data to the core
+    # callbacks run in rospy's threads: they hand data to the core; a new velocity is sent at
+    # once (not at the read loop's next turn, up to READ_TIMEOUT later: two robots' joint push
+    # starts closer together)
     def on_cmd_vel(self, msg):
+        now = time.monotonic()
         with self.lock:
-            self.core.on_cmd_vel(msg.linear.x, msg.angular.z, time.monotonic())
+            self.core.on_cmd_vel(msg.linear.x, msg.angular.z, now)
+            commands = self.core.due_commands(now) if self.serving else []
+            link = self.link
+        self.send_all(link, commands)
+
+    def send_all(self, link, commands):
+        """Packets to the robot, never interleaved with another thread's."""
+        if not commands or link is None:
+            return
+        with self.write_lock:
+            try:
+                for packet in commands:
+                    link.send(packet)
+            except LinkError as e:
+                rospy.logwarn("link to %s: %s" % (self.port_name, e))
 
     def on_motor_state(self, msg):
         with self.lock:
@@ -169,6 +188,15 @@ class DriverNode:
 
     def serve(self):
         last_packet = time.monotonic()
+        with self.lock:
+            self.serving = True
+        try:
+            self.serve_link(last_packet)
+        finally:
+            with self.lock:
+                self.serving = False
+
+    def serve_link(self, last_packet):
         while not rospy.is_shutdown():
             packets = self.link.read_packets()
             now = time.monotonic()
@@ -190,8 +218,9 @@ class DriverNode:
                 warnings = self.core.take_warnings()
             for w in warnings:
                 rospy.logwarn(w)
-            for packet in commands:
-                self.link.send(packet)
+            with self.write_lock:
+                for packet in commands:
+                    self.link.send(packet)
             if now - last_packet > self.link_timeout:
                 raise LinkError("no packet from the robot for %.1f s" % self.link_timeout)
 
