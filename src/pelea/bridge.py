@@ -110,6 +110,8 @@ def check_request(message):
         if field:
             _number(message, field, lo, hi, kind)
         _number(message, speed_field, slo, shi, kind)
+    if kind == "advance" and not isinstance(message.get("clear_ahead", False), bool):
+        raise BridgeError("bad_request", "'advance': 'clear_ahead' must be true or false")
     if kind == "turn" and message.get("direction") not in ("left", "right"):
         raise BridgeError("bad_request", "'turn' needs 'direction' \"left\" or \"right\"")
     return message
@@ -198,7 +200,11 @@ class BridgeClient:
                               % (report.id, message["id"]))
         return report
 
-    def advance(self, distance, speed):
+    def advance(self, distance, speed, clear_ahead=False):
+        """clear_ahead: the cell ahead should be empty (a move, not a push): the Controller
+        stops with 'blocked' when the sonar sees something in it."""
+        if clear_ahead:
+            return self.request("advance", distance=distance, speed=speed, clear_ahead=True)
         return self.request("advance", distance=distance, speed=speed)
 
     def turn(self, direction, speed):

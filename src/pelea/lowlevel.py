@@ -5,7 +5,8 @@ own, then both advance together (one group, dispatched at once). After the plan,
 gets "finish".
 
 A low-level action is a dict: robot, kind ("turn", "advance", "finish"), direction
-("left"/"right") or distance (m), and speed. A plan is a list of groups: the actions of a
+("left"/"right") or distance (m), speed, and for an advance into a cell that should be empty
+(a move) clear_ahead. A plan is a list of groups: the actions of a
 group are done at the same time, the groups one after another.
 """
 from dataclasses import dataclass
@@ -46,8 +47,12 @@ def expand(step, headings: Dict[str, str], speeds=None) -> List[List[dict]]:
         group = [{"robot": robot, "kind": "turn", "direction": t[i], "speed": speeds.turn}
                  for robot, t in turn_lists.items() if i < len(t)]
         groups.append(group)
-    groups.append([{"robot": robot, "kind": "advance", "distance": speeds.cell,
-                    "speed": speeds.advance} for robot, _ in moving])
+    # a move goes into an empty cell (the Controller stops if its sonar sees otherwise); a
+    # push has its box ahead
+    advance = {"kind": "advance", "distance": speeds.cell, "speed": speeds.advance}
+    if step.action == "move":
+        advance["clear_ahead"] = True
+    groups.append([dict(advance, robot=robot) for robot, _ in moving])
     for robot, direction in moving:
         headings[robot] = direction
     return groups

@@ -218,7 +218,8 @@ class Execution(ClientNode):
         """One low-level action of this robot -> the bridge report."""
         kind = action["kind"]
         if kind == "advance":
-            return self.bridge.advance(action["distance"], action["speed"])
+            return self.bridge.advance(action["distance"], action["speed"],
+                                       action.get("clear_ahead", False))
         if kind == "turn":
             return self.bridge.turn(action["direction"], action["speed"])
         if kind == "finish":

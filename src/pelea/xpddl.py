@@ -408,13 +408,15 @@ def plan_attributes(el) -> Dict[str, str]:
 
 def low_actions_to_xml(groups):
     """groups: lists of low-level actions done together, each a dict
-    {'robot', 'kind' (turn/advance/stand_still/finish), 'direction', 'distance', 'speed'}."""
+    {'robot', 'kind' (turn/advance/stand_still/finish), 'direction', 'distance', 'speed',
+    'clear_ahead' (an advance into a cell that should be empty)}."""
     el = etree.Element("action-plan", level="l", num_actions=str(sum(len(g) for g in groups)))
     for t, group in enumerate(groups):
         for action in group:
             _sub(el, "action", name=action["kind"], robot=action["robot"], start_time=t,
                  direction=action.get("direction"), distance=action.get("distance"),
-                 speed=action.get("speed"))
+                 speed=action.get("speed"),
+                 clear_ahead="true" if action.get("clear_ahead") else None)
     return el
 
 
@@ -428,6 +430,8 @@ def low_actions_from_xml(el):
         for f in ("distance", "speed"):
             if _a(a, f) is not None:
                 action[f] = float(_a(a, f))
+        if _a(a, "clear_ahead") == "true":
+            action["clear_ahead"] = True
         groups.setdefault(int(_a(a, "start_time", "0")), []).append(action)
     return [groups[t] for t in sorted(groups)]
 

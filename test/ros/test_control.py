@@ -22,10 +22,15 @@ START = (6, 6)
 
 @pytest.fixture
 def stack(launch, tmp_path, world_file, listen):
-    """Simulator on an open floor and one whole robot stack; returns its bridge port."""
+    return start_stack(launch, tmp_path, world_file(OPEN), listen)
+
+
+def start_stack(launch, tmp_path, problem, listen):
+    """Simulator on problem's floor and one whole robot stack; returns its topics and its
+    bridge port."""
     from p3dx_sokoban.msg import GroundTruth
     port = free_port()
-    launch("simulator.launch", "problem:=" + world_file(OPEN), "pty_dir:=%s/pty" % tmp_path)
+    launch("simulator.launch", "problem:=" + problem, "pty_dir:=%s/pty" % tmp_path)
     launch("robot.launch", "robot:=player_01", "port:=%s/pty/player_01" % tmp_path,
            "bridge_port:=%d" % port)
     topics = {"truth": listen("/sim/ground_truth", GroundTruth),
@@ -210,3 +215,21 @@ def test_finish_closes_the_socket(ros_node, stack):
     report = client.finish()
     assert report.ok and report.sensors["frame"] == "player_01/odom"
     wait_until(lambda: stack["state"].get().data == "closed", 10, "bridge_state closed")
+
+
+def test_an_advance_into_a_cell_that_should_be_free_stops_at_what_is_there(
+        ros_node, launch, tmp_path, world_file, listen):
+    # player-01 faces one free cell, then a wall
+    topics = start_stack(launch, tmp_path, world_file("#######\n#@ ####\n#######"), listen)
+    client = connect(topics["port"])
+    try:
+        report = client.advance(1.0, 0.3, clear_ahead=True)      # the second cell: the wall
+        assert not report.ok and report.reason == "blocked", report
+        assert abs(report.sensors["x"]) < 0.02                   # it stopped before going
+        report = client.advance(0.5, 0.3, clear_ahead=True)      # the free cell
+        assert report.ok, report
+        assert abs(report.sensors["x"] - 0.5) < 0.01
+        truth = robot_truth(topics["truth"].get(), "player-01").pose
+        assert abs(truth.x - 1.0) < 0.01                         # pos-3-2's centre
+    finally:
+        client.close()

@@ -46,6 +46,8 @@ def test_half_a_frame_expires():
     ({"type": "advance", "id": 1, "distance": -0.5, "speed": 0.2}, "bad_request", "distance"),
     ({"type": "advance", "id": 1, "distance": 0.5, "speed": 3}, "bad_request", "speed"),
     ({"type": "advance", "id": 1, "distance": "far", "speed": 0.2}, "bad_request", "number"),
+    ({"type": "advance", "id": 1, "distance": 0.5, "speed": 0.2, "clear_ahead": "yes"},
+     "bad_request", "clear_ahead"),
     ({"type": "turn", "id": 1, "direction": "up", "speed": 0.5}, "bad_request", "direction"),
     ({"type": "turn", "id": True, "direction": "left", "speed": 0.5}, "bad_request", "'id'"),
 ])

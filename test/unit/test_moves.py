@@ -63,6 +63,30 @@ def test_blocked_advance_fails_as_stalled():
     assert robot.robot.v == 0.0 and robot.robot.v_set == 0.0          # told to stop
 
 
+def test_an_advance_that_should_be_clear_stops_at_an_echo_in_the_way():
+    # a wall two cells ahead: the first cell is free, the second is not
+    grid = read_map("#######\n#@ ####\n#######")
+    robot = LoopbackRobot(grid)
+    robot.run(0.5)                                     # a whole sonar cycle
+    # the front sonars look 10 degrees to either side
+    assert robot.odom().front == pytest.approx((0.75 - 0.166) / math.cos(math.radians(10)),
+                                               abs=0.002)
+    status, _ = robot.perform(move := Advance(robot.odom(), 1.0, 0.3, clear_ahead=True))
+    assert status == "failed" and move.reason == "blocked"
+    assert robot.odom().x < 0.01                       # stopped before it went anywhere
+    status, _ = robot.perform(move := Advance(robot.odom(), 0.5, 0.3, clear_ahead=True))
+    assert status == "done"                            # into the free cell: no echo in it
+    assert robot.odom().x == pytest.approx(0.5, abs=0.01)
+
+
+def test_a_push_does_not_mind_its_box_ahead():
+    robot = LoopbackRobot(read_map("#######\n#@$   #\n#######"))
+    robot.run(0.5)
+    assert robot.odom().front < 0.2                    # the stone, right ahead
+    status, _ = robot.perform(Advance(robot.odom(), 0.5, 0.3))
+    assert status == "done" and robot.world.box_cells()["stone-01"] == ((4, 2),)
+
+
 def test_slow_robot_fails_with_timeout():
     robot = LoopbackRobot(read_map(OPEN))
     settings = MoveSettings(time_factor=0.2, time_slack=0.0)

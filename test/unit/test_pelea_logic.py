@@ -35,7 +35,7 @@ def test_every_heading_and_direction(heading, direction):
     assert len(turns) == {0: 0, 1: 1, 2: 2, 3: 1}[(lowlevel.ORDER.index(direction) -
                                                    lowlevel.ORDER.index(heading)) % 4]
     assert groups[-1] == [{"robot": "player-01", "kind": "advance", "distance": 0.5,
-                           "speed": 0.3}]
+                           "speed": 0.3, "clear_ahead": True}]     # a move: into a free cell
     assert headings["player-01"] == direction
 
 
@@ -51,6 +51,7 @@ def test_push_big_turns_each_robot_then_one_simultaneous_advance():
                           "speed": 0.5}]
     assert [a["robot"] for a in groups[-1]] == ["player-01", "player-02"]
     assert all(a["kind"] == "advance" for a in groups[-1]) and len(groups) == 2
+    assert not any(a.get("clear_ahead") for a in groups[-1])      # the big box is ahead
     assert headings == {"player-01": "dir-down", "player-02": "dir-down"}
     assert lowlevel.finish(["player-01", "player-02"]) == [[
         {"robot": "player-01", "kind": "finish"}, {"robot": "player-02", "kind": "finish"}]]

@@ -64,7 +64,8 @@ def test_plans_action_plans_and_low_level_documents():
                     "plans")
     assert xpddl.plans_from_xml(el) == steps and xpddl.plan_attributes(el)["time"] == "0.3"
     low = [[{"robot": "player-01", "kind": "turn", "direction": "left", "speed": 0.8}],
-           [{"robot": "player-01", "kind": "advance", "distance": 0.5, "speed": 0.3},
+           [{"robot": "player-01", "kind": "advance", "distance": 0.5, "speed": 0.3,
+             "clear_ahead": True},
             {"robot": "player-02", "kind": "advance", "distance": 0.5, "speed": 0.3}]]
     assert xpddl.low_actions_from_xml(xpddl.low_actions_to_xml(low)) == low
     reports = {"player-01": {"ok": False, "reason": "stalled", "sensors": {

@@ -18,7 +18,7 @@ from geometry_msgs.msg import Twist
 from std_msgs.msg import String
 
 from pelea import bridge
-from p3dx_sokoban.control.moves import Advance, MoveSettings, Odom, Turn
+from p3dx_sokoban.control.moves import Advance, MoveSettings, Odom, Turn, front_range
 from p3dx_sokoban.msg import MotorState, SensorsData
 
 
@@ -39,7 +39,8 @@ def sensors_dict(msg):
 def odom_of(msg):
     o = msg.odometry
     return Odom(o.pose.pose.position.x, o.pose.pose.position.y, yaw_of(o.pose.pose.orientation),
-                o.twist.twist.linear.x, o.twist.twist.angular.z, o.header.stamp.to_sec())
+                o.twist.twist.linear.x, o.twist.twist.angular.z, o.header.stamp.to_sec(),
+                front_range(msg.sonar.ranges))
 
 
 class SessionEnded(Exception):
@@ -243,7 +244,8 @@ class ControllerNode:
         if msg is None:
             return self.report(request["id"], None, "no_sensors")
         if request["type"] == "advance":
-            move = Advance(odom_of(msg), request["distance"], request["speed"], self.settings)
+            move = Advance(odom_of(msg), request["distance"], request["speed"], self.settings,
+                           request.get("clear_ahead", False))
         else:
             move = Turn(odom_of(msg), request["direction"], request["speed"], self.settings)
         period = 1.0 / self.control_rate

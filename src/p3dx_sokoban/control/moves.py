@@ -9,9 +9,13 @@ grid line, and when the robot has settled outside the tolerance it creeps to the
 """
 import math
 from dataclasses import dataclass
-from typing import Tuple
+from typing import Optional, Tuple
+
+from pelea.sonar import P3DX_SONAR_POSES
 
 RUNNING, DONE, FAILED = "running", "done", "failed"
+FRONT_SONARS = (3, 4)                          # +-10 degrees, in front of the centre
+FRONT_SONAR_X = P3DX_SONAR_POSES[3][0]         # m ahead of the centre of rotation
 
 
 @dataclass
@@ -22,6 +26,7 @@ class Odom:
     linear: float
     angular: float
     stamp: float          # s, the odometry's own time
+    front: Optional[float] = None     # m: the nearer of the two front sonars' ranges
 
 
 @dataclass
@@ -44,7 +49,14 @@ class MoveSettings:
     still_time: float = 0.25                  # s of stillness that ends a move
     stall_timeout: float = 1.5                # s of commanded motion without any: stalled
     time_factor: float = 3.0                  # time limit = factor x ideal time + slack
+    clear_margin: float = 0.08                # m: an echo this much nearer than the far
+                                              # side of the target cell is in the way
     time_slack: float = 10.0
+
+
+def front_range(ranges):
+    """The nearer of the two front sonars' ranges (m), or None without sonar readings."""
+    return min(ranges[i] for i in FRONT_SONARS) if len(ranges) > max(FRONT_SONARS) else None
 
 
 def wrap(a):
@@ -96,6 +108,9 @@ class _Move:
             return "timeout"
         return None
 
+    def _blocked(self, odom, error):
+        return None
+
     def _fail(self, reason):
         self.phase = FAILED
         self.reason = reason
@@ -117,7 +132,7 @@ class _Move:
                 self.still_since = None
                 self.no_motion_since = None
                 return self.hold(odom, 0.0) + (RUNNING,)
-            failure = self._watch_progress(odom, True)
+            failure = self._watch_progress(odom, True) or self._blocked(odom, error)
             if failure:
                 return self._fail(failure)
             return self.command(odom, self.direction * speed) + (RUNNING,)
@@ -141,8 +156,12 @@ class _Move:
 
 
 class Advance(_Move):
-    def __init__(self, start: Odom, distance, speed, settings=None):
+    def __init__(self, start: Odom, distance, speed, settings=None, clear_ahead=False):
+        """clear_ahead: the way to the target cell should be empty (a move, not a push):
+        while driving, an echo of the front sonars nearer than the target cell's far side
+        (less a margin) stops the robot and fails the move with 'blocked'."""
         settings = settings or MoveSettings()
+        self.clear_ahead = clear_ahead
         super().__init__(settings, start, distance / speed + speed / settings.braking_decel)
         self.speed = speed
         self.creep = min(settings.creep_speed, speed)
@@ -154,6 +173,12 @@ class Advance(_Move):
         along_target = snap(along + distance, settings.cell)
         cross_target = snap(cross, settings.cell)
         self.target = (along_target * ux - cross_target * uy, along_target * uy + cross_target * ux)
+
+    def _blocked(self, odom, error):
+        if not self.clear_ahead or odom.front is None or self.phase != "drive":
+            return None
+        free = error + self.s.cell / 2 - FRONT_SONAR_X - self.s.clear_margin
+        return "blocked" if odom.front < free else None
 
     def error(self, odom):
         """Signed distance still to go along the heading."""

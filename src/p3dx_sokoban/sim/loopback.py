@@ -2,7 +2,7 @@
 World + ArcosRobot on one side, DriverCore on the other, packets passed by hand. For tests of
 the move logic and for benchmarks that need many moves fast; the real thing (ptys, nodes)
 is tested in test/ros."""
-from p3dx_sokoban.control.moves import Odom
+from p3dx_sokoban.control.moves import Odom, front_range
 from p3dx_sokoban.p2os import codec
 from p3dx_sokoban.p2os.driver_core import DriverCore, DriverSettings
 from p3dx_sokoban.p2os.params import P3DX_SH
@@ -25,6 +25,7 @@ class LoopbackRobot:
         for cmd in (codec.SYNC0, codec.SYNC1, codec.SYNC2, codec.OPEN):
             self.send(codec.command(cmd))
         self.send(codec.command(codec.ENABLE, 1))
+        self.send(codec.command(codec.SONAR, 1))          # as the driver does after OPEN
         self.run(0.3)
 
     def send(self, packet):
@@ -48,7 +49,8 @@ class LoopbackRobot:
 
     def odom(self):
         r = self.reading
-        return Odom(r.x, r.y, r.yaw, r.linear, r.angular, self.reading_time)
+        return Odom(r.x, r.y, r.yaw, r.linear, r.angular, self.reading_time,
+                    front_range(r.sonar_ranges))
 
     def perform(self, move, period=0.02):
         """Run a move to its end, stepping it every period (as the Controller's loop).
