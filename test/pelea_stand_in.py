@@ -1,7 +1,9 @@
 """A stand-in Execution for tests of PELEA without robots: it keeps its robot's odometry and
 does each low-level move exactly (an advance is 0.5 m along the heading, a turn 90 degrees),
 as a perfect robot would. FAIL_ADVANCE = k in its block makes its k-th advance not move (a
-mismatch Monitoring must notice and replan around). Loaded through the block's CLASS."""
+mismatch Monitoring must notice and replan around); BATTERY (V, default 12.5) and
+BATTERY_DROP (V lost per advance, default 0) make a battery that runs down. Loaded through the
+block's CLASS."""
 import math
 
 from pelea import xpddl
@@ -18,10 +20,12 @@ class GridExecution(ClientNode):
         self.x = self.y = self.yaw = 0.0
         self.advances = 0
         self.fail_advance = config.integer(name, "FAIL_ADVANCE", 0)
+        self.battery = config.number(name, "BATTERY", 12.5)
+        self.battery_drop = config.number(name, "BATTERY_DROP", 0.0)
 
     def state(self, ok=True, reason=None):
         sensors = {"x": self.x, "y": self.y, "yaw": self.yaw, "linear": 0.0, "angular": 0.0,
-                   "motors": 1, "battery": 12.5, "sonar": []}
+                   "motors": 1, "battery": self.battery, "sonar": []}
         return Msg.GETSENSORS_RES, xpddl.document(xpddl.low_state_to_xml(
             {self.robot: {"ok": ok, "reason": reason, "sensors": sensors}}))
 
@@ -46,6 +50,7 @@ class GridExecution(ClientNode):
                         continue
                     self.x += action["distance"] * math.cos(self.yaw)
                     self.y += action["distance"] * math.sin(self.yaw)
+                    self.battery -= self.battery_drop
                 self.log("%s -> x %.2f y %.2f yaw %.0f" % (action["kind"], self.x, self.y,
                                                            math.degrees(self.yaw)))
         return self.state(ok, None if ok else "stalled")

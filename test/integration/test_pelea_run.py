@@ -89,6 +89,29 @@ def test_an_injected_mismatch_triggers_a_replan_and_the_goals_are_still_reached(
     assert int(results(tmp_path)["REPLANING"]) >= 1
 
 
+def test_a_low_battery_brings_the_robot_home_and_stops_the_run(tmp_path):
+    # player-01's battery loses 0.1 V per advance: below 12.2 V after its fourth
+    config = write_config(tmp_path, "experiment-2.pddl", ["PLAYER-01", "PLAYER-02"],
+                          extra={"PLAYER-01": {"BATTERY_DROP": 0.1, "HOME": "pos-2-3"}})
+    text = open(config).read().replace('<node id="M1"><term name="TYPE" value="7"/>',
+                                       '<node id="M1"><term name="TYPE" value="7"/>'
+                                       '<term name="BATTERY_MIN" value="12.2"/>')
+    open(config, "w").write(text)
+    proc = launch(config)
+    out, _ = proc.communicate(timeout=240)
+    assert proc.returncode == 1, out[-3000:]              # stopped, not solved
+    assert re.search(r"the battery of player-01 is at 12\.10 V, below 12\.20 V: it goes home "
+                     r"to pos-2-3", out)
+    assert "replan 1 from the observed state (low battery)" in out
+    assert ("the battery of player-01 is at 12.10 V, below 12.20 V: it went back to its home "
+            "cell pos-2-3 and the run stopped") in out
+    # the stand-in's last position: pos-2-3 is 0.5 m below its start cell pos-2-2
+    last = re.findall(r"\[PLAYER-01\] advance -> x (\S+) y (\S+)", out)[-1]
+    assert (float(last[0]), float(last[1])) == (pytest.approx(0.0, abs=1e-6), -0.5)
+    r = results(tmp_path)
+    assert r["RESULT"] == "5" and r["RESULTNAME"] == "BLOCK" and "pos-2-3" in r["MESSAGE"]
+
+
 def test_a_node_killed_mid_run_stops_the_run_cleanly(tmp_path):
     proc = launch(write_config(tmp_path, "experiment-3.pddl", ["PLAYER-01", "PLAYER-02"]))
     lines = []
