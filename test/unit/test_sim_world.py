@@ -114,6 +114,12 @@ def test_a_joint_push_records_when_each_robot_was_told_to_advance():
     assert push["box"] == "big-01" and push["robots"] == ["player-01", "player-02"]
     assert push["times"] == [0.0, pytest.approx(0.03)]
     assert push["skew"] == pytest.approx(0.03)
+    run(world, 1.0, {"player-01": (0.0, 0.0), "player-02": (0.0, 0.0)})
+    run(world, 0.5, {"player-02": (0.04, 0.0)})          # player-02 creeps on: same push
+    assert len(world.joint_pushes) == 1
+    run(world, 1.0, {"player-02": (0.0, 0.0)})
+    run(world, 0.5, {"player-01": (0.25, 0.0), "player-02": (0.25, 0.0)})    # a new push
+    assert len(world.joint_pushes) == 2 and world.joint_pushes[1]["skew"] == 0.0
 
 
 def test_stuck_box_fault_refuses_one_push():

@@ -280,10 +280,11 @@ class World:
         return {"blocked": blocked, "contacts": {r: c[0] for r, c in contacts.items()}}
 
     def _note_joint_push(self, box, robots):
-        """One record per push: the first step the robots' advance commands move the box."""
+        """One record per push: the first step in which new advance commands of all its
+        robots move the box (one robot creeping on, to correct its stop, is the same push)."""
         times = [self.robots[r].advance_commanded_at for r in robots]
-        if any(p["box"] == box and p["robots"] == robots and p["times"] == times
-               for p in self.joint_pushes):
+        if any(p["box"] == box and p["robots"] == robots and
+               any(a == b for a, b in zip(p["times"], times)) for p in self.joint_pushes):
             return
         self.joint_pushes.append({"box": box, "robots": robots, "times": times,
                                   "skew": max(times) - min(times) if None not in times
