@@ -1,13 +1,18 @@
 #!/usr/bin/env python3
 """Benchmark of parallel execution (not a test): mission time on the simulator, the thesis's
-one action at a time against the plan's partial order in parallel steps, for experiments 2
-and 3 and the three-robot map.
+one action at a time against the plan's partial order (each action started as soon as the
+actions it must follow have finished), for experiments 2 and 3 and the three-robot map.
 
-  source env.bash && python bench/parallel.py [PROBLEM ...]
+Two times per run, from Monitoring's results file: MISSIONTIME, from START (every PELEA node
+up) to the goals reached, and TOTALTIME, from Monitoring's start (the nodes' start-up too) to
+the end. The ratio is parallel / sequential, of the means over --runs runs.
+
+  source env.bash && python bench/parallel.py [--runs 3] [PROBLEM ...]
 """
 import argparse
 import json
 import os
+import statistics
 import subprocess
 import tempfile
 
@@ -17,18 +22,27 @@ from common import ROOT
 
 
 def mission(problem, parallel):
+    """(solved, mission s, total s, low-level moves) of one run."""
     summary = os.path.join(tempfile.mkdtemp(prefix="bench-par-"), "summary.json")
-    run = subprocess.run(["p3dx-experiment", problem, "--summary", summary]
-                         + (["--parallel"] if parallel else []), stdout=subprocess.PIPE,
-                         stderr=subprocess.STDOUT, text=True)
+    subprocess.run(["p3dx-experiment", problem, "--summary", summary]
+                   + (["--parallel"] if parallel else []), stdout=subprocess.DEVNULL,
+                   stderr=subprocess.STDOUT)
     if not os.path.exists(summary):
-        return False, float("nan"), "? (%s)" % run.stdout.strip().splitlines()[-1:]
+        return False, float("nan"), float("nan"), "?"
     with open(summary) as f:
         s = json.load(f)
     if not s["results"]:
-        return False, float("nan"), "? (%s)" % s["reason"]
+        return False, float("nan"), float("nan"), "?"
     record = etree.parse(s["results"][0]).getroot().find("EXPERIMENT")
-    return s["solved"], float(record.find("TOTALTIME").text), record.find("LOWLEVELMOVES").text
+    return (s["solved"], float(record.find("MISSIONTIME").text),
+            float(record.find("TOTALTIME").text), record.find("LOWLEVELMOVES").text)
+
+
+def describe(runs):
+    solved = sum(r[0] for r in runs)
+    return ("mission %5.1f s, total %5.1f s (%d/%d solved, %s moves)"
+            % (statistics.mean(r[1] for r in runs), statistics.mean(r[2] for r in runs),
+               solved, len(runs), "/".join(sorted({r[3] for r in runs}))))
 
 
 def main():
@@ -36,15 +50,17 @@ def main():
     parser.add_argument("problems", nargs="*", default=[
         os.path.join(ROOT, "domains", p) for p in ("experiment-2.pddl", "experiment-3.pddl",
                                                    "three-robots.pddl")])
+    parser.add_argument("--runs", type=int, default=3, help="runs per problem and mode")
     args = parser.parse_args()
-    print("== mission time on the simulator: sequential vs parallel")
+    print("== mission time on the simulator: sequential vs parallel (means of %d runs)"
+          % args.runs)
     for problem in args.problems:
-        seq = mission(problem, False)
-        par = mission(problem, True)
-        print("  %-14s sequential %6.1f s (%s, %s moves)  parallel %6.1f s (%s, %s moves)  "
-              "ratio %.2f" % (os.path.basename(problem)[:-5], seq[1], "solved" if seq[0] else
-                              "NOT SOLVED", seq[2], par[1], "solved" if par[0] else
-                              "NOT SOLVED", par[2], par[1] / seq[1]))
+        seq = [mission(problem, False) for _ in range(args.runs)]
+        par = [mission(problem, True) for _ in range(args.runs)]
+        ratio = lambda k: statistics.mean(r[k] for r in par) / statistics.mean(r[k] for r in seq)
+        print("  %s\n    sequential: %s\n    parallel:   %s\n    ratio parallel/sequential: "
+              "mission %.2f, total %.2f" % (os.path.basename(problem)[:-5], describe(seq),
+                                            describe(par), ratio(1), ratio(2)))
 
 
 if __name__ == "__main__":

@@ -58,6 +58,9 @@ class RunRecord:
     low_level_moves: int = 0
     result: Optional[int] = None
     message: str = ""
+    # the mission proper: from START (every node up) to the goals (or the home cell) reached
+    mission_started: Optional[float] = None
+    mission_ended: Optional[float] = None
 
     def to_xml(self):
         root = etree.Element("EXPERIMENTS")
@@ -73,7 +76,9 @@ class RunRecord:
                   ("MESSAGE", self.message),
                   ("FIRSTPLANNINGTIME", self.planning_episodes[0]["time"]
                    if self.planning_episodes else ""),
-                  ("TOTALTIME", "%.3f" % total)]
+                  ("TOTALTIME", "%.3f" % total),
+                  ("MISSIONTIME", "%.3f" % (self.mission_ended - self.mission_started)
+                   if self.mission_started and self.mission_ended else "")]
         for key, value in values:
             etree.SubElement(e, key).text = str(value)
         episodes = etree.SubElement(e, "EPISODES")

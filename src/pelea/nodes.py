@@ -438,6 +438,7 @@ class Monitoring:
     def run(self):
         try:
             self.wait_for_network()
+            self.record.mission_started = time.time()
             outcome = self.drive()
         except NodeDied as e:
             self.log("stopping the run: %s" % e)
@@ -533,6 +534,7 @@ class Monitoring:
                      % (job.index + 1, " (%s)" % "; ".join(failed) if failed else "", missing,
                         extra))
             why = why or "action %d did not go as expected" % (job.index + 1)
+        self.record.mission_ended = time.time()
         if target is self.problem:
             self.log("the goals hold: execution finished")
         self.finish_robots()
