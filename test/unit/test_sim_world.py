@@ -109,16 +109,18 @@ def test_a_joint_push_records_when_each_robot_was_told_to_advance():
     world = World(grid)
     run(world, 0.03, {"player-01": (0.25, 0.0)})
     run(world, 2.0, {"player-02": (0.25, 0.0)})
-    run(world, 0.5, {"player-02": (0.25, 0.0)})          # still advancing: no new start
-    (push,) = world.joint_pushes                          # one push, recorded when it began
+    run(world, 1.0, {"player-02": (0.25, 0.0)})          # still advancing: no new start
+    (push,) = world.joint_pushes                          # one push, with when it began
     assert push["box"] == "big-01" and push["robots"] == ["player-01", "player-02"]
     assert push["times"] == [0.0, pytest.approx(0.03)]
     assert push["skew"] == pytest.approx(0.03)
     run(world, 1.0, {"player-01": (0.0, 0.0), "player-02": (0.0, 0.0)})
     run(world, 0.5, {"player-02": (0.04, 0.0)})          # player-02 creeps on: same push
-    assert len(world.joint_pushes) == 1
     run(world, 1.0, {"player-02": (0.0, 0.0)})
-    run(world, 0.5, {"player-01": (0.25, 0.0), "player-02": (0.25, 0.0)})    # a new push
+    run(world, 0.5, {"player-01": (0.04, 0.0), "player-02": (0.04, 0.0)})
+    run(world, 1.0, {"player-01": (0.0, 0.0), "player-02": (0.0, 0.0)})
+    assert len(world.joint_pushes) == 1                  # both creeping a little: no push
+    run(world, 3.0, {"player-01": (0.25, 0.0), "player-02": (0.25, 0.0)})    # a new push
     assert len(world.joint_pushes) == 2 and world.joint_pushes[1]["skew"] == 0.0
 
 

@@ -154,7 +154,8 @@ class World:
             self.boxes[name] = Box(name, "big", (ax + bx) / 2, (ay + by) / 2, hx, hy,
                                    self.faults.stuck_boxes.get(name, 0))
         self.time = 0.0
-        self.joint_pushes: List[dict] = []     # big boxes that began to move, in order
+        self.joint_pushes: List[dict] = []     # pushes of big boxes, in order
+        self._pushes: Dict[str, dict] = {}      # box -> its latest push
 
     # --- geometry -----------------------------------------------------------------------
     def wall_rect(self, c):
@@ -276,19 +277,28 @@ class World:
             box.x += dx
             box.y += dy
             if box.kind == "big":
-                self._note_joint_push(box_name, sorted(r for r, _, _, _ in by_box[box_name]))
+                self._note_joint_push(box_name, sorted(r for r, _, _, _ in by_box[box_name]),
+                                      dx, dy)
         return {"blocked": blocked, "contacts": {r: c[0] for r, c in contacts.items()}}
 
-    def _note_joint_push(self, box, robots):
-        """One record per push: the first step in which new advance commands of all its
-        robots move the box (one robot creeping on, to correct its stop, is the same push)."""
+    def _note_joint_push(self, box, robots, dx, dy):
+        """A big box moved by (dx, dy) under robots. A push begins when new advance commands
+        of all its robots move the box (one robot creeping on to correct its stop is the same
+        push), and is recorded once the box has gone half a cell (both robots creeping to
+        correct their stops is not a push)."""
         times = [self.robots[r].advance_commanded_at for r in robots]
-        if any(p["box"] == box and p["robots"] == robots and
-               any(a == b for a, b in zip(p["times"], times)) for p in self.joint_pushes):
-            return
-        self.joint_pushes.append({"box": box, "robots": robots, "times": times,
-                                  "skew": max(times) - min(times) if None not in times
-                                  else None})
+        b = self.boxes[box]
+        push = self._pushes.get(box)
+        if (push is None or push["robots"] != robots or
+                all(a != t for a, t in zip(push["times"], times))):
+            push = self._pushes[box] = {"robots": robots, "times": times, "recorded": False,
+                                        "from": (b.x - dx, b.y - dy)}
+        if not push["recorded"] and math.hypot(b.x - push["from"][0],
+                                               b.y - push["from"][1]) >= self.cell / 2:
+            push["recorded"] = True
+            self.joint_pushes.append({"box": box, "robots": robots, "times": push["times"],
+                                      "skew": max(push["times"]) - min(push["times"])
+                                      if None not in push["times"] else None})
 
     def _push_contact(self, robot, nx, ny, box):
         """(axis, sign, needed) if moving the robot to (nx, ny) pushes the box with its front:
