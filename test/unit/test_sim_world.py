@@ -136,6 +136,16 @@ def test_stuck_box_fault_refuses_one_push():
     assert world.box_cells()["stone-01"] == ((4, 2),)
 
 
+def test_a_touch_does_not_use_up_a_stuck_box_refusal():
+    grid = read_map("########\n#@$    #\n########")
+    world = World(grid, faults=Faults(stuck_boxes={"stone-01": 1}))
+    run(world, 0.2, {"player-01": (0.05, 0.0)})          # a brief touch (a braking overshoot)
+    run(world, 1.0, {"player-01": (-0.05, 0.0)})
+    run(world, 1.0, {"player-01": (0.0, 0.0)})
+    run(world, 1.5, {"player-01": (0.25, 0.0)})          # the real push: refused
+    assert world.box_cells()["stone-01"] == ((3, 2),) and world.robots["player-01"].left_stall
+
+
 def test_sonar_sees_walls_boxes_and_robots():
     world = World(read_map("#########\n#@   $  #\n#@      #\n#########"))
     robot = world.robots["player-01"]

@@ -26,6 +26,7 @@ STONE_HALF = 0.23        # m: boxes are nearly a cell
 PUSH_REACH = CELL - STONE_HALF       # m: the robot's front plate, ahead of its centre; a box
                                      # pushed from a cell centre ends on the next cell centre
 _EPS = 1e-9
+REFUSED_PUSH = 0.5       # s: a refused push shorter than this is a touch, not a push
 
 
 @dataclass
@@ -102,7 +103,7 @@ class Box:
     half_x: float
     half_y: float
     refuse: int = 0               # fault: pushes still to refuse
-    refusing: bool = False
+    refusing: float = None        # since when a push is being refused (world time)
 
     def rect(self, dx=0.0, dy=0.0):
         return (self.x + dx - self.half_x, self.y + dy - self.half_y,
@@ -196,10 +197,13 @@ class World:
         for robot in self.robots.values():
             self._move(robot, proposals[robot.name], pushes, dt)
         for box in self.boxes.values():
-            # a refused push ends when nobody pushes the box any more
-            if box.refusing and box.name not in pushes["contacts"].values():
-                box.refusing = False
-                box.refuse -= 1
+            # a refused push ends when nobody pushes the box any more; it counts as one of
+            # the pushes to refuse only if it lasted (a robot braking a few mm into the box at
+            # the end of a move is no push)
+            if box.refusing is not None and box.name not in pushes["contacts"].values():
+                if now - box.refusing >= REFUSED_PUSH:
+                    box.refuse -= 1
+                box.refusing = None
         self.time = now
 
     def _apply_pending(self, robot, now):
@@ -262,7 +266,8 @@ class World:
                          for r, _, _, _ in pushers}
                 ok = len(pushers) >= 2 and len(cells) >= 2
             if ok and box.refuse > 0:
-                box.refusing = True
+                if box.refusing is None:
+                    box.refusing = self.time
                 ok = False
             if ok:
                 amount = max(n for _, _, _, n in pushers)
