@@ -15,22 +15,28 @@ from support import DOMAINS, ROOT
 TEST_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
-def write_config(tmp_path, problem, players, extra=None, planner="lama-first", network=None):
+def terms(values):
+    return "".join('<term name="%s" value="%s"/>' % kv for kv in values.items())
+
+
+def write_config(tmp_path, problem, players, extra=None, planner="lama-first", network=None,
+                 monitoring=None):
+    """extra: {player: {term: value}} for Execution blocks; monitoring: terms for M1's."""
     port = free_port()
     extra = extra or {}
     network = network or "1,%d,0,0,1,1,1,0" % len(players)
     blocks = ['<node id="M1"><term name="TYPE" value="7"/><term name="NETWORK" value="%s"/>'
               '<term name="COMPARISON_CLASS" value="org.pelea.languages.pddl.comparison.'
-              'StandardPDDLComparison"/></node>' % network,
+              'StandardPDDLComparison"/>%s</node>' % (network, terms(monitoring or {})),
               '<node id="DS1"><term name="TYPE" value="1"/><term name="PLANNERS" value="PL"/></node>',
               '<node id="PL"><term name="PLANNER_CLASS" value="%s"/><term name="PLANNER_MODE" '
               'value="1"/><term name="MAX_PLANNING_TIME" value="60"/></node>' % planner,
               '<node id="LLP"><term name="TYPE" value="5"/></node>',
               '<node id="L2H"><term name="TYPE" value="6"/></node>']
     for p in players:
-        terms = "".join('<term name="%s" value="%s"/>' % kv for kv in extra.get(p, {}).items())
         blocks.append('<node id="%s"><term name="TYPE" value="2"/><term name="CLASS" '
-                      'value="pelea_stand_in.GridExecution"/>%s</node>' % (p, terms))
+                      'value="pelea_stand_in.GridExecution"/>%s</node>'
+                      % (p, terms(extra.get(p, {}))))
     problem_path = os.path.join(DOMAINS, problem)
     text = ('<configuration>\n  <term name="IP" value="127.0.0.1"/>\n  <term name="PORT" '
             'value="%d"/>\n  <term name="DOMAIN" value="%s"/>\n  <term name="PROBLEM" '
@@ -93,11 +99,8 @@ def test_an_injected_mismatch_triggers_a_replan_and_the_goals_are_still_reached(
 def test_a_low_battery_brings_the_robot_home_and_stops_the_run(tmp_path):
     # player-01's battery loses 0.1 V per advance: below 12.2 V after its fourth
     config = write_config(tmp_path, "experiment-2.pddl", ["PLAYER-01", "PLAYER-02"],
-                          extra={"PLAYER-01": {"BATTERY_DROP": 0.1, "HOME": "pos-2-3"}})
-    text = open(config).read().replace('<node id="M1"><term name="TYPE" value="7"/>',
-                                       '<node id="M1"><term name="TYPE" value="7"/>'
-                                       '<term name="BATTERY_MIN" value="12.2"/>')
-    open(config, "w").write(text)
+                          extra={"PLAYER-01": {"BATTERY_DROP": 0.1, "HOME": "pos-2-3"}},
+                          monitoring={"BATTERY_MIN": 12.2})
     proc = launch(config)
     out, _ = proc.communicate(timeout=240)
     assert proc.returncode == 1, out[-3000:]              # stopped, not solved
@@ -146,11 +149,8 @@ def test_the_command_line_checks_type_and_mode(tmp_path):
 
 
 def test_parallel_mode_runs_the_partial_order_in_fewer_steps(tmp_path):
-    config = write_config(tmp_path, "experiment-2.pddl", ["PLAYER-01", "PLAYER-02"])
-    text = open(config).read().replace('<node id="M1"><term name="TYPE" value="7"/>',
-                                       '<node id="M1"><term name="TYPE" value="7"/>'
-                                       '<term name="EXECUTION_MODE" value="parallel"/>')
-    open(config, "w").write(text)
+    config = write_config(tmp_path, "experiment-2.pddl", ["PLAYER-01", "PLAYER-02"],
+                          monitoring={"EXECUTION_MODE": "parallel"})
     proc = launch(config)
     out, _ = proc.communicate(timeout=240)
     assert proc.returncode == 0, out[-3000:]
