@@ -65,3 +65,22 @@ def stop_launches(launches):
         os.killpg(p.pid, signal.SIGINT)
     for p in launches:
         p.wait(30)
+
+
+def run_experiment(problem, *options):
+    """p3dx-experiment PROBLEM OPTIONS... -> (its JSON summary or None, the results record's
+    fields {tag: text} or {}, its exit code)."""
+    import json
+    from lxml import etree
+    summary = os.path.join(tempfile.mkdtemp(prefix="bench-run-"), "summary.json")
+    run = subprocess.run(["p3dx-experiment", problem, "--summary", summary] + list(options),
+                         stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
+    if not os.path.exists(summary):
+        return None, {}, run.returncode
+    with open(summary) as f:
+        s = json.load(f)
+    record = {}
+    if s["results"]:
+        e = etree.parse(s["results"][0]).getroot().find("EXPERIMENT")
+        record = {child.tag: child.text for child in e}
+    return s, record, run.returncode

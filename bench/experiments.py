@@ -6,14 +6,9 @@ against its cell centre (from the simulator's ground truth).
   source env.bash && python bench/experiments.py [--planner lama-first] [PROBLEM ...]
 """
 import argparse
-import json
 import os
-import subprocess
-import tempfile
 
-from lxml import etree
-
-from common import ROOT
+from common import ROOT, run_experiment
 
 
 def main():
@@ -24,16 +19,13 @@ def main():
     args = parser.parse_args()
     rows = []
     for problem in args.problems:
-        summary = os.path.join(tempfile.mkdtemp(prefix="bench-exp-"), "summary.json")
-        run = subprocess.run(["p3dx-experiment", problem, "--planner", args.planner,
-                              "--summary", summary], stdout=subprocess.PIPE,
-                             stderr=subprocess.STDOUT, text=True)
-        with open(summary) as f:
-            s = json.load(f)
-        record = etree.parse(s["results"][0]).getroot().find("EXPERIMENT") if s["results"] else None
-        field = lambda k: record.find(k).text if record is not None else "?"
+        s, record, code = run_experiment(problem, "--planner", args.planner)
+        if s is None:
+            print("  %s: p3dx-experiment wrote no summary (exit %d)" % (problem, code))
+            continue
+        field = lambda k: record.get(k, "?")
         rows.append((s, field("TOTALTIME"), field("LOWLEVELMOVES"), field("EXECUTEDACTIONS"),
-                     field("PUSHES"), field("REPLANING"), run.returncode))
+                     field("PUSHES"), field("REPLANING"), code))
     print("== experiments on the simulator (planner %s)" % args.planner)
     for s, mission, moves, actions, pushes, replans, code in rows:
         print("  %s: %s; mission %.1f s (PELEA's run; the whole command %.1f s); %s actions, "

@@ -10,32 +10,19 @@ the end. The ratio is parallel / sequential, of the means over --runs runs.
   source env.bash && python bench/parallel.py [--runs 3] [PROBLEM ...]
 """
 import argparse
-import json
 import os
 import statistics
-import subprocess
-import tempfile
 
-from lxml import etree
-
-from common import ROOT
+from common import ROOT, run_experiment
 
 
 def mission(problem, parallel):
     """(solved, mission s, total s, low-level moves) of one run."""
-    summary = os.path.join(tempfile.mkdtemp(prefix="bench-par-"), "summary.json")
-    subprocess.run(["p3dx-experiment", problem, "--summary", summary]
-                   + (["--parallel"] if parallel else []), stdout=subprocess.DEVNULL,
-                   stderr=subprocess.STDOUT)
-    if not os.path.exists(summary):
+    s, record, _ = run_experiment(problem, *(["--parallel"] if parallel else []))
+    if not record:
         return False, float("nan"), float("nan"), "?"
-    with open(summary) as f:
-        s = json.load(f)
-    if not s["results"]:
-        return False, float("nan"), float("nan"), "?"
-    record = etree.parse(s["results"][0]).getroot().find("EXPERIMENT")
-    return (s["solved"], float(record.find("MISSIONTIME").text),
-            float(record.find("TOTALTIME").text), record.find("LOWLEVELMOVES").text)
+    return (s["solved"], float(record["MISSIONTIME"]), float(record["TOTALTIME"]),
+            record["LOWLEVELMOVES"])
 
 
 def describe(runs):

@@ -7,13 +7,11 @@ network namespaces; needs root).
   source env.bash && python bench/skew.py [--runs 3]
 """
 import argparse
-import json
 import os
 import statistics
-import subprocess
 import tempfile
 
-from common import ROOT
+from common import ROOT, run_experiment
 from p3dx_sokoban.two_hosts import Host, namespaces, run_two_robots
 
 PROBLEM = os.path.join(ROOT, "domains", "experiment-2.pddl")
@@ -21,12 +19,9 @@ DOMAIN = os.path.join(ROOT, "domains", "sokoban-twoplayer.pddl")
 
 
 def one_host(parallel):
-    summary = os.path.join(tempfile.mkdtemp(prefix="bench-skew-"), "summary.json")
-    subprocess.run(["p3dx-experiment", PROBLEM, "--summary", summary]
-                   + (["--parallel"] if parallel else []), stdout=subprocess.DEVNULL,
-                   stderr=subprocess.STDOUT)
-    with open(summary) as f:
-        s = json.load(f)
+    s, _, _ = run_experiment(PROBLEM, *(["--parallel"] if parallel else []))
+    if s is None:
+        return False, []
     return s["solved"], [p["start_skew"] for p in s.get("joint_pushes", [])]
 
 

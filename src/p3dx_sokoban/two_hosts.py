@@ -138,8 +138,7 @@ def run_two_robots(a, b, problem, domain, folder, parallel=False):
     truth = a.run("rostopic", "echo", "-n", "1", "/sim/ground_truth", timeout=30).stdout
     os.killpg(pushes.pid, signal.SIGINT)
     pushes.wait(10)
-    skews = [float(line) for line in a.log("pushes").split()
-             if line not in ("---",) and _is_number(line)]
+    skews = [float(word) for word in a.log("pushes").split() if _is_number(word)]  # not "---"
     return {"main": main, "remote": b.log("pelea"), "truth": truth, "joint_pushes": skews}
 
 

@@ -20,6 +20,7 @@ from .core import (BLOCK, DEADEND, ERROR, OUTCOME_NAMES, SOLVED, Message, Msg, N
 from .lowtohigh import GridModel
 from .pddl import (Atom, Literal, PlanError, Step, domain_to_pddl, ground, problem_to_pddl,
                    replay)
+from .pddl.plan import GroundAction
 from .pddl.reader import load_problem_and_domain
 from .planners import PlannerError, planner
 from .sokoban import GridError, SokobanGrid, location_name, parse_location
@@ -255,6 +256,7 @@ class Job:
     """One high-level action under way: its low-level groups, sent one after another."""
     index: int
     step: Step
+    action: GroundAction        # the step grounded: its preconditions and effects
     groups: list
     cursor: int = 0
     waiting: set = field(default_factory=set)       # Executions whose report is due
@@ -375,10 +377,9 @@ class Monitoring:
         steps = [s for g in xpddl.plans_from_xml(items["plans"]) for s in g]
         if self.parallel:
             schedule = partial_order.Schedule.partial(self.domain, self.problem, steps)
-            levels = partial_order.parallel_steps(self.domain, self.problem, steps)
         else:
             schedule = partial_order.Schedule.sequential(steps)
-            levels = [[s] for s in steps]
+        levels = schedule.levels()
         self.log("plan (%d actions%s, %.2f s):" % (
             len(steps), ", %d parallel steps" % len(levels) if self.parallel else "", seconds))
         for i, group in enumerate(levels, 1):
@@ -401,7 +402,8 @@ class Monitoring:
                                  xpddl.headings_to_xml(self.headings))
         reply = self.ask_one(NodeType.LOW_LEVEL_PLANNER, Msg.TRANSLATEHTL, request,
                              Msg.TRANSLATEHTL_RES)
-        job = Job(j, step, xpddl.low_actions_from_xml(xpddl.item(reply.content, "action-plan")))
+        job = Job(j, step, ground(self.domain, self.problem, step),
+                  xpddl.low_actions_from_xml(xpddl.item(reply.content, "action-plan")))
         self.send_group(job)
         return job
 
@@ -504,7 +506,7 @@ class Monitoring:
             self.check_batteries(job.reports)
             failed = ["%s %s" % (r, rep["reason"]) for r, rep in job.reports.items()
                       if not rep["ok"]]
-            action = ground(self.domain, self.problem, job.step)
+            action = job.action
             job.cursor += 1
             if not failed and job.cursor < len(job.groups):
                 # before the next move (the advance): the action must still be possible, e.g.

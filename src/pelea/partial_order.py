@@ -49,14 +49,7 @@ def orderings(domain, problem, steps) -> Dict[int, Set[int]]:
 
 def parallel_steps(domain, problem, steps) -> List[list]:
     """The plan as groups of actions that can run together, in order."""
-    before = orderings(domain, problem, steps)
-    level: Dict[int, int] = {}
-    for j in range(len(steps)):
-        level[j] = 1 + max((level[i] for i in before[j]), default=-1)
-    groups: List[list] = [[] for _ in range(1 + max(level.values(), default=-1))]
-    for j, step in enumerate(steps):
-        groups[level[j]].append(step)
-    return groups
+    return Schedule.partial(domain, problem, steps).levels()
 
 
 class Schedule:
@@ -77,6 +70,17 @@ class Schedule:
     @classmethod
     def sequential(cls, steps):
         return cls(steps, {j: {j - 1} if j else set() for j in range(len(steps))})
+
+    def levels(self) -> List[list]:
+        """The actions as groups that can run together, in order: each action one level
+        after the last action it must follow."""
+        level: Dict[int, int] = {}
+        for j in range(len(self.steps)):
+            level[j] = 1 + max((level[i] for i in self.before[j]), default=-1)
+        groups: List[list] = [[] for _ in range(1 + max(level.values(), default=-1))]
+        for j, step in enumerate(self.steps):
+            groups[level[j]].append(step)
+        return groups
 
     def ready(self) -> List[int]:
         """The actions that may start now, in plan order."""

@@ -148,10 +148,10 @@ class SimServer:
 
     def run(self, should_stop=lambda: False, on_step=None):
         """Real-time loop until should_stop(); on_step(world) after each physics step."""
-        start = self.started = time.monotonic()
+        self.started = time.monotonic()
         while not should_stop():
-            self.poll(max(0.0, start + self.world.time + self.dt - time.monotonic()))
-            now = time.monotonic() - start
+            self.poll(max(0.0, self.started + self.world.time + self.dt - time.monotonic()))
+            now = time.monotonic() - self.started
             steps = 0
             while self.world.time + self.dt <= now and steps < 20:
                 self.world.step(self.dt)
@@ -162,7 +162,7 @@ class SimServer:
                 if on_step:
                     on_step(self.world)
             if steps == 20:                     # far behind (suspended?): do not race
-                start = self.started = time.monotonic() - self.world.time
+                self.started = time.monotonic() - self.world.time
 
     def poll(self, timeout):
         owners = {}
