@@ -23,8 +23,7 @@ from pelea.pddl import Step, load_domain, load_problem
 from pelea.planners import planner
 from pelea.transport import Hub
 
-SHARED = os.environ.get("P3DX_SHARED", os.path.join(os.path.dirname(ROOT), "shared"))
-IPC = os.path.join(SHARED, "data", "sokoban-ipc")
+IPC = os.path.join(ROOT, "test", "data", "sokoban-ipc")  # public IPC 2008 data (SOURCE.md)
 
 
 def config(path, port, nodes, planner_name, limit, domain, problem):

@@ -1,5 +1,5 @@
 ;; IPC 2008 Sokoban (sequential), as printed in the thesis, annex D.2.1: the IPC domain
-;; without the :action-costs bookkeeping (the IPC file with costs is in shared/data).
+;; without the :action-costs bookkeeping (the IPC file with costs is test/data/sokoban-ipc/domain.pddl).
 (define (domain sokoban-sequential)
   (:requirements :typing)
   (:types thing location direction - object

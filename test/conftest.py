@@ -13,9 +13,6 @@ from support import DOMAINS, IPC, Latest, Launched
 
 @pytest.fixture(scope="session")
 def ipc_dir():
-    if not os.path.isdir(IPC):
-        pytest.fail("IPC benchmark data not found at %s (set P3DX_SHARED to the shared/ folder)"
-                    % IPC)
     return IPC
 
 

@@ -11,9 +11,8 @@ import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DOMAINS = os.path.join(ROOT, "domains")
-# shared/ sits beside the repository (a clone in another folder finds it through P3DX_SHARED).
-SHARED = os.environ.get("P3DX_SHARED", os.path.join(os.path.dirname(ROOT), "shared"))
-IPC = os.path.join(SHARED, "data", "sokoban-ipc")
+# IPC 2008 Sokoban instances, kept in the repository (test/data/sokoban-ipc/SOURCE.md).
+IPC = os.path.join(ROOT, "test", "data", "sokoban-ipc")
 
 
 

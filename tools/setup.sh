@@ -8,7 +8,9 @@
 # What it leaves:
 #   .venv/          Python venv over Debian's /usr/bin/python3 (--system-site-packages, so rospy is seen)
 #                   holding the PyPI-only dependencies (the Fast Downward planner)
-#   .catkin_ws/     catkin workspace whose src/p3dx_sokoban links to this repository
+#   .catkin_ws/     catkin workspace; its src/p3dx_sokoban/ is a folder of links to this
+#                   repository's entries (not one link to the repository itself, which holds
+#                   .catkin_ws: rospack and rosrun would crawl the package inside itself)
 set -eo pipefail
 
 REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -17,7 +19,8 @@ WS="$REPO/.catkin_ws"
 
 # Debian's ROS 1 packages (see docs/dependencies in README.md for what each is for).
 APT_PACKAGES=(
-  catkin ros-message-generation ros-message-runtime rosout
+  g++ make                          # catkin's CMake project needs a C/C++ compiler and make
+  catkin rosbash ros-message-generation ros-message-runtime rosout
   python3-rospy python3-roslaunch python3-rostopic python3-rosnode python3-rosmsg
   python3-rostest librostest-dev python3-rosgraph
   ros-std-msgs ros-geometry-msgs ros-nav-msgs ros-sensor-msgs
@@ -51,9 +54,18 @@ install_apt() {
   log "apt packages missing: $(echo $missing)"
   local sudo=""
   [[ "$(id -u)" == 0 ]] || sudo="sudo"
-  $sudo apt-get update -q
+  # --error-on=any: a source that cannot be reached is an error, not a warning that leaves
+  # an old or empty package list behind
+  if ! $sudo apt-get update -q --error-on=any -o Acquire::Retries=2 -o Acquire::http::Timeout=30; then
+    echo "[setup] apt-get update could not read every package source (above): check the" \
+         "network or /etc/apt/sources.list*, then run tools/setup.sh again" >&2
+    exit 1
+  fi
   # shellcheck disable=SC2086
-  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q --no-install-recommends $missing
+  if ! DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q --no-install-recommends $missing; then
+    echo "[setup] apt-get install failed (above); nothing else was changed" >&2
+    exit 1
+  fi
 }
 
 install_venv() {
@@ -77,11 +89,29 @@ install_venv() {
   fi
 }
 
+# The workspace's package folder: one link per top-level entry of the repository, hidden
+# ones (.catkin_ws, .venv, .git) left out, so that the package does not contain its workspace.
+link_package() {
+  local pkg="$WS/src/p3dx_sokoban" entry name
+  if [[ -L "$pkg" ]]; then
+    # an older set-up linked the whole repository: start the workspace afresh
+    log "replacing the workspace's link to the repository by a folder of links"
+    rm -rf "$pkg" "$WS/build" "$WS/devel"
+  fi
+  mkdir -p "$pkg"
+  for entry in "$pkg"/*; do                      # links whose target is gone
+    [[ -L "$entry" && ! -e "$entry" ]] && rm -f "$entry"
+  done
+  for entry in "$REPO"/*; do
+    name="$(basename "$entry")"
+    [[ "$name" == test-results ]] && continue
+    [[ -L "$pkg/$name" ]] || ln -s "$entry" "$pkg/$name"
+  done
+}
+
 build_workspace() {
   mkdir -p "$WS/src"
-  if [[ ! -e "$WS/src/p3dx_sokoban" ]]; then
-    ln -s "$REPO" "$WS/src/p3dx_sokoban"
-  fi
+  link_package
   log "building catkin workspace $WS"
   # The venv's python is Debian's python3 plus the venv's packages; catkin must not pick pyenv's.
   (cd "$WS" && catkin_make -DPYTHON_EXECUTABLE="$VENV/bin/python" >"$WS/build.log" 2>&1) || {
