@@ -6,9 +6,12 @@
   <arg name="robot" default="player_01"/>
   <arg name="port" default="/tmp/p3dx_sokoban/$(arg robot)"/>
   <arg name="use_sonar" default="true"/>
+  <!-- output: screen, or log (files in ROS_LOG_DIR); required: a node that dies ends the launch -->
+  <arg name="output" default="screen"/>
+  <arg name="required" default="false"/>
   <arg name="cmd_vel_timeout" default="0.5"/>
   <group ns="$(arg robot)">
-    <node pkg="p3dx_sokoban" type="p2os_driver" name="p2os_driver" output="screen" respawn="false">
+    <node pkg="p3dx_sokoban" type="p2os_driver" name="p2os_driver" output="$(arg output)" required="$(arg required)">
       <param name="port" value="$(arg port)"/>
       <param name="use_sonar" value="$(arg use_sonar)"/>
       <param name="cmd_vel_timeout" value="$(arg cmd_vel_timeout)"/>

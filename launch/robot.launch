@@ -9,18 +9,23 @@
   <arg name="bridge_port" default="9000"/>
   <arg name="bind_address" default="0.0.0.0"/>
   <arg name="use_sonar" default="true"/>
+  <!-- output: screen, or log (files in ROS_LOG_DIR); required: a node that dies ends the launch -->
+  <arg name="output" default="screen"/>
+  <arg name="required" default="false"/>
   <include file="$(find p3dx_sokoban)/launch/p2os_driver.launch">
     <arg name="robot" value="$(arg robot)"/>
     <arg name="port" value="$(arg port)"/>
     <arg name="use_sonar" value="$(arg use_sonar)"/>
+    <arg name="output" value="$(arg output)"/>
+    <arg name="required" value="$(arg required)"/>
   </include>
   <group ns="$(arg robot)">
-    <node pkg="p3dx_sokoban" type="motion" name="motion" output="screen">
+    <node pkg="p3dx_sokoban" type="motion" name="motion" output="$(arg output)" required="$(arg required)">
       <param name="rate" value="20.0"/>
       <param name="move_timeout" value="1.0"/>
     </node>
-    <node pkg="p3dx_sokoban" type="sensors" name="sensors" output="screen"/>
-    <node pkg="p3dx_sokoban" type="controller" name="controller" output="screen">
+    <node pkg="p3dx_sokoban" type="sensors" name="sensors" output="$(arg output)" required="$(arg required)"/>
+    <node pkg="p3dx_sokoban" type="controller" name="controller" output="$(arg output)" required="$(arg required)">
       <param name="bridge_port" value="$(arg bridge_port)"/>
       <param name="bind_address" value="$(arg bind_address)"/>
     </node>

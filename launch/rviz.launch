@@ -3,9 +3,14 @@
        roslaunch p3dx_sokoban rviz.launch problem:=$(rospack find p3dx_sokoban)/domains/experiment-2.pddl -->
 <launch>
   <arg name="problem" default="$(find p3dx_sokoban)/domains/experiment-2.pddl"/>
+  <arg name="domain" default=""/>  <!-- default: the domain file beside the problem -->
   <arg name="rviz" default="true"/>
-  <node pkg="p3dx_sokoban" type="map_frames" name="map_frames" output="screen">
+  <arg name="output" default="screen"/>
+  <arg name="required" default="false"/>
+  <node pkg="p3dx_sokoban" type="map_frames" name="map_frames" output="$(arg output)"
+        required="$(arg required)">
     <param name="problem" value="$(arg problem)"/>
+    <param name="domain" value="$(arg domain)"/>
   </node>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
         args="-d $(find p3dx_sokoban)/rviz/p3dx_sokoban.rviz"/>

@@ -4,6 +4,7 @@
      tcp_base_port:=8101 also serves robot i on TCP port 8101+i, as MobileSim does. -->
 <launch>
   <arg name="problem" default="$(find p3dx_sokoban)/domains/experiment-2.pddl"/>
+  <arg name="domain" default=""/>  <!-- default: the domain file beside the problem -->
   <arg name="robots" default=""/>
   <arg name="pty_dir" default="/tmp/p3dx_sokoban"/>
   <arg name="tcp_base_port" default="0"/>
@@ -14,6 +15,7 @@
   <arg name="serial_drop" default="0.0"/>
   <node pkg="p3dx_sokoban" type="p3dx_sim" name="p3dx_sim" output="screen" required="true">
     <param name="problem" value="$(arg problem)"/>
+    <param name="domain" value="$(arg domain)"/>
     <param name="robots" value="$(arg robots)"/>
     <param name="pty_dir" value="$(arg pty_dir)"/>
     <param name="tcp_base_port" value="$(arg tcp_base_port)"/>

@@ -78,8 +78,9 @@ bind /dev --rbind /dev          # with /dev/pts (the simulator's ptys) and /dev/
 mount --make-rslave "$ROOT_DIR/dev"
 cp /etc/resolv.conf "$ROOT_DIR/etc/resolv.conf"
 # the same package sources as this machine (main, updates, security), as an installed Debian has
+rm -f "$ROOT_DIR/etc/apt/sources.list"          # debootstrap's, main only
 cp -a /etc/apt/sources.list.d/. "$ROOT_DIR/etc/apt/sources.list.d/" 2>/dev/null || true
-[[ -f /etc/apt/sources.list ]] && cp /etc/apt/sources.list "$ROOT_DIR/etc/apt/sources.list"
+if [[ -f /etc/apt/sources.list ]]; then cp /etc/apt/sources.list "$ROOT_DIR/etc/apt/sources.list"; fi
 cp /etc/ssl/certs/ca-certificates.crt "$ROOT_DIR/host-ca-bundle.crt" 2>/dev/null || true
 
 in_root() {

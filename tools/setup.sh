@@ -68,6 +68,16 @@ install_apt() {
   fi
 }
 
+# roslaunch resolves the machine name 'localhost'; a debootstrap root or a bare container
+# has no /etc/hosts at all.
+ensure_localhost() {
+  getent hosts localhost >/dev/null && return
+  local sudo=""
+  [[ "$(id -u)" == 0 ]] || sudo="sudo"
+  log "'localhost' does not resolve: adding it to /etc/hosts"
+  printf '127.0.0.1\tlocalhost\n::1\tlocalhost ip6-localhost ip6-loopback\n' | $sudo tee -a /etc/hosts >/dev/null
+}
+
 install_venv() {
   if [[ ! -x "$VENV/bin/python" ]]; then
     log "creating venv $VENV over /usr/bin/python3"
@@ -122,6 +132,7 @@ build_workspace() {
 }
 
 install_apt
+ensure_localhost
 install_venv
 build_workspace
 log "done: run 'source $REPO/env.bash' to use the package"

@@ -5,10 +5,16 @@ home cell in the ground truth, 1 with the reason otherwise.
 
   p3dx-experiment domains/experiment-3.pddl [--rviz] [--planner symk]
 
-The pure parts (the PELEA configuration, the launch file, judging the ground truth) are
-functions here; main() runs them.
+Everything a run leaves is in its work folder: pelea.log (PELEA's whole output: the plan,
+every action, replans and their reasons), ros.log (roslaunch's output), ros-logs/ (every ROS
+node's own log), results/ (PELEA's results XML). When any ROS node dies the run stops at once
+and says which node and its last log lines.
+
+The pure parts (the PELEA configuration, the launch file, judging the ground truth, reading
+roslaunch's output) are functions here; main() runs them.
 """
 import argparse
+import fcntl
 import json
 import math
 import os
@@ -29,6 +35,9 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 # Monitoring's last word when a robot was brought home with a low battery
 BATTERY_STOP = re.compile(r"\[M1\] the battery of (\S+) is at .* its home cell (pos-\d+-\d+) "
                           r"and the run stopped")
+# roslaunch's line for a node process that ended: "[player_01/controller-5] process has died
+# [pid ...]" or, for a required node, "=... REQUIRED process [p3dx_sim-1] has died!"
+PROCESS_DIED = re.compile(r"process \[([^\]]+)\] has died|\[([^\]]+)\] process has died")
 
 
 
@@ -76,24 +85,104 @@ def pelea_config(domain_file, problem_file, players, hub_port, bridge_ports, wor
            battery_min=battery_min)
 
 
-def launch_file(problem_file, players, bridge_ports, pty_dir, rviz=False, sim_args=None):
-    """A roslaunch file with the simulator, one robot stack per player and the map frames."""
+def launch_file(problem_file, domain_file, players, bridge_ports, pty_dir, rviz=False,
+                sim_args=None):
+    """A roslaunch file with the simulator, one robot stack per player and the map frames.
+    Every node is required (one that dies ends the launch) and logs to its own file."""
     sim_params = "".join('<param name="%s" value="%s"/>' % kv for kv in (sim_args or {}).items())
     robots = "".join(
         '  <include file="$(find p3dx_sokoban)/launch/robot.launch">'
         '<arg name="robot" value="{r}"/><arg name="port" value="{pty}/{r}"/>'
         '<arg name="bridge_port" value="{port}"/><arg name="bind_address" value="127.0.0.1"/>'
+        '<arg name="output" value="log"/><arg name="required" value="true"/>'
         '</include>\n'.format(r=ros_name(p), pty=pty_dir, port=bridge_ports[p]) for p in players)
     return """<launch>
   <node pkg="p3dx_sokoban" type="p3dx_sim" name="p3dx_sim" output="log" required="true">
-    <param name="problem" value="{problem}"/><param name="pty_dir" value="{pty}"/>{sim}
+    <param name="problem" value="{problem}"/><param name="domain" value="{domain}"/>
+    <param name="pty_dir" value="{pty}"/>{sim}
   </node>
 {robots}  <include file="$(find p3dx_sokoban)/launch/rviz.launch">
-    <arg name="problem" value="{problem}"/><arg name="rviz" value="{rviz}"/>
+    <arg name="problem" value="{problem}"/><arg name="domain" value="{domain}"/>
+    <arg name="rviz" value="{rviz}"/><arg name="output" value="log"/>
+    <arg name="required" value="true"/>
   </include>
 </launch>
-""".format(problem=problem_file, pty=pty_dir, sim=sim_params, robots=robots,
-           rviz="true" if rviz else "false")
+""".format(problem=problem_file, domain=domain_file, pty=pty_dir, sim=sim_params,
+           robots=robots, rviz="true" if rviz else "false")
+
+
+def died_process(line):
+    """(roslaunch process name, e.g. 'player_01/controller-5', and its exit code) of a line of
+    roslaunch's output that says a process has died, or None; either may be None (for a
+    required node roslaunch gives the name on one line and the exit code on the next)."""
+    match = PROCESS_DIED.search(line)
+    code = re.search(r"process has died \[pid \d+, exit code (-?\d+)", line)
+    if not match and not code:
+        return None
+    return (match.group(1) or match.group(2)) if match else None, \
+        int(code.group(1)) if code else None
+
+
+def node_log_tail(log_dir, process, count=15):
+    """The last lines of what a process wrote, as (file name, lines): its output file
+    (NAME-stdout.log, where roslaunch puts a node's stdout and stderr with output="log"), and
+    its rospy log (NAME.log) only when the output file is empty or missing."""
+    prefix = process.replace("/", "-")
+    found = {}
+    for folder, _, files in os.walk(log_dir):
+        for name in files:
+            if name in (prefix + "-stdout.log", prefix + ".log"):
+                with open(os.path.join(folder, name), errors="replace") as f:
+                    lines = f.read().splitlines()[-count:]
+                if lines:
+                    found[name] = lines
+    output = prefix + "-stdout.log"
+    if output in found:
+        return [(output, found[output])]
+    return sorted(found.items())
+
+
+class RosSideWatch:
+    """Copies roslaunch's output to ros.log and notes the first node that dies (or roslaunch
+    ending by itself); on_death() is called once, from the copying thread."""
+
+    def __init__(self, roslaunch, log_path, on_death):
+        self.roslaunch = roslaunch
+        self.log_path = log_path
+        self.on_death = on_death
+        self.died = None            # roslaunch process name, or "roslaunch"
+        self.exit_code = None
+        self.stopping = False       # set when we end roslaunch ourselves
+        self.ended = threading.Event()   # set when a death is known in full
+        self.thread = threading.Thread(target=self._copy, daemon=True)
+        self.thread.start()
+
+    def _died(self):
+        self.ended.set()
+        self.on_death()
+
+    def _copy(self):
+        pending = False         # a death seen whose exit code is on the next line
+        with open(self.log_path, "w") as log:
+            for line in self.roslaunch.stdout:
+                log.write(line)
+                log.flush()
+                died = died_process(line)
+                if pending:
+                    pending = False
+                    if died and died[0] is None:
+                        self.exit_code = died[1]
+                    self._died()
+                elif died and died[0] and not self.stopping and self.died is None:
+                    self.died, self.exit_code = died
+                    pending = self.exit_code is None
+                    if not pending:
+                        self._died()
+        if pending:
+            self._died()
+        elif not self.stopping and self.died is None:
+            self.died = "roslaunch"
+            self._died()
 
 
 def position_error(cells, pose, size=0.5):
@@ -136,7 +225,8 @@ def _key_values(parser, values, option):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(prog="p3dx-experiment", description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(prog="p3dx-experiment",
+                                     description=__doc__.split("\n\n")[0].replace("\n", " "))
     parser.add_argument("problem", nargs="?",
                         default=os.path.join(ROOT, "domains", "experiment-3.pddl"))
     parser.add_argument("--domain", help="default: found next to the problem")
@@ -160,6 +250,7 @@ def main(argv=None):
     started = time.monotonic()
     problem_file = os.path.abspath(args.problem)
     domain_file, domain, problem = load_problem_and_domain(problem_file, args.domain)
+    domain_file = os.path.abspath(domain_file)
     grid = SokobanGrid.from_problem(problem, domain)
     players = [n for n, _ in grid.players]
     work = tempfile.mkdtemp(prefix="p3dx-experiment-")
@@ -167,142 +258,61 @@ def main(argv=None):
     hub_port = free_port()
     sim_args = _key_values(parser, args.sim, "--sim")
     with open(os.path.join(work, "experiment.launch"), "w") as f:
-        f.write(launch_file(problem_file, players, bridge_ports, os.path.join(work, "pty"),
-                            args.rviz, sim_args))
+        f.write(launch_file(problem_file, domain_file, players, bridge_ports,
+                            os.path.join(work, "pty"), args.rviz, sim_args))
     config_path = os.path.join(work, "configuration.xml")
     with open(config_path, "w") as f:
-        f.write(pelea_config(os.path.abspath(domain_file), problem_file, players, hub_port,
+        f.write(pelea_config(domain_file, problem_file, players, hub_port,
                              bridge_ports, work, args.planner, debug=args.debug,
                              parallel=args.parallel, battery_min=args.battery_min,
                              homes=_key_values(parser, args.home, "--home")))
     print("[experiment] %s: %d robots (%s); work folder %s" % (
         problem.name, len(players), ", ".join(players), work), flush=True)
 
-    import rosgraph
-    master_uri = os.environ.get("ROS_MASTER_URI", "")
-    own_master = not rosgraph.is_master_online(master_uri) if master_uri else True
-    env = dict(os.environ)
-    if own_master:
-        port = free_port()
-        env["ROS_MASTER_URI"] = os.environ["ROS_MASTER_URI"] = "http://127.0.0.1:%d" % port
-        env.setdefault("ROS_IP", "127.0.0.1")
-        os.environ.setdefault("ROS_IP", "127.0.0.1")
+    env = _ros_environment(work)
+    pelea = []                                  # the PELEA launcher, once started
+
+    def stop_pelea():
+        for proc in pelea:
+            _kill_group(proc, signal.SIGTERM, 3)
+
     roslaunch = subprocess.Popen(
-        ["roslaunch"] + (["-p", env["ROS_MASTER_URI"].rsplit(":", 1)[1]] if own_master else [])
+        ["roslaunch"] + (["-p", env["ROS_MASTER_URI"].rsplit(":", 1)[1]]
+                         if env.pop("P3DX_OWN_MASTER", None) else [])
         + [os.path.join(work, "experiment.launch")], stdin=subprocess.DEVNULL,
-        stdout=open(os.path.join(work, "ros.log"), "w"), stderr=subprocess.STDOUT, env=env,
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env,
         start_new_session=True)
-    reason, battery_stop = None, None
+    watch = RosSideWatch(roslaunch, os.path.join(work, "ros.log"), stop_pelea)
+    timed_out = []
+    timer = threading.Timer(args.timeout, lambda: (timed_out.append(1), stop_pelea()))
+    timer.daemon = True
+    timer.start()
+    reason, battery_stop, summary = None, None, None
     try:
-        import rospy
-        from p3dx_sokoban.msg import GroundTruth, JointPush
-        from std_msgs.msg import String
-        deadline = time.monotonic() + 60
-        while not rosgraph.is_master_online(os.environ["ROS_MASTER_URI"]):
-            if time.monotonic() > deadline or roslaunch.poll() is not None:
-                raise RuntimeError("the ROS side did not start (see %s/ros.log)" % work)
-            time.sleep(0.2)
-        rospy.init_node("experiment", anonymous=True, disable_signals=True)
-        truth, poses = {}, {}
-        states = {}
-        lock = threading.Lock()
-
-        def on_truth(msg):
-            with lock:
-                for o in list(msg.robots) + list(msg.boxes):
-                    truth[o.name] = list(zip(o.columns, o.rows))
-                    poses[o.name] = (o.pose.x, o.pose.y)
-
-        rospy.Subscriber("/sim/ground_truth", GroundTruth, on_truth)
-        joint_pushes = []
-        rospy.Subscriber("/sim/joint_pushes", JointPush, lambda m: joint_pushes.append(
-            {"box": m.box, "robots": list(m.robots), "start_skew": m.start_skew}))
-        for p in players:
-            rospy.Subscriber("/%s/bridge_state" % ros_name(p), String,
-                             lambda m, p=p: states.__setitem__(p, m.data))
-        deadline = time.monotonic() + 90
-        while not all("listening" in states.get(p, "") for p in players):
-            if time.monotonic() > deadline or roslaunch.poll() is not None:
-                raise RuntimeError("the robot stacks did not come up: %s (see %s/ros.log)"
-                                   % (states, work))
-            time.sleep(0.2)
-        print("[experiment] simulator and %d robot stacks up; starting PELEA" % len(players),
-              flush=True)
-        pelea = subprocess.Popen([sys.executable, "-m", "pelea.launcher", "-c", config_path],
-                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                                 env=env)
-        summary_lines = []
-        for line in pelea.stdout:
-            sys.stdout.write(line)
-            sys.stdout.flush()
-            if line.startswith("[M1] result:"):
-                summary_lines.append(line.strip())
-            stopped = BATTERY_STOP.match(line)
-            if stopped:
-                battery_stop = {"robot": stopped.group(1), "home": stopped.group(2)}
-        code = pelea.wait(args.timeout)
-        # RF-016: every Controller reports its socket closed at the end
-        deadline = time.monotonic() + 10
-        while time.monotonic() < deadline and not all(states.get(p) == "closed"
-                                                      for p in players):
-            time.sleep(0.1)
-        time.sleep(0.5)                                  # one more ground-truth message
-        with lock:
-            final, final_poses = dict(truth), dict(poses)
-        rows, ok = judge(problem, grid, final, final_poses)
-        print("\n== summary: %s" % problem.name)
-        for line in summary_lines:
-            print("  PELEA: %s" % line.split("result: ", 1)[1])
-        results = [f for f in os.listdir(os.path.join(work, "results"))] \
-            if os.path.isdir(os.path.join(work, "results")) else []
-        for kind, name, cells, target, good, error in rows:
-            print("  %-5s %-10s %-22s %-5s %-16s %s" % (
-                kind, name, _cells(cells), target, "ok" if good else "NOT ON ITS GOAL",
-                "%.1f mm from the cell centre" % (1000 * error) if error is not None else ""))
-        for push in joint_pushes:
-            print("  joint push of %s by %s: the robots' advance commands reached them %.1f ms "
-                  "apart" % (push["box"], " and ".join(push["robots"]),
-                             1000 * push["start_skew"]))
-        print("  bridges: %s" % ", ".join("%s %s" % (p, states.get(p)) for p in players))
-        wall = time.monotonic() - started
-        print("  wall time %.1f s; results %s" % (wall, ", ".join(
-            os.path.join(work, "results", r) for r in results) or "none"))
-        if battery_stop:
-            home = parse_location(battery_stop["home"])
-            battery_stop["reached"] = final.get(battery_stop["robot"]) == [home]
-            print("  stopped: %s's battery was low; it is %s its home cell %s" % (
-                battery_stop["robot"], "on" if battery_stop["reached"] else "NOT on",
-                battery_stop["home"]))
-            reason = "stopped for a low battery" + ("" if battery_stop["reached"] else
-                                                    ", and the robot is not home")
-        elif code != 0:
-            reason = "PELEA did not solve the problem (exit %d)" % code
-        elif not ok:
-            reason = "PELEA says solved, but the ground truth has boxes off their goals"
-        elif not all(states.get(p) == "closed" for p in players):
-            reason = "not every Controller closed its socket (RF-016): %s" % states
-        if args.summary:
-            with open(args.summary, "w") as f:
-                json.dump({"problem": problem.name, "solved": reason is None, "reason": reason,
-                           "wall_seconds": wall, "pelea": summary_lines,
-                           "joint_pushes": joint_pushes, "battery_stop": battery_stop,
-                           "results": [os.path.join(work, "results", r) for r in results],
-                           "objects": [{"kind": k, "name": n, "cells": c, "ok": g,
-                                        "position_error": e} for k, n, c, _, g, e in rows]},
-                          f, indent=1)
-    except (RuntimeError, subprocess.TimeoutExpired) as e:
+        summary, battery_stop, reason = _run(args, problem, grid, players, work, config_path,
+                                             env, watch, pelea, timed_out, started)
+    except RosSideDied as e:
         reason = str(e)
-        if args.summary:
-            with open(args.summary, "w") as f:
-                json.dump({"problem": problem.name, "solved": False, "reason": reason,
-                           "wall_seconds": time.monotonic() - started, "pelea": [],
-                           "results": [], "objects": []}, f, indent=1)
+        print("[experiment] %s" % reason, flush=True)
+        for name, lines in node_log_tail(os.path.join(work, "ros-logs"), watch.died):
+            print("  --- last lines of %s" % name)
+            for line in lines:
+                print("  | " + line)
     finally:
-        os.killpg(roslaunch.pid, signal.SIGINT)
-        try:
-            roslaunch.wait(30)
-        except subprocess.TimeoutExpired:
-            os.killpg(roslaunch.pid, signal.SIGKILL)
+        timer.cancel()
+        stop_pelea()
+        watch.stopping = True
+        # a ROS side that already lost a node is not waited for long
+        _kill_group(roslaunch, signal.SIGINT, 3 if watch.died else 30)
+    wall = time.monotonic() - started
+    if args.summary:
+        with open(args.summary, "w") as f:
+            json.dump(dict(summary or {"problem": problem.name, "pelea": [], "results": [],
+                                       "objects": [], "battery_stop": None},
+                           solved=reason is None, reason=reason, wall_seconds=wall,
+                           work=work, pelea_log=os.path.join(work, "pelea.log")), f, indent=1)
+    print("  logs: %s (PELEA), %s (roslaunch), %s (each ROS node)" % tuple(
+        os.path.join(work, n) for n in ("pelea.log", "ros.log", "ros-logs/")))
     if reason and battery_stop and battery_stop["reached"]:
         print("== STOPPED: %s went home with a low battery (in the ground truth)"
               % battery_stop["robot"])
@@ -312,3 +322,205 @@ def main(argv=None):
         return 1
     print("== SOLVED: every goal holds in the simulator's ground truth")
     return 0
+
+
+class RosSideDied(RuntimeError):
+    pass
+
+
+_master_lock = None
+
+
+def _kill_group(proc, sig, wait):
+    """Send sig to a process's group; SIGKILL the group if it has not ended after wait s."""
+    if proc.poll() is None:
+        try:
+            os.killpg(proc.pid, sig)
+            proc.wait(wait)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait(5)
+        except ProcessLookupError:
+            pass
+
+
+def _experiment_on(master_uri):
+    """Whether another experiment's simulator runs on a master: registered there and
+    answering (a node killed without unregistering leaves its name behind)."""
+    import socket
+    import xmlrpc.client
+    import rosgraph
+    try:
+        uri = rosgraph.Master("/p3dx_experiment_check", master_uri=master_uri).lookupNode(
+            "/p3dx_sim")
+    except rosgraph.MasterError:
+        return False
+    old_timeout = socket.getdefaulttimeout()
+    socket.setdefaulttimeout(2.0)
+    try:
+        xmlrpc.client.ServerProxy(uri).getPid("/p3dx_experiment_check")
+        return True
+    except (OSError, xmlrpc.client.Error):
+        return False
+    finally:
+        socket.setdefaulttimeout(old_timeout)
+
+
+def _claim_master(master_uri):
+    """An open file holding an exclusive lock for this master on this machine, or None when
+    another experiment here holds it (a lock, not a look at the master: two runs started
+    together would both see a free master)."""
+    folder = os.path.join(tempfile.gettempdir(), "p3dx_sokoban")
+    os.makedirs(folder, exist_ok=True)
+    lock = open(os.path.join(folder, "master-%s.lock" % re.sub(r"\W", "_", master_uri)), "w")
+    try:
+        fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        return lock
+    except OSError:
+        lock.close()
+        return None
+
+
+def _ros_environment(work):
+    """The environment for roslaunch and PELEA: the running master if there is one and no
+    other experiment uses it (its node names would clash), else a master of our own;
+    every node's log in WORK/ros-logs. Sets ROS_MASTER_URI in this process too."""
+    import rosgraph
+    env = dict(os.environ, ROS_LOG_DIR=os.path.join(work, "ros-logs"))
+    master_uri = os.environ.get("ROS_MASTER_URI", "")
+    if master_uri and rosgraph.is_master_online(master_uri):
+        global _master_lock             # held until this process ends
+        _master_lock = _claim_master(master_uri)
+        if _master_lock and not _experiment_on(master_uri):
+            print("[experiment] ROS master %s (the one running)" % master_uri, flush=True)
+            return env
+        print("[experiment] another experiment runs on the master at %s: this one starts "
+              "its own" % master_uri, flush=True)
+    uri = "http://127.0.0.1:%d" % free_port()
+    env.update(ROS_MASTER_URI=uri, P3DX_OWN_MASTER="1")
+    env.setdefault("ROS_IP", "127.0.0.1")
+    os.environ["ROS_MASTER_URI"] = uri
+    os.environ.setdefault("ROS_IP", "127.0.0.1")
+    print("[experiment] ROS master %s (export ROS_MASTER_URI=%s to look in)" % (uri, uri),
+          flush=True)
+    return env
+
+
+def _check_ros_side(watch):
+    if not watch.ended.is_set():
+        return
+    if watch.died == "roslaunch":
+        raise RosSideDied("roslaunch ended by itself (see ros.log)")
+    if watch.died:
+        raise RosSideDied("the ROS node %s died%s" % (
+            watch.died, "" if watch.exit_code is None else " (exit code %d)" % watch.exit_code))
+
+
+def _run(args, problem, grid, players, work, config_path, env, watch, pelea, timed_out,
+         started):
+    """The run itself, once roslaunch is started: returns (summary dict, battery stop, reason
+    or None). Raises RosSideDied when a ROS node died."""
+    import rosgraph
+    import rospy
+    from p3dx_sokoban.msg import GroundTruth, JointPush
+    from std_msgs.msg import String
+    deadline = time.monotonic() + 60
+    while not rosgraph.is_master_online(os.environ["ROS_MASTER_URI"]):
+        _check_ros_side(watch)
+        if time.monotonic() > deadline:
+            raise RosSideDied("the ROS master did not start (see %s/ros.log)" % work)
+        time.sleep(0.2)
+    rospy.init_node("experiment", anonymous=True, disable_signals=True)
+    truth, poses = {}, {}
+    states = {}
+    lock = threading.Lock()
+
+    def on_truth(msg):
+        with lock:
+            for o in list(msg.robots) + list(msg.boxes):
+                truth[o.name] = list(zip(o.columns, o.rows))
+                poses[o.name] = (o.pose.x, o.pose.y)
+
+    rospy.Subscriber("/sim/ground_truth", GroundTruth, on_truth)
+    joint_pushes = []
+    rospy.Subscriber("/sim/joint_pushes", JointPush, lambda m: joint_pushes.append(
+        {"box": m.box, "robots": list(m.robots), "start_skew": m.start_skew}))
+    for p in players:
+        rospy.Subscriber("/%s/bridge_state" % ros_name(p), String,
+                         lambda m, p=p: states.__setitem__(p, m.data))
+    deadline = time.monotonic() + 90
+    while not (truth and all("listening" in states.get(p, "") for p in players)):
+        _check_ros_side(watch)
+        if time.monotonic() > deadline:
+            raise RosSideDied("the robot stacks did not come up: %s (see %s/ros.log)"
+                              % (states, work))
+        time.sleep(0.2)
+    print("[experiment] simulator and %d robot stacks up; starting PELEA" % len(players),
+          flush=True)
+    pelea.append(subprocess.Popen([sys.executable, "-m", "pelea.launcher", "-c", config_path],
+                                  stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                                  env=env, start_new_session=True))
+    if watch.ended.is_set():             # died while PELEA was being started
+        _kill_group(pelea[0], signal.SIGTERM, 3)
+    summary_lines = []
+    battery_stop = None
+    with open(os.path.join(work, "pelea.log"), "w") as log:
+        for line in pelea[0].stdout:
+            sys.stdout.write(line)
+            sys.stdout.flush()
+            log.write(line)
+            log.flush()
+            if line.startswith("[M1] result:"):
+                summary_lines.append(line.strip())
+            stopped = BATTERY_STOP.match(line)
+            if stopped:
+                battery_stop = {"robot": stopped.group(1), "home": stopped.group(2)}
+    code = pelea[0].wait()
+    _check_ros_side(watch)
+    if timed_out:
+        return None, None, "timed out after %.0f s" % args.timeout
+    # RF-016: every Controller reports its socket closed at the end
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline and not all(states.get(p) == "closed" for p in players):
+        time.sleep(0.1)
+    time.sleep(0.5)                                  # one more ground-truth message
+    _check_ros_side(watch)
+    with lock:
+        final, final_poses = dict(truth), dict(poses)
+    rows, ok = judge(problem, grid, final, final_poses)
+    print("\n== summary: %s" % problem.name)
+    for line in summary_lines:
+        print("  PELEA: %s" % line.split("result: ", 1)[1])
+    results_dir = os.path.join(work, "results")
+    results = [os.path.join(results_dir, r) for r in sorted(os.listdir(results_dir))] \
+        if os.path.isdir(results_dir) else []
+    for kind, name, cells, target, good, error in rows:
+        print("  %-5s %-10s %-22s %-5s %-16s %s" % (
+            kind, name, _cells(cells), target, "ok" if good else "NOT ON ITS GOAL",
+            "%.1f mm from the cell centre" % (1000 * error) if error is not None else ""))
+    for push in joint_pushes:
+        print("  joint push of %s by %s: the robots' advance commands reached them %.1f ms "
+              "apart" % (push["box"], " and ".join(push["robots"]), 1000 * push["start_skew"]))
+    print("  bridges: %s" % ", ".join("%s %s" % (p, states.get(p)) for p in players))
+    print("  wall time %.1f s; results %s" % (time.monotonic() - started,
+                                             ", ".join(results) or "none"))
+    reason = None
+    if battery_stop:
+        home = parse_location(battery_stop["home"])
+        battery_stop["reached"] = final.get(battery_stop["robot"]) == [home]
+        print("  stopped: %s's battery was low; it is %s its home cell %s" % (
+            battery_stop["robot"], "on" if battery_stop["reached"] else "NOT on",
+            battery_stop["home"]))
+        reason = "stopped for a low battery" + ("" if battery_stop["reached"] else
+                                                ", and the robot is not home")
+    elif code != 0:
+        reason = "PELEA did not solve the problem (exit %d)" % code
+    elif not ok:
+        reason = "PELEA says solved, but the ground truth has boxes off their goals"
+    elif not all(states.get(p) == "closed" for p in players):
+        reason = "not every Controller closed its socket (RF-016): %s" % states
+    summary = {"problem": problem.name, "pelea": summary_lines, "joint_pushes": joint_pushes,
+               "battery_stop": battery_stop, "results": results,
+               "objects": [{"kind": k, "name": n, "cells": c, "ok": g, "position_error": e}
+                           for k, n, c, _, g, e in rows]}
+    return summary, battery_stop, reason

@@ -1,0 +1,99 @@
+"""p3dx-experiment as a user runs it: a problem kept outside domains/ (the domain given with
+--domain), two runs at once on one machine, and a ROS node that dies in the middle of a run."""
+import os
+import re
+import signal
+import subprocess
+import threading
+import time
+
+
+from pelea.pddl import problem_to_pddl
+from pelea.sokoban import grid_to_problem, read_map
+from support import DOMAINS, kill_node, wait_until
+
+# one robot pushes one stone two cells onto its goal
+CORRIDOR = "########\n#@ $  .#\n########"
+
+
+def problem_without_domain(folder, name):
+    """A problem file in a folder that holds no domain file (as a user's my-maps/ would)."""
+    path = os.path.join(str(folder), name + ".pddl")
+    with open(path, "w") as f:
+        f.write(problem_to_pddl(grid_to_problem(read_map(CORRIDOR), name, "sokoban-twoplayer")))
+    return path
+
+
+class Run:
+    """p3dx-experiment in the background; its output lines as they come, with their time."""
+
+    def __init__(self, problem, *options):
+        self.lines = []
+        self.proc = subprocess.Popen(
+            ["p3dx-experiment", problem, "--domain",
+             os.path.join(DOMAINS, "sokoban-twoplayer.pddl")] + list(options),
+            stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        self.reader = threading.Thread(target=self._read, daemon=True)
+        self.reader.start()
+
+    def _read(self):
+        for line in self.proc.stdout:
+            self.lines.append((time.monotonic(), line.rstrip("\n")))
+
+    def text(self):
+        return "\n".join(line for _, line in self.lines)
+
+    def wait(self, timeout):
+        code = self.proc.wait(timeout)
+        self.reader.join(5)
+        return code
+
+    def stop(self):
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGINT)
+            self.proc.wait(30)
+
+
+def test_two_runs_at_once_of_problems_outside_domains_both_solve(rosmaster, tmp_path):
+    runs = [Run(problem_without_domain(tmp_path, "room-%d" % i)) for i in (1, 2)]
+    try:
+        codes = [r.wait(300) for r in runs]
+    finally:
+        for r in runs:
+            r.stop()
+    for r, code in zip(runs, codes):
+        assert code == 0, r.text()[-3000:]
+        assert "== SOLVED: every goal holds in the simulator's ground truth" in r.text()
+    # each on a master of its own: one on the running master, the other on a new one
+    masters = [re.search(r"\[experiment\] ROS master (\S+)", r.text()).group(1) for r in runs]
+    assert masters[0] != masters[1] and rosmaster in masters
+    # each run keeps PELEA's whole output in its work folder, and says where
+    for r in runs:
+        log = re.search(r"logs: (\S+/pelea\.log) \(PELEA\)", r.text()).group(1)
+        with open(log) as f:
+            kept = f.read()
+        assert "[M1] plan (" in kept and "[M1] result: SOLVED" in kept
+
+
+def test_a_node_that_dies_mid_run_ends_the_run_at_once_naming_it(rosmaster, tmp_path):
+    run = Run(problem_without_domain(tmp_path, "room"))
+    try:
+        wait_until(lambda: "[M1] action 1 of" in run.text() or run.proc.poll() is not None,
+                   120, "the run's first action")
+        assert run.proc.poll() is None, run.text()[-3000:]
+        master = re.search(r"\[experiment\] ROS master (\S+)", run.text()).group(1)
+        kill_node("/player_01/p2os_driver", signal.SIGKILL, master)
+        killed = time.monotonic()
+        code = run.wait(30)
+        ended = time.monotonic()
+    finally:
+        run.stop()
+    out = run.text()
+    assert code == 1, out[-3000:]
+    assert ended - killed < 5.0, out[-3000:]
+    assert re.search(r"the ROS node player_01/p2os_driver-\d+ died \(exit code -9\)", out), out
+    # the node's last log lines are shown: the driver logged its connection to the robot
+    tail = out[out.index("--- last lines of player_01-p2os_driver-"):]
+    assert "| " in tail
+    assert re.search(r"== NOT SOLVED: the ROS node player_01/p2os_driver-\d+ died", out)
+    assert "SOLVED: every goal" not in out

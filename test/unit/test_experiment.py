@@ -1,0 +1,59 @@
+"""p3dx-experiment's pure parts: the launch file it writes, reading roslaunch's output for a
+node that died, and the log lines it shows of that node."""
+import re
+import xml.etree.ElementTree as ET
+
+import pytest
+
+from p3dx_sokoban import experiment
+
+
+def test_every_node_that_reads_the_problem_gets_the_domain():
+    text = experiment.launch_file("/maps/room.pddl", "/d/sokoban-twoplayer.pddl", ["player-01"],
+                                  {"player-01": 9001}, "/tmp/pty")
+    launch = ET.fromstring(text)
+    sim = launch.find("node[@name='p3dx_sim']")
+    assert sim.find("param[@name='domain']").get("value") == "/d/sokoban-twoplayer.pddl"
+    rviz = launch.find("include[@file='$(find p3dx_sokoban)/launch/rviz.launch']")
+    assert rviz.find("arg[@name='domain']").get("value") == "/d/sokoban-twoplayer.pddl"
+    # every node of the run is required and logs to its own file
+    assert sim.get("required") == "true" and sim.get("output") == "log"
+    for include in launch.findall("include"):
+        assert include.find("arg[@name='required']").get("value") == "true"
+        assert include.find("arg[@name='output']").get("value") == "log"
+
+
+@pytest.mark.parametrize("line, died", [
+    ("[player_01/controller-6] process has died [pid 21703, exit code -9, cmd /x "
+     "__name:=controller].", ("player_01/controller-6", -9)),
+    ("\x1b[31m=====REQUIRED process [p3dx_sim-2] has died!", ("p3dx_sim-2", None)),
+    ("process has died [pid 5, exit code 1, cmd /x].", (None, 1)),   # named on the line before
+    ("[INFO] bridge player_01: listening on 127.0.0.1:9001", None),
+])
+def test_roslaunch_lines_that_say_a_node_died(line, died):
+    assert experiment.died_process(line) == died
+
+
+def test_the_log_tail_is_the_nodes_output_file_else_its_rospy_log(tmp_path):
+    run = tmp_path / "run-id"
+    run.mkdir()
+    (run / "player_01-controller-6-stdout.log").write_text(
+        "".join("line %d\n" % i for i in range(30)) + "Traceback: boom\n")
+    (run / "player_01-controller-6.log").write_text("rospy says\n")
+    (run / "player_01-controller-16-stdout.log").write_text("another node\n")
+    (run / "p3dx_sim-2.log").write_text("simulator's rospy log\n")
+    [(name, lines)] = experiment.node_log_tail(str(tmp_path), "player_01/controller-6")
+    assert name == "player_01-controller-6-stdout.log"
+    assert lines[-1] == "Traceback: boom" and len(lines) == 15
+    assert experiment.node_log_tail(str(tmp_path), "p3dx_sim-2") == [
+        ("p3dx_sim-2.log", ["simulator's rospy log"])]
+    assert experiment.node_log_tail(str(tmp_path), "rviz-9") == []
+
+
+def test_help_describes_the_command_in_whole_sentences(capsys):
+    with pytest.raises(SystemExit):
+        experiment.main(["--help"])
+    text = re.sub(r"\s+", " ", capsys.readouterr().out)
+    assert ("One command per experiment: the simulator from a problem, one robot stack per "
+            "player, the PELEA nodes, the bridges connected, no interaction (RF-002);") in text
+    assert text.count("exit 0 when the goals hold") == 1
