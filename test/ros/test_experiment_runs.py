@@ -7,7 +7,6 @@ import subprocess
 import threading
 import time
 
-
 from pelea.pddl import problem_to_pddl
 from pelea.sokoban import grid_to_problem, read_map
 from support import DOMAINS, kill_node, wait_until
