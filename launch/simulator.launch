@@ -13,6 +13,8 @@
   <arg name="wheel_slip" default="0.0"/>
   <arg name="serial_corrupt" default="0.0"/>
   <arg name="serial_drop" default="0.0"/>
+  <!-- e.g. sync,first_sip,sonar,tcp_close: protocol-breaking packets, once each (README) -->
+  <arg name="malformed_packets" default=""/>
   <node pkg="p3dx_sokoban" type="p3dx_sim" name="p3dx_sim" output="screen" required="true">
     <param name="problem" value="$(arg problem)"/>
     <param name="domain" value="$(arg domain)"/>
@@ -24,5 +26,6 @@
     <param name="wheel_slip" value="$(arg wheel_slip)"/>
     <param name="serial_corrupt" value="$(arg serial_corrupt)"/>
     <param name="serial_drop" value="$(arg serial_drop)"/>
+    <param name="malformed_packets" value="$(arg malformed_packets)"/>
   </node>
 </launch>

@@ -98,15 +98,20 @@ def yaw_of(pose_msg):
     return math.atan2(2 * q.w * q.z, 1 - 2 * q.z * q.z)
 
 
-def kill_node(node_name, sig, master_uri=None):
-    """Send sig to a running ROS node's process (its pid from the node's own XML-RPC API);
-    master_uri: the node's master, by default ROS_MASTER_URI's."""
+def node_pid(node_name, master_uri=None):
+    """A running ROS node's pid, from the node's own XML-RPC API; master_uri: the node's
+    master, by default ROS_MASTER_URI's."""
     import xmlrpc.client
     import rosgraph
     try:
         uri = rosgraph.Master("/pytest", master_uri=master_uri).lookupNode(node_name)
     except rosgraph.MasterError:
         pytest.fail("node %s is not running" % node_name)
-    _, _, pid = xmlrpc.client.ServerProxy(uri).getPid("/pytest")
+    return xmlrpc.client.ServerProxy(uri).getPid("/pytest")[2]
+
+
+def kill_node(node_name, sig, master_uri=None):
+    """Send sig to a running ROS node's process."""
+    pid = node_pid(node_name, master_uri)
     os.kill(pid, sig)
     return pid

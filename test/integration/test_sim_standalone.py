@@ -36,7 +36,7 @@ def read_sips(link, seconds):
     end = time.monotonic() + seconds
     sips = []
     while time.monotonic() < end:
-        sips += [codec.decode_sip(p) for p in link.read_packets() if p.type in codec.SIP_TYPES]
+        sips += link.decode_sips(link.read_packets())
     return sips
 
 
@@ -79,3 +79,32 @@ def test_aria_config_request_is_answered(simulator):
     assert config is not None
     assert config.data.split(b"\0")[:2] == [b"Pioneer", b"p3dx-sh"]
     link.close()
+
+
+def test_the_link_drops_and_counts_malformed_packets_at_sync_and_in_the_first_sips(tmp_path):
+    """The simulator's malformed-packet faults (a garbled SYNC2 reply, a short first SIP, the
+    SIP after SONAR 1 that the robot maker's simulator sends): the client synchronises and
+    reads on, each bad packet dropped and counted."""
+    pty_dir = tmp_path / "pty"
+    proc = subprocess.Popen([sys.executable, "-m", "p3dx_sokoban.sim", "--problem",
+                             os.path.join(DOMAINS, "experiment-2.pddl"), "--pty-dir",
+                             str(pty_dir), "--robots", "player-01",
+                             "--malformed", "sync,first_sip,sonar"],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        wait_until(lambda: (pty_dir / "player_01").exists(), 20, "the simulator's pty")
+        warnings = []               # the link's warnings, in order
+        link = Link(serial.serial_for_url(str(pty_dir / "player_01"), baudrate=9600,
+                                          timeout=0.05), warn=warnings.append)
+        assert link.synchronise() == ("player_01", "Pioneer", "p3dx-sh")
+        assert link.malformed == 1 and "SYNC2 reply dropped (1 malformed" in warnings[0]
+        assert read_sips(link, 0.5)
+        assert link.malformed == 2 and "too short" in warnings[1]
+        link.send(codec.command(codec.SONAR, 1))
+        sips = read_sips(link, 0.5)
+        assert link.malformed == 3 and "16 sonar readings but holds 35 bytes" in warnings[2]
+        assert sips[-1].sonars
+        link.close()
+    finally:
+        proc.send_signal(signal.SIGINT)
+        proc.wait(10)

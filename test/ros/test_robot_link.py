@@ -8,7 +8,7 @@ import pytest
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 
-from support import DOMAINS, box_cells, kill_node, robot_truth, wait_until, yaw_of
+from support import DOMAINS, box_cells, kill_node, node_pid, robot_truth, wait_until, yaw_of
 
 EXPERIMENT_2 = DOMAINS + "/experiment-2.pddl"
 
@@ -289,6 +289,39 @@ def test_driver_over_tcp_as_with_mobilesim(ros_node, launch, tmp_path, topics):
         wait_until(lambda: t["pose"].get().pose.pose.position.x > 0.3, 15, "0.3 m over TCP")
     finally:
         cmd.close()
+
+
+@pytest.mark.parametrize("transport", ["pty", "tcp"])
+def test_malformed_packets_at_every_phase_never_end_the_driver(ros_node, launch, tmp_path,
+                                                               topics, transport):
+    """A garbled SYNC2 reply, a short first SIP, the SIP the robot maker's simulator sends
+    after SONAR 1 and, over TCP, the simulator closing the connection: the driver drops and
+    counts each bad packet, reconnects after the close, and goes on publishing, all in one
+    process."""
+    from pelea.transport import free_port
+    t = topics()
+    port = free_port()
+    faults = "sync,first_sip,sonar" + (",tcp_close" if transport == "tcp" else "")
+    launch("simulator.launch", "problem:=" + EXPERIMENT_2, "pty_dir:=%s/pty" % tmp_path,
+           "tcp_base_port:=%d" % port, "malformed_packets:=" + faults)
+    url = "socket://127.0.0.1:%d" % port if transport == "tcp" else "%s/pty/player_01" % tmp_path
+    driver = launch("p2os_driver.launch", "robot:=player_01", "port:=" + url)
+    wait_until(lambda: t["sonar"].get() is not None and t["sonar"].get().ranges_count == 16,
+               30, "sonar ranges from the driver")
+    pid = node_pid("/player_01/p2os_driver")
+    log = lambda: open(driver.log.name).read()
+    wait_until(lambda: "(3 malformed packets on this link so far)" in log(), 10,
+               lambda: "the third malformed packet dropped; driver log:\n" + log())
+    assert "SYNC2 reply dropped (1 malformed packets" in log()
+    assert "malformed SIP dropped (2 malformed packets" in log()
+    assert "16 sonar readings but holds 35 bytes" in log()
+    if transport == "tcp":
+        wait_until(lambda: log().count("connected to robot player_01") == 2, 15,
+                   lambda: "a reconnect after the simulator closed the connection:\n" + log())
+        assert "retrying in" in log()
+    seen = len(t["pose"].history)
+    wait_until(lambda: len(t["pose"].history) >= seen + 10, 5, "poses after the faults")
+    assert node_pid("/player_01/p2os_driver") == pid       # the same process throughout
 
 
 def test_a_driver_shut_down_cleanly_stops_the_robot_at_once(ros_node, launch, tmp_path, topics,

@@ -188,3 +188,29 @@ def test_driver_core_and_simulated_robot_agree_on_the_pose():
     assert reading.yaw == pytest.approx(b.robot.odom_th, abs=0.002)
     assert reading.linear == pytest.approx(b.robot.v, abs=0.002)
     assert reading.angular == pytest.approx(b.robot.w, abs=0.003)
+
+
+def test_malformed_packet_faults_each_come_once_with_a_good_checksum():
+    b = Bench(malformed=("sync", "first_sip", "sonar"))
+    b.send(codec.command(codec.SYNC2))
+    with pytest.raises(codec.ProtocolError, match="holds 0 strings"):
+        codec.decode_sync2_reply(b.received.pop())
+    b.connect()                                   # the second SYNC2 reply is good
+    assert codec.decode_sync2_reply(b.received[-1])[0] == "player_01"
+    b.received = []
+    b.run(0.25)
+    with pytest.raises(codec.ProtocolError, match="too short"):
+        codec.decode_sip(b.received[0])
+    assert all(codec.decode_sip(p) for p in b.received[1:])
+    b.send(codec.command(codec.SONAR, 1))
+    b.received = []
+    b.run(0.25)
+    with pytest.raises(codec.ProtocolError, match="says 16 sonar readings but holds 35 bytes"):
+        codec.decode_sip(b.received[0])
+    assert all(codec.decode_sip(p).sonars for p in b.received[1:])
+
+
+def test_an_unknown_malformed_packet_fault_is_refused_by_name():
+    from p3dx_sokoban.sim.server import SerialFaults
+    with pytest.raises(ValueError, match="unknown malformed packet fault.*garbage.*choose from"):
+        SerialFaults(malformed=("sonar", "garbage"))

@@ -2,7 +2,9 @@
 
 Works on any pyserial port object (a device such as /dev/ttyUSB0, a pty, or a URL such as
 socket://127.0.0.1:8101 through serial.serial_for_url). Every read has a timeout: a robot
-that stops answering raises LinkError instead of hanging the driver.
+that stops answering raises LinkError instead of hanging the driver. A packet that is well
+framed but breaks the protocol (a SYNC2 reply without its strings, a SIP shorter than its
+sonar count says) is dropped and counted at every phase, never raised.
 """
 import time
 
@@ -15,10 +17,12 @@ class LinkError(Exception):
 
 
 class Link:
-    def __init__(self, port, log=None, clock=time.monotonic):
+    def __init__(self, port, log=None, clock=time.monotonic, warn=None):
         self.port = port
         self.deframer = codec.Deframer()
         self.log = log or (lambda message: None)
+        self.warn = warn or self.log
+        self.malformed = 0        # well-framed packets dropped for breaking the protocol
         self.clock = clock
         self.identity = None      # (name, class, subclass) after sync
         self.params = None
@@ -38,6 +42,22 @@ class Link:
             raise LinkError("read failed: %s" % e) from e
         return self.deframer.feed(data) if data else []
 
+    def drop(self, what, error):
+        self.malformed += 1
+        self.warn("%s dropped (%d malformed packets on this link so far): %s"
+                  % (what, self.malformed, error))
+
+    def decode_sips(self, packets):
+        """The standard SIPs among packets, decoded; a malformed one is dropped and counted."""
+        sips = []
+        for packet in packets:
+            if packet.type in codec.SIP_TYPES:
+                try:
+                    sips.append(codec.decode_sip(packet))
+                except codec.ProtocolError as e:
+                    self.drop("malformed SIP", e)
+        return sips
+
     def _await(self, wanted_type, timeout):
         """The first packet of wanted_type within timeout, or None. Raises LinkError('open')
         if SIPs arrive, i.e. the robot is still open from an earlier client."""
@@ -53,6 +73,7 @@ class Link:
     def synchronise(self, attempts=5, timeout=0.5):
         """SYNC0, SYNC1, SYNC2 (each echoed by the robot), then OPEN and PULSE.
         Returns (name, class, subclass)."""
+        problem = "no answer"
         for attempt in range(attempts):
             try:
                 for step in (codec.SYNC0, codec.SYNC1, codec.SYNC2):
@@ -62,7 +83,12 @@ class Link:
                         raise LinkError("no answer to SYNC%d" % step)
                 self.identity = codec.decode_sync2_reply(reply)
                 break
+            except codec.ProtocolError as e:
+                # a garbled identification: drop it and synchronise again from SYNC0
+                self.drop("SYNC2 reply", e)
+                problem = "bad SYNC2 reply: %s" % e
             except LinkError as e:
+                problem = str(e)
                 if str(e) == "open":
                     # a previous client left the robot open: close it and start again
                     self.log("robot is still open from an earlier connection: sending CLOSE")
@@ -70,12 +96,9 @@ class Link:
                     time.sleep(0.4)
                     self.port.reset_input_buffer()
                     self.deframer = codec.Deframer()
-                elif attempt == attempts - 1:
-                    raise
-            except codec.ProtocolError as e:
-                raise LinkError("bad SYNC2 reply: %s" % e) from e
         else:
-            raise LinkError("no synchronisation after %d attempts" % attempts)
+            raise LinkError("no synchronisation after %d attempts (last: %s)"
+                            % (attempts, problem))
         name, robot_class, subclass = self.identity
         self.params = lookup(robot_class, subclass)
         if self.params is None:

@@ -24,6 +24,11 @@ from p3dx_sokoban.p2os.params import P3DX_SH
 
 # How long one read waits for bytes: also the longest a new cmd_vel waits to be sent.
 READ_TIMEOUT = 0.02
+# A line that still delivers packets, all with bad checksums, is noisy, not lost: it is given
+# up only after this many link timeouts without a valid packet. (At 1 % corrupted bytes about
+# 40 % of the SIPs with sonar fail their checksum, and ten in a row - 1 s - happen a few
+# times an hour: bench/link_noise.py.)
+NOISY_LINK_TIMEOUTS = 5
 # p2os_driver's fixed covariances: x, y, z, roll, pitch, yaw
 COVARIANCE = (1e-3, 1e-3, 1e6, 1e6, 1e6, 1e3)
 
@@ -145,8 +150,7 @@ class DriverNode:
         send(codec.command(codec.SETO))
         deadline = time.monotonic() + 1.0
         while time.monotonic() < deadline:
-            sips = [codec.decode_sip(p) for p in self.link.read_packets()
-                    if p.type in codec.SIP_TYPES]
+            sips = self.link.decode_sips(self.link.read_packets())
             if any(s.xpos == s.ypos == s.thpos == 0 for s in sips):
                 break
         self.resume()
@@ -158,7 +162,7 @@ class DriverNode:
     def run(self):
         while not rospy.is_shutdown():
             try:
-                self.link = Link(self.open_port(), log=rospy.loginfo)
+                self.link = Link(self.open_port(), log=rospy.loginfo, warn=rospy.logwarn)
                 for attempt, baud in enumerate(codec.BAUD_RATES):
                     if "://" not in self.port_name:
                         self.link.port.baudrate = baud
@@ -172,7 +176,7 @@ class DriverNode:
                               % (identity + (self.port_name,)))
                 self.setup_robot()
                 self.serve()
-            except (LinkError, serial.SerialException, OSError) as e:
+            except (LinkError, codec.ProtocolError, serial.SerialException, OSError) as e:
                 rospy.logwarn("link to %s: %s; retrying in %.1f s"
                               % (self.port_name, e, self.reconnect_interval))
                 if self.link:
@@ -197,22 +201,24 @@ class DriverNode:
                 self.serving = False
 
     def serve_link(self, last_packet):
+        last_heard = last_packet         # any framed packet, even one with a bad checksum
+        bad_checksums = self.link.deframer.bad_checksums
+        noisy_warned = False
         while not rospy.is_shutdown():
             packets = self.link.read_packets()
             now = time.monotonic()
             stamp = rospy.Time.now()
-            for packet in packets:
-                last_packet = now
-                if packet.type in codec.SIP_TYPES:
-                    try:
-                        sip = codec.decode_sip(packet)
-                    except codec.ProtocolError as e:
-                        rospy.logwarn("bad SIP dropped: %s" % e)
-                        continue
-                    with self.lock:
-                        reading = self.core.on_sip(sip, now)
-                    if reading is not None:
-                        self.publish(reading, stamp)
+            if packets:
+                last_packet = last_heard = now
+                noisy_warned = False
+            if self.link.deframer.bad_checksums != bad_checksums:
+                bad_checksums = self.link.deframer.bad_checksums
+                last_heard = now
+            for sip in self.link.decode_sips(packets):
+                with self.lock:
+                    reading = self.core.on_sip(sip, now)
+                if reading is not None:
+                    self.publish(reading, stamp)
             with self.lock:
                 commands = self.core.due_commands(now)
                 warnings = self.core.take_warnings()
@@ -221,8 +227,16 @@ class DriverNode:
             with self.write_lock:
                 for packet in commands:
                     self.link.send(packet)
-            if now - last_packet > self.link_timeout:
+            if now - last_heard > self.link_timeout:
                 raise LinkError("no packet from the robot for %.1f s" % self.link_timeout)
+            if now - last_packet > self.link_timeout and not noisy_warned:
+                noisy_warned = True
+                rospy.logwarn("no valid packet from the robot for %.1f s, only ones with bad "
+                              "checksums (%d so far): the line is noisy"
+                              % (self.link_timeout, bad_checksums))
+            if now - last_packet > NOISY_LINK_TIMEOUTS * self.link_timeout:
+                raise LinkError("only packets with bad checksums from the robot for %.1f s"
+                                % (NOISY_LINK_TIMEOUTS * self.link_timeout))
 
     def publish(self, reading, stamp):
         odom = odometry_message(reading, stamp, self.odom_frame, self.base_frame)

@@ -4,7 +4,7 @@ import signal
 import sys
 
 from p3dx_sokoban.sim.build import SimConfig, build
-from p3dx_sokoban.sim.server import DEFAULT_PTY_DIR, SerialFaults
+from p3dx_sokoban.sim.server import DEFAULT_PTY_DIR, MALFORMED, SerialFaults
 from p3dx_sokoban.sim.world import Faults
 
 
@@ -23,13 +23,21 @@ def main(argv=None):
     p.add_argument("--wheel-slip", type=float, default=0.0)
     p.add_argument("--serial-corrupt", type=float, default=0.0)
     p.add_argument("--serial-drop", type=float, default=0.0)
+    p.add_argument("--malformed", default="", metavar="FAULTS",
+                   help="comma-separated protocol-breaking packets, once each: "
+                   + "; ".join("%s: %s" % kv for kv in sorted(MALFORMED.items())))
     args = p.parse_args(argv)
+    malformed = tuple(m for m in args.malformed.split(",") if m)
+    if set(malformed) - set(MALFORMED):
+        p.error("--malformed: unknown fault(s) %s; choose from %s" % (
+            ",".join(sorted(set(malformed) - set(MALFORMED))), ",".join(sorted(MALFORMED))))
     config = SimConfig(problem=args.problem, domain=args.domain,
                        robots=[r for r in args.robots.split(",") if r],
                        pty_dir=args.pty_dir, tcp_base_port=args.tcp_base_port,
                        tcp_host=args.tcp_host, motors_start_enabled=args.motors_enabled,
                        world_faults=Faults(args.odom_noise, args.odom_drift, args.wheel_slip),
-                       serial_faults=SerialFaults(args.serial_corrupt, args.serial_drop))
+                       serial_faults=SerialFaults(args.serial_corrupt, args.serial_drop,
+                                                  malformed=malformed))
     server = build(config)
     stop = []
     signal.signal(signal.SIGTERM, lambda *_: stop.append(1))

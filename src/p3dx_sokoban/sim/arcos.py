@@ -17,7 +17,7 @@ WAIT, CONNECTED, OPEN = "wait", "connected", "open"
 
 class ArcosRobot:
     def __init__(self, robot, world, params=P3DX_SH, name=None, sip_cycle=0.1, watchdog=2.0,
-                 motors_start_enabled=False, sonar_cycle=0.04, log=None):
+                 motors_start_enabled=False, sonar_cycle=0.04, log=None, malformed=()):
         self.robot = robot            # the world's SimRobot
         self.world = world
         self.params = params
@@ -36,6 +36,10 @@ class ArcosRobot:
         self._sonar_index = [0, 0]    # next disc to fire in the front (0-7) and rear (8-15) ring
         self._sonar_new = []          # readings since the last SIP
         self.unknown_commands = 0
+        self.opened_at = None         # time of the last OPEN
+        # malformed packets still to send (server.MALFORMED), and the SIP fault due next
+        self._malformed = set(malformed)
+        self._bad_sips = []           # SIP faults due next, in order
 
     # --- input --------------------------------------------------------------------------
     def receive(self, data, now):
@@ -56,6 +60,8 @@ class ArcosRobot:
                 return codec.frame(bytes([cmd]))
             if cmd == codec.SYNC2:
                 self.state = CONNECTED
+                if self._take_fault("sync"):
+                    return codec.frame(bytes([codec.SYNC2_REPLY]) + b"garbled")
                 return codec.encode_sync2_reply(self.name, self.params.robot_class,
                                                 self.params.subclass)
             return b""
@@ -68,8 +74,18 @@ class ArcosRobot:
             self.log("ignoring malformed command: %s" % e)
             return b""
 
+    def _take_fault(self, name):
+        if name in self._malformed:
+            self._malformed.discard(name)
+            self.log("%s: sending a malformed packet (fault %s)" % (self.name, name))
+            return True
+        return False
+
     def _open(self, now):
         self.state = OPEN
+        self.opened_at = now
+        if self._take_fault("first_sip"):
+            self._bad_sips.append("first_sip")
         self.robot.motors_enabled = self.motors_start_enabled
         self.robot.halted = False
         self._last_command = now
@@ -135,6 +151,8 @@ class ArcosRobot:
         elif cmd == codec.SONAR:
             self.sonar_on = bool(packet.int_arg())
             self._sonar_new = []
+            if self.sonar_on and self._take_fault("sonar"):
+                self._bad_sips.append("sonar")
         elif cmd == codec.CONFIG:
             return self.config_packet()
         elif cmd == codec.BATTEST:
@@ -162,10 +180,20 @@ class ArcosRobot:
                 self._next_sonar = max(self._next_sonar + self.sonar_cycle, now - self.sonar_cycle)
         out = b""
         if now >= self._next_sip:
-            out = codec.encode_sip(self.sip())
+            out = self._malformed_sip() if self._bad_sips else codec.encode_sip(self.sip())
             self._sonar_new = []
             self._next_sip = max(self._next_sip + self.sip_cycle, now - self.sip_cycle)
         return out
+
+    def _malformed_sip(self):
+        """A SIP with a good checksum whose length does not fit its contents."""
+        kind = self._bad_sips.pop(0)
+        body = codec.encode_sip(self.sip())[3:-2]
+        if kind == "first_sip":
+            return codec.frame(body[:11])
+        # 16 sonar readings announced; the type byte and 35 data bytes follow
+        full = codec.encode_sip(codec.Sip(sonars=[(i, 1000) for i in range(16)]))[3:-2]
+        return codec.frame(full[:36])
 
     def _fire_sonars(self):
         poses = self.params.sonar_poses

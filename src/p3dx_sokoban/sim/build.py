@@ -44,7 +44,8 @@ def build(config: SimConfig, log=print):
     for i, name in enumerate(names):
         ros = ros_name(name)
         robots[name] = ArcosRobot(world.robots[name], world, name=ros, watchdog=config.watchdog,
-                                  motors_start_enabled=config.motors_start_enabled, log=log)
+                                  motors_start_enabled=config.motors_start_enabled, log=log,
+                                  malformed=config.serial_faults.malformed)
         tcp = config.tcp_base_port + i if config.tcp_base_port else None
         ports[name] = RobotPort(os.path.join(config.pty_dir, ros), tcp, config.tcp_host)
         log("robot %s: serial %s -> %s%s" % (name, ports[name].link_path, ports[name].slave_path,

@@ -18,11 +18,28 @@ from dataclasses import dataclass
 DEFAULT_PTY_DIR = "/tmp/p3dx_sokoban"
 
 
+# Well-framed packets (good checksum) that break the protocol, each sent once per robot:
+MALFORMED = {
+    "sync": "the first SYNC2 reply holds no name, class and subclass strings",
+    "first_sip": "the first SIP after OPEN is 10 bytes long",
+    "sonar": "the first SIP after SONAR 1 says 16 sonar readings but holds 35 bytes (as the "
+             "robot maker's simulator sends)",
+    "tcp_close": "the simulator closes a TCP client's connection 2 s after its OPEN",
+}
+
+
 @dataclass
 class SerialFaults:
     corrupt: float = 0.0     # probability that a byte is replaced by a random one
     drop: float = 0.0        # probability that a byte is lost
     seed: int = 2
+    malformed: tuple = ()    # names from MALFORMED
+
+    def __post_init__(self):
+        unknown = sorted(set(self.malformed) - set(MALFORMED))
+        if unknown:
+            raise ValueError("unknown malformed packet fault(s) %s: choose from %s"
+                             % (", ".join(unknown), ", ".join(sorted(MALFORMED))))
 
     def apply(self, data, rng):
         if not (self.corrupt or self.drop) or not data:
@@ -117,6 +134,13 @@ class RobotPort:
         except (BlockingIOError, BrokenPipeError, ConnectionError, OSError):
             pass
 
+    def drop_client(self):
+        """Close the TCP client's connection from this end (a remote close, to the client)."""
+        if self.client:
+            self.client.close()
+            self.client = None
+            self.active = "pty"
+
     def close(self):
         for fd in (self.master, self.slave):
             try:
@@ -144,6 +168,7 @@ class SimServer:
         self.rng = random.Random(self.faults.seed)
         self.log = log
         self._fd_owner = {}
+        self._tcp_closed = set()            # robots whose TCP client the fault has closed
         self.started = time.monotonic()     # the wall clock's monotonic time at world time 0
 
     def run(self, should_stop=lambda: False, on_step=None):
@@ -159,10 +184,21 @@ class SimServer:
                 for name, robot in self.robots.items():
                     self.ports[name].write(self.faults.apply(robot.tick(self.world.time),
                                                              self.rng))
+                    self._tcp_close_fault(name)
                 if on_step:
                     on_step(self.world)
             if steps == 20:                     # far behind (suspended?): do not race
                 self.started = time.monotonic() - self.world.time
+
+    def _tcp_close_fault(self, name):
+        port, robot = self.ports[name], self.robots[name]
+        if ("tcp_close" in self.faults.malformed and name not in self._tcp_closed
+                and port.client and port.active == "tcp" and robot.opened_at is not None
+                and self.world.time - robot.opened_at >= 2.0):
+            self._tcp_closed.add(name)
+            self.log("%s: closing the TCP client's connection (fault tcp_close)" % name)
+            port.drop_client()
+            robot.close()
 
     def poll(self, timeout):
         owners = {}
