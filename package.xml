@@ -24,8 +24,13 @@
   <exec_depend>tf2_ros</exec_depend>
   <exec_depend>rviz</exec_depend>
   <exec_depend>roslaunch</exec_depend>
+  <exec_depend>rosgraph</exec_depend>
+  <exec_depend>rosbash</exec_depend>
   <exec_depend>python3-serial</exec_depend>
   <exec_depend>python3-lxml</exec_depend>
+  <exec_depend>python3-zmq</exec_depend>
+  <!-- not in rosdep: the Fast Downward planner (PyPI up-fast-downward), which tools/setup.sh
+       installs into the venv; only the planning side (Decision Support) needs it -->
 
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>
