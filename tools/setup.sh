@@ -17,7 +17,7 @@ REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 VENV="$REPO/.venv"
 WS="$REPO/.catkin_ws"
 
-# Debian's ROS 1 packages (see docs/dependencies in README.md for what each is for).
+# Debian's ROS 1 packages (README.md, "Dependencies", says what each is for).
 APT_PACKAGES=(
   g++ make                          # catkin's CMake project needs a C/C++ compiler and make
   catkin rosbash ros-message-generation ros-message-runtime rosout

@@ -4,7 +4,7 @@ Same interface as p2os_driver (fact sheet section 6): private parameters ~port, 
 ~pulse, ~bumpstall, ~max_xspeed, ~max_yawspeed, ~max_xaccel, ~max_xdecel, ~max_yawaccel,
 ~max_yawdecel, the PID gains, ~odom_frame_id, ~base_link_frame_id; subscribes cmd_vel and
 cmd_motor_state; publishes pose (nav_msgs/Odometry), tf odom->base_link, sonar,
-battery_state and motor_state in the node's namespace. Differences are listed in README.md.
+battery_state and motor_state in the node's namespace. Differences are listed in docs/robot-link.md.
 """
 import math
 import threading
