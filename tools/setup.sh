@@ -131,8 +131,13 @@ build_workspace() {
   }
 }
 
-install_apt
-ensure_localhost
-install_venv
-build_workspace
-log "done: run 'source $REPO/env.bash' to use the package"
+main() {
+  install_apt
+  ensure_localhost
+  install_venv
+  build_workspace
+  log "done: run 'source $REPO/env.bash' to use the package"
+}
+
+# sourced (by a test, for one step), it only defines the steps
+[[ "${BASH_SOURCE[0]}" != "$0" ]] || main "$@"
