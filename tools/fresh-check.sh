@@ -53,6 +53,7 @@ MOUNTS=()
 cleanup() {
   local i
   for ((i=${#MOUNTS[@]}-1; i>=0; i--)); do umount -R -l "${MOUNTS[i]}" 2>/dev/null || true; done
+  # --one-file-system: never into a mount that is somehow still there (the host's /dev)
   if [[ $KEEP == 0 ]]; then rm -rf --one-file-system "$ROOT_DIR"; fi
 }
 trap cleanup EXIT
@@ -64,6 +65,7 @@ bind() {  # bind TARGET-IN-ROOT [mount args...]
   MOUNTS+=("$target")
 }
 
+umount -R -l "$ROOT_DIR" 2>/dev/null || true      # an earlier run's, if it was killed
 rm -rf --one-file-system "$ROOT_DIR"
 mkdir -p "$ROOT_DIR"
 start=$SECONDS
@@ -72,6 +74,9 @@ debootstrap --variant=minbase bookworm "$ROOT_DIR" "$MIRROR" >"$ROOT_DIR.deboots
   tail -n 20 "$ROOT_DIR.debootstrap.log"; echo "fresh-check: debootstrap failed" >&2; exit 1; }
 log "minimal root built in $((SECONDS - start)) s"
 
+# the root is a mount point, as / is on a booted system ('ip netns' remounts / as a slave)
+mount --bind "$ROOT_DIR" "$ROOT_DIR"
+MOUNTS+=("$ROOT_DIR")
 bind /proc -t proc proc
 bind /sys -t sysfs sysfs
 bind /dev --rbind /dev          # with /dev/pts (the simulator's ptys) and /dev/shm
