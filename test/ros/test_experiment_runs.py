@@ -96,3 +96,18 @@ def test_a_node_that_dies_mid_run_ends_the_run_at_once_naming_it(rosmaster, tmp_
     assert "| " in tail
     assert re.search(r"== NOT SOLVED: the ROS node player_01/p2os_driver-\d+ died", out)
     assert "SOLVED: every goal" not in out
+
+
+def test_a_node_that_fails_at_start_ends_the_run_with_its_error(rosmaster, tmp_path):
+    run = Run(problem_without_domain(tmp_path, "room"), "--sim", "extra_walls=pos-x-y")
+    try:
+        code = run.wait(60)
+    finally:
+        run.stop()
+    out = run.text()
+    assert code == 1, out[-3000:]
+    assert re.search(r"the ROS node p3dx_sim-\d+ died \(exit code 1\)", out), out
+    # the node's own last lines carry its error, and PELEA was never started
+    tail = out[out.index("--- last lines of p3dx_sim-"):]
+    assert "location 'pos-x-y' is not named pos-COLUMN-ROW" in tail, out
+    assert "starting PELEA" not in out

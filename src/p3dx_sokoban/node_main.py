@@ -1,0 +1,19 @@
+"""How each ROS node of the package starts (nodes/*): import its module and run its main(),
+with a crash's traceback written to stdout.
+
+Why stdout: with output="log" (as p3dx-experiment launches every node) roslaunch keeps a
+node's stdout in its log file (NAME-stdout.log) but not its stderr, and that file is what
+p3dx-experiment shows of a node that died. An import error counts too.
+"""
+import importlib
+import sys
+import traceback
+
+
+def run(module, function="main"):
+    try:
+        getattr(importlib.import_module(module), function)()
+    except Exception:
+        sys.stdout.write(traceback.format_exc())
+        sys.stdout.flush()
+        sys.exit(1)
