@@ -13,7 +13,7 @@
   <arg name="wheel_slip" default="0.0"/>
   <arg name="serial_corrupt" default="0.0"/>
   <arg name="serial_drop" default="0.0"/>
-  <!-- e.g. sync,first_sip,sonar,tcp_close: protocol-breaking packets, once each (docs/robot-link.md) -->
+  <!-- e.g. sync,first_sip,sonar,tcp_close,bad_checksums: protocol-breaking packets, once each (docs/robot-link.md) -->
   <arg name="malformed_packets" default=""/>
   <node pkg="p3dx_sokoban" type="p3dx_sim" name="p3dx_sim" output="screen" required="true">
     <param name="problem" value="$(arg problem)"/>

@@ -295,13 +295,14 @@ def test_driver_over_tcp_as_with_mobilesim(ros_node, launch, tmp_path, topics):
 def test_malformed_packets_at_every_phase_never_end_the_driver(ros_node, launch, tmp_path,
                                                                topics, transport):
     """A garbled SYNC2 reply, a short first SIP, the SIP the robot maker's simulator sends
-    after SONAR 1 and, over TCP, the simulator closing the connection: the driver drops and
-    counts each bad packet, reconnects after the close, and goes on publishing, all in one
-    process."""
+    after SONAR 1, 2 s of SIPs with bad checksums (over the pty) and, over TCP, the simulator
+    closing the connection: the driver drops and counts each bad packet, rides out the noisy
+    stretch without reconnecting, reconnects after the close, and goes on publishing, all in
+    one process."""
     from pelea.transport import free_port
     t = topics()
     port = free_port()
-    faults = "sync,first_sip,sonar" + (",tcp_close" if transport == "tcp" else "")
+    faults = "sync,first_sip,sonar" + (",tcp_close" if transport == "tcp" else ",bad_checksums")
     launch("simulator.launch", "problem:=" + EXPERIMENT_2, "pty_dir:=%s/pty" % tmp_path,
            "tcp_base_port:=%d" % port, "malformed_packets:=" + faults)
     url = "socket://127.0.0.1:%d" % port if transport == "tcp" else "%s/pty/player_01" % tmp_path
@@ -319,6 +320,13 @@ def test_malformed_packets_at_every_phase_never_end_the_driver(ros_node, launch,
         wait_until(lambda: log().count("connected to robot player_01") == 2, 15,
                    lambda: "a reconnect after the simulator closed the connection:\n" + log())
         assert "retrying in" in log()
+    else:
+        wait_until(lambda: "only ones with bad checksums" in log(), 10,
+                   lambda: "the noisy line noticed:\n" + log())
+        wait_until(lambda: len(t["pose"].history) > 0 and
+                   time.monotonic() - t["pose"].history[-1][0] < 0.3, 5, "poses again")
+        connected = log().split("connected to robot player_01", 1)[1]
+        assert "retrying in" not in connected and "connected to robot" not in connected
     seen = len(t["pose"].history)
     wait_until(lambda: len(t["pose"].history) >= seen + 10, 5, "poses after the faults")
     assert node_pid("/player_01/p2os_driver") == pid       # the same process throughout

@@ -214,3 +214,16 @@ def test_an_unknown_malformed_packet_fault_is_refused_by_name():
     from p3dx_sokoban.sim.server import SerialFaults
     with pytest.raises(ValueError, match="unknown malformed packet fault.*garbage.*choose from"):
         SerialFaults(malformed=("sonar", "garbage"))
+
+
+def test_the_bad_checksums_fault_garbles_every_sip_for_two_seconds_after_open():
+    b = Bench(malformed=("bad_checksums",))
+    b.connect()
+    b.received = []
+    b.run(0.95)
+    assert len(b.sips()) == 10                   # the first second: intact
+    b.received = []
+    b.run(2.0)
+    assert b.received == [] and b.deframer.bad_checksums == 20
+    b.run(1.0)
+    assert len(b.sips()) == 10                   # intact again

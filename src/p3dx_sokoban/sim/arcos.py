@@ -40,6 +40,7 @@ class ArcosRobot:
         # malformed packets still to send (server.MALFORMED), and the SIP fault due next
         self._malformed = set(malformed)
         self._bad_sips = []           # SIP faults due next, in order
+        self._bad_checksums = None    # (from, to): SIPs sent with a wrong checksum
 
     # --- input --------------------------------------------------------------------------
     def receive(self, data, now):
@@ -86,6 +87,8 @@ class ArcosRobot:
         self.opened_at = now
         if self._take_fault("first_sip"):
             self._bad_sips.append("first_sip")
+        if self._take_fault("bad_checksums"):
+            self._bad_checksums = (now + 1.0, now + 3.0)
         self.robot.motors_enabled = self.motors_start_enabled
         self.robot.halted = False
         self._last_command = now
@@ -181,6 +184,8 @@ class ArcosRobot:
         out = b""
         if now >= self._next_sip:
             out = self._malformed_sip() if self._bad_sips else codec.encode_sip(self.sip())
+            if self._bad_checksums and self._bad_checksums[0] <= now < self._bad_checksums[1]:
+                out = out[:-1] + bytes([out[-1] ^ 0xFF])
             self._sonar_new = []
             self._next_sip = max(self._next_sip + self.sip_cycle, now - self.sip_cycle)
         return out

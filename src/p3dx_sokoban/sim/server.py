@@ -25,6 +25,8 @@ MALFORMED = {
     "sonar": "the first SIP after SONAR 1 says 16 sonar readings but holds 35 bytes (as the "
              "robot maker's simulator sends)",
     "tcp_close": "the simulator closes a TCP client's connection 2 s after its OPEN",
+    "bad_checksums": "from 1 s to 3 s after the first OPEN every SIP has a wrong checksum (a "
+                     "line so noisy that nothing arrives intact)",
 }
 
 
