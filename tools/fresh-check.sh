@@ -50,9 +50,16 @@ fi
 [[ -n "$MIRROR" ]] || { echo "fresh-check: no Debian mirror in this machine's apt sources; pass --mirror" >&2; exit 2; }
 
 MOUNTS=()
+unmount_all_below() {  # every mount at or below a folder, deepest first (ip netns adds its own)
+  local m
+  for m in $(awk -v root="$1" '$2 == root || index($2, root "/") == 1 {print $2}' /proc/mounts | sort -r); do
+    umount -l "$m" 2>/dev/null || true
+  done
+}
 cleanup() {
   local i
   for ((i=${#MOUNTS[@]}-1; i>=0; i--)); do umount -R -l "${MOUNTS[i]}" 2>/dev/null || true; done
+  unmount_all_below "$ROOT_DIR"
   # --one-file-system: never into a mount that is somehow still there (the host's /dev)
   if [[ $KEEP == 0 ]]; then rm -rf --one-file-system "$ROOT_DIR"; fi
 }
@@ -65,7 +72,7 @@ bind() {  # bind TARGET-IN-ROOT [mount args...]
   MOUNTS+=("$target")
 }
 
-umount -R -l "$ROOT_DIR" 2>/dev/null || true      # an earlier run's, if it was killed
+unmount_all_below "$ROOT_DIR"                     # an earlier run's, if it was killed
 rm -rf --one-file-system "$ROOT_DIR"
 mkdir -p "$ROOT_DIR"
 start=$SECONDS
