@@ -16,6 +16,7 @@ add_message_files(FILES
   SimObject.msg
   GroundTruth.msg
   JointPush.msg
+  RobotConfig.msg
 )
 generate_messages(DEPENDENCIES std_msgs nav_msgs geometry_msgs)
 

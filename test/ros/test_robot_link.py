@@ -95,6 +95,22 @@ def test_sync_then_motors_enabled_through_cmd_motor_state(ros_node, launch, tmp_
     enable_motors(ros_node, "player_01", t["motor"])
 
 
+def test_the_robots_config_packet_is_published_latched_in_si_units(ros_node, launch, tmp_path,
+                                                                   listen):
+    from p3dx_sokoban.msg import RobotConfig
+    start_robot(launch, tmp_path, sim_args=("robots:=player_01",))
+    config = listen("/player_01/robot_config", RobotConfig)
+    msg = wait_until(config.get, 30, "robot_config")
+    assert (msg.name, msg.robot_class, msg.subclass) == ("player_01", "Pioneer", "p3dx-sh")
+    # the simulator's defaults: 0.3 m/s^2 both ways, 0.75 m/s, 100 deg/s and deg/s^2
+    assert (msg.trans_accel, msg.trans_decel, msg.trans_vel_max) == pytest.approx((0.3, 0.3, 0.75))
+    assert msg.rot_vel_max == pytest.approx(math.radians(100))
+    assert msg.rot_decel == pytest.approx(math.radians(100))
+    assert (msg.sip_cycle, msg.watchdog) == pytest.approx((0.1, 2.0))
+    late = listen("/player_01/robot_config", RobotConfig)       # a late subscriber gets it too
+    assert wait_until(late.get, 5, "the latched robot_config").trans_decel == msg.trans_decel
+
+
 def test_cmd_vel_drives_the_robot_and_pose_follows_the_ground_truth(ros_node, launch, tmp_path,
                                                                      topics):
     t = topics()

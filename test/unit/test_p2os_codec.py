@@ -124,3 +124,26 @@ def test_a_corrupted_count_does_not_hold_up_the_packets_behind_it():
     d = codec.Deframer()
     assert [p.type for p in d.feed(fake + good)] == [codec.VEL, codec.STOP]
     assert d.dropped_bytes == len(fake)
+
+
+def test_config_packet_decodes_the_limits_and_a_truncated_one_names_where_it_ends():
+    from pelea.sokoban import read_map
+    from p3dx_sokoban.sim.arcos import ArcosRobot
+    from p3dx_sokoban.sim.world import World
+    world = World(read_map("#####\n#@  #\n#####"))
+    robot = ArcosRobot(world.robots["player-01"], world, name="player_01")
+    robot.robot.motion.trans_decel = 0.6                  # as SETA -600 would set it
+    [packet] = codec.Deframer().feed(robot.config_packet())
+    config = codec.decode_config(packet)
+    assert (config.robot_class, config.subclass, config.name) == ("Pioneer", "p3dx-sh",
+                                                                  "player_01")
+    assert (config.trans_accel, config.trans_decel, config.trans_vel_max) == (300, 600, 750)
+    assert (config.rot_accel, config.rot_decel, config.rot_vel_max) == (100, 100, 100)
+    assert (config.sip_cycle, config.watchdog, config.firmware) == (100, 2000, "sim-1.0")
+    # a firmware that stops after TransDecel still gives every limit
+    short = codec.Packet(packet.type, packet.data[:packet.data.index(b"sim-1.0") - 20])
+    assert codec.decode_config(short).trans_decel == 600
+    with pytest.raises(codec.ProtocolError, match="ends before RotDecel"):
+        codec.decode_config(codec.Packet(packet.type, packet.data[:74]))
+    with pytest.raises(codec.ProtocolError, match="expected a CONFIGpac"):
+        codec.decode_config(codec.Packet(0x32, packet.data))

@@ -311,3 +311,105 @@ def _int16(v):
 
 def _byte(v):
     return max(0, min(255, int(v)))
+
+
+# ---- CONFIGpac (0x20), the robot's answer to CONFIG ------------------------------------
+@dataclass
+class RobotConfig:
+    """The motion limits and timings a robot reports in its CONFIGpac, in robot units
+    (mm/s, mm/s^2, deg/s, deg/s^2, ms). *_top: the firmware's ceilings; the others: what it
+    uses now (what SETA/SETV change)."""
+    robot_class: str
+    subclass: str
+    serial: str
+    name: str
+    rot_vel_top: int
+    trans_vel_top: int
+    rot_accel_top: int
+    trans_accel_top: int
+    sip_cycle: int
+    watchdog: int
+    rot_vel_max: int
+    trans_vel_max: int
+    rot_accel: int
+    rot_decel: int
+    trans_accel: int
+    trans_decel: int
+    firmware: str = ""
+
+
+class _Reader:
+    """Reads a packet's fields in order; running out of bytes is a ProtocolError."""
+
+    def __init__(self, data, what):
+        self.data, self.pos, self.what = data, 0, what
+
+    def _need(self, n, field_name):
+        if self.pos + n > len(self.data):
+            raise ProtocolError("%s of %d data bytes ends before %s" % (
+                self.what, len(self.data), field_name))
+
+    def string(self, field_name):
+        end = self.data.find(b"\0", self.pos)
+        if end < 0:
+            raise ProtocolError("%s: %s is not NUL-terminated" % (self.what, field_name))
+        text = self.data[self.pos:end].decode("latin-1")
+        self.pos = end + 1
+        return text
+
+    def byte(self, field_name):
+        self._need(1, field_name)
+        self.pos += 1
+        return self.data[self.pos - 1]
+
+    def u16(self, field_name):
+        self._need(2, field_name)
+        self.pos += 2
+        return struct.unpack_from("<H", self.data, self.pos - 2)[0]
+
+
+def decode_config(packet) -> RobotConfig:
+    """A RobotConfig from a CONFIGpac, read in ARIA's order (ArRobotConfigPacketReader) up to
+    TransDecel; what follows is optional (the firmware version only if present)."""
+    if packet.type != CONFIG_PAC:
+        raise ProtocolError("expected a CONFIGpac (type 0x20), got type 0x%02x" % packet.type)
+    r = _Reader(packet.data, "CONFIGpac")
+    robot_class, subclass, serial = r.string("class"), r.string("subclass"), r.string("serial")
+    r.byte("legacy byte")
+    tops = [r.u16(n) for n in ("RotVelTop", "TransVelTop", "RotAccelTop", "TransAccelTop",
+                               "PwmMax")]
+    name = r.string("name")
+    sip_cycle = r.byte("SIP cycle")
+    for n in ("HostBaud", "Aux1Baud"):
+        r.byte(n)
+    for n in ("HasGripper", "FrontSonar"):
+        r.u16(n)
+    r.byte("RearSonar")
+    for n in ("LowBattery", "RevCount"):
+        r.u16(n)
+    watchdog = r.u16("Watchdog")
+    r.byte("NormalMPacs")
+    for n in ("StallVal", "StallCount", "JoyVel", "JoyRotVel"):
+        r.u16(n)
+    rot = [r.u16(n) for n in ("RotVelMax", "TransVelMax", "RotAccel", "RotDecel")]
+    for n in ("RotKP", "RotKV", "RotKI"):
+        r.u16(n)
+    trans = [r.u16(n) for n in ("TransAccel", "TransDecel")]
+    firmware = ""
+    try:
+        for n in ("TransKP", "TransKV", "TransKI"):
+            r.u16(n)
+        for n in ("FrontBumps", "RearBumps", "HasCharger", "SonarCycle", "ResetBaud",
+                  "GyroType"):
+            r.byte(n)
+        r.u16("DriftFactor")
+        for n in ("Aux2Baud", "Aux3Baud"):
+            r.byte(n)
+        for n in ("TicksMM", "ShutdownVoltage"):
+            r.u16(n)
+        firmware = r.string("firmware version")
+    except ProtocolError:
+        pass                     # older firmware stops earlier: the limits are all read
+    return RobotConfig(robot_class, subclass, serial, name, tops[0], tops[1], tops[2], tops[3],
+                       sip_cycle, watchdog, rot[0], rot[1], rot[2], rot[3], trans[0], trans[1],
+                       firmware)

@@ -58,6 +58,22 @@ class Link:
                     self.drop("malformed SIP", e)
         return sips
 
+    def request_config(self, timeout=1.0):
+        """CONFIG 1, then the robot's CONFIGpac decoded (codec.RobotConfig), or None when
+        none came within timeout (as ARIA, which then keeps its parameter files' limits).
+        Other packets that arrive meanwhile are dropped: this is part of the set-up."""
+        self.send(codec.command(codec.CONFIG, 1))
+        deadline = self.clock() + timeout
+        while self.clock() < deadline:
+            for packet in self.read_packets():
+                if packet.type == codec.CONFIG_PAC:
+                    try:
+                        return codec.decode_config(packet)
+                    except codec.ProtocolError as e:
+                        self.drop("CONFIG packet", e)
+                        return None
+        return None
+
     def _await(self, wanted_type, timeout):
         """The first packet of wanted_type within timeout, or None. Raises LinkError('open')
         if SIPs arrive, i.e. the robot is still open from an earlier client."""

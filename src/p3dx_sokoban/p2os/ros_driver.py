@@ -15,8 +15,9 @@ import serial
 import tf2_ros
 from geometry_msgs.msg import TransformStamped, Twist
 from nav_msgs.msg import Odometry
+from std_msgs.msg import Header
 
-from p3dx_sokoban.msg import BatteryState, MotorState, SonarArray
+from p3dx_sokoban.msg import BatteryState, MotorState, RobotConfig, SonarArray
 from p3dx_sokoban.p2os import codec
 from p3dx_sokoban.p2os.driver_core import DriverCore, DriverSettings
 from p3dx_sokoban.p2os.link import Link, LinkError
@@ -54,6 +55,20 @@ def odometry_message(reading, stamp, odom_frame, base_frame):
     return msg
 
 
+def config_message(config, stamp):
+    """A RobotConfig message (SI units) from the codec's RobotConfig (robot units)."""
+    mm, deg = 1e-3, math.radians(1.0)
+    return RobotConfig(
+        header=Header(stamp=stamp), name=config.name, robot_class=config.robot_class,
+        subclass=config.subclass, firmware=config.firmware,
+        trans_vel_top=config.trans_vel_top * mm, trans_accel_top=config.trans_accel_top * mm,
+        rot_vel_top=config.rot_vel_top * deg, rot_accel_top=config.rot_accel_top * deg,
+        trans_vel_max=config.trans_vel_max * mm, trans_accel=config.trans_accel * mm,
+        trans_decel=config.trans_decel * mm, rot_vel_max=config.rot_vel_max * deg,
+        rot_accel=config.rot_accel * deg, rot_decel=config.rot_decel * deg,
+        sip_cycle=config.sip_cycle * 1e-3, watchdog=config.watchdog * 1e-3)
+
+
 class DriverNode:
     def __init__(self):
         p = lambda name, default: rospy.get_param("~" + name, default)
@@ -86,6 +101,7 @@ class DriverNode:
         self.sonar_pub = rospy.Publisher("sonar", SonarArray, queue_size=10)
         self.battery_pub = rospy.Publisher("battery_state", BatteryState, queue_size=10)
         self.motor_pub = rospy.Publisher("motor_state", MotorState, queue_size=10)
+        self.config_pub = rospy.Publisher("robot_config", RobotConfig, queue_size=1, latch=True)
         self.tf = tf2_ros.TransformBroadcaster()
         rospy.Subscriber("cmd_vel", Twist, self.on_cmd_vel, queue_size=1)
         rospy.Subscriber("cmd_motor_state", MotorState, self.on_motor_state, queue_size=1)
@@ -125,8 +141,15 @@ class DriverNode:
         return serial.Serial(self.port_name, baudrate=baud, timeout=READ_TIMEOUT, exclusive=True)
 
     def setup_robot(self):
-        """What p2os sends after OPEN (PTZ left out: there is no camera)."""
+        """What p2os sends after OPEN (PTZ left out: there is no camera), after asking for the
+        robot's CONFIG packet (p2os does not; ARIA does)."""
         send = self.link.send
+        config = self.link.request_config()
+        if config is None:
+            rospy.logwarn("the robot sent no CONFIG packet within 1 s: robot_config not "
+                          "published")
+        else:
+            self.config_pub.publish(config_message(config, rospy.Time.now()))
         send(codec.command(codec.SONAR, 0))
         for number, value, scale, sign in self.accels:
             value = float(value)
