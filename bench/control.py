@@ -5,6 +5,9 @@ grid target (mean, max; in odometry and in the simulator's ground truth), time p
 against the ideal at the commanded speed, and the CPU of one idle robot stack.
 
   source env.bash && python bench/control.py [--moves 30] [--speed 0.3] [--turn-speed 45]
+      [--profile p3dx|maker-p3dx|slow-brake]     the simulated robot (sim/profiles.py)
+      [--robot socket://HOST:PORT]               another robot instead (e.g. MobileSim): no
+                                                 simulator is started, no true pose known
 """
 import argparse
 import math
@@ -29,6 +32,9 @@ def main():
     parser.add_argument("--speed", type=float, default=0.3, help="m/s")
     parser.add_argument("--turn-speed", type=float, default=45.0, help="deg/s")
     parser.add_argument("--idle-seconds", type=float, default=20.0)
+    parser.add_argument("--profile", default="p3dx", help="the simulator's robot profile")
+    parser.add_argument("--robot", help="the robot's port instead of the simulator's pty, e.g. "
+                        "socket://127.0.0.1:8101 (MobileSim)")
     args = parser.parse_args()
     import rospy
     from p3dx_sokoban.msg import GroundTruth
@@ -37,10 +43,12 @@ def main():
     master = start_master()
     work = tempfile.mkdtemp(prefix="bench-control-")
     port = free_port()
-    launches = [roslaunch("simulator.launch", "problem:=" + write_world(OPEN, work),
-                          "pty_dir:=%s/pty" % work),
-                roslaunch("robot.launch", "robot:=player_01", "port:=%s/pty/player_01" % work,
-                          "bridge_port:=%d" % port)]
+    launches = [] if args.robot else [
+        roslaunch("simulator.launch", "problem:=" + write_world(OPEN, work),
+                  "pty_dir:=%s/pty" % work, "profile:=" + args.profile)]
+    launches.append(roslaunch("robot.launch", "robot:=player_01",
+                              "port:=" + (args.robot or "%s/pty/player_01" % work),
+                              "bridge_port:=%d" % port))
     try:
         rospy.init_node("bench", anonymous=True, disable_signals=True)
         truth = {}
@@ -61,7 +69,7 @@ def main():
                 time.sleep(0.5)
         time.sleep(0.5)
         with lock:
-            start = truth["pose"]
+            start = truth.get("pose")          # None on another robot: no ground truth
         # idle stack CPU: connected, motors on, nothing to do
         pids = {n: node_pid("/player_01/%s" % n) for n in STACK}
         cpu0 = {n: cpu_seconds(p) for n, p in pids.items()}
@@ -86,13 +94,13 @@ def main():
                 heading = (heading + (1 if direction == "left" else 3)) % 4
             time.sleep(0.2)                    # one more ground-truth message
             with lock:
-                p = truth["pose"]
+                p = truth.get("pose")
             s = report.sensors
             tx, ty = (cell[0] - START[0]) * 0.5, -(cell[1] - START[1]) * 0.5
             yaw = heading * math.pi / 2
             rows[kind].append({
                 "odom_pos": math.hypot(s["x"] - tx, s["y"] - ty),
-                "true_pos": math.hypot(p.x - start.x - tx, p.y - start.y - ty),
+                "true_pos": math.hypot(p.x - start.x - tx, p.y - start.y - ty) if start else None,
                 "odom_yaw": abs(math.degrees(math.atan2(math.sin(s["yaw"] - yaw),
                                                         math.cos(s["yaw"] - yaw)))),
                 "seconds": report.move_seconds, "ideal": ideal, "ok": report.ok})
@@ -102,8 +110,9 @@ def main():
         master.terminate()
         master.wait(10)
 
-    print("== %d moves over the bridge (advance 0.5 m at %.2f m/s, turn 90 deg at %.0f deg/s)"
-          % (args.moves, args.speed, args.turn_speed))
+    print("== %d moves over the bridge (advance 0.5 m at %.2f m/s, turn 90 deg at %.0f deg/s) "
+          "on %s" % (args.moves, args.speed, args.turn_speed,
+                     args.robot or "the simulator, profile " + args.profile))
     for kind, items in rows.items():
         if not items:
             continue
@@ -111,7 +120,8 @@ def main():
         ok = sum(i["ok"] for i in items)
         print("  %-7s %2d moves (%d ok)" % (kind, len(items), ok))
         print("    position error, odometry:    mean %.1f mm, max %.1f mm" % tuple(1000 * v for v in f("odom_pos")))
-        print("    position error, true:        mean %.1f mm, max %.1f mm" % tuple(1000 * v for v in f("true_pos")))
+        if items[0]["true_pos"] is not None:
+            print("    position error, true:        mean %.1f mm, max %.1f mm" % tuple(1000 * v for v in f("true_pos")))
         print("    heading error, odometry:     mean %.2f deg, max %.2f deg" % f("odom_yaw"))
         print("    time per move: mean %.2f s (max %.2f s) against %.2f s ideal at the "
               "commanded speed (x%.2f)" % (f("seconds") + (items[0]["ideal"],

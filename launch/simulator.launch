@@ -9,6 +9,8 @@
   <arg name="pty_dir" default="/tmp/p3dx_sokoban"/>
   <arg name="tcp_base_port" default="0"/>
   <arg name="motors_start_enabled" default="false"/>
+  <!-- how the robots move and report: p3dx, maker-p3dx, slow-brake (sim/profiles.py) -->
+  <arg name="profile" default="p3dx"/>
   <arg name="odom_noise" default="0.0"/>
   <arg name="wheel_slip" default="0.0"/>
   <arg name="serial_corrupt" default="0.0"/>
@@ -22,6 +24,7 @@
     <param name="pty_dir" value="$(arg pty_dir)"/>
     <param name="tcp_base_port" value="$(arg tcp_base_port)"/>
     <param name="motors_start_enabled" value="$(arg motors_start_enabled)"/>
+    <param name="profile" value="$(arg profile)"/>
     <param name="odom_noise" value="$(arg odom_noise)"/>
     <param name="wheel_slip" value="$(arg wheel_slip)"/>
     <param name="serial_corrupt" value="$(arg serial_corrupt)"/>

@@ -25,20 +25,21 @@ def stack(launch, tmp_path, world_file, listen):
     return start_stack(launch, tmp_path, world_file(OPEN), listen)
 
 
-def start_stack(launch, tmp_path, problem, listen):
-    """Simulator on problem's floor and one whole robot stack; returns its topics and its
-    bridge port."""
+def start_stack(launch, tmp_path, problem, listen, sim_args=()):
+    """Simulator on problem's floor and one whole robot stack; returns its topics, its
+    bridge port and the robot stack's launch."""
     from p3dx_sokoban.msg import GroundTruth
     port = free_port()
-    launch("simulator.launch", "problem:=" + problem, "pty_dir:=%s/pty" % tmp_path)
-    launch("robot.launch", "robot:=player_01", "port:=%s/pty/player_01" % tmp_path,
-           "bridge_port:=%d" % port)
+    launch("simulator.launch", "problem:=" + problem, "pty_dir:=%s/pty" % tmp_path, *sim_args)
+    stack_launch = launch("robot.launch", "robot:=player_01",
+                          "port:=%s/pty/player_01" % tmp_path, "bridge_port:=%d" % port)
     topics = {"truth": listen("/sim/ground_truth", GroundTruth),
               "truth_odom": listen("/player_01/ground_truth", Odometry),
               "state": listen("/player_01/bridge_state", String)}
     wait_until(lambda: topics["state"].get() and "listening" in topics["state"].get().data, 30,
                "the Controller to listen")
     topics["port"] = port
+    topics["launch"] = stack_launch
     return topics
 
 
@@ -107,6 +108,26 @@ def test_forty_random_moves_end_on_their_grid_targets(ros_node, stack):
     # the odometry is the truth here (no faults): the robot is on its cell in the world too
     assert math.hypot(truth.x - start.x - tx, truth.y - start.y - ty) < 0.01
     assert sum(errors[20:]) / 20 < sum(errors[:20]) / 20 + 0.003        # no growth
+    client.finish()
+
+
+def test_the_stop_uses_the_robots_own_deceleration(ros_node, launch, tmp_path, world_file,
+                                                    listen):
+    """On a robot that brakes at 0.2 m/s^2 (profile slow-brake) the Controller takes the
+    deceleration from the robot's CONFIG packet: an advance stops on its target without
+    overshooting it (with the default 0.3 m/s^2 it would go 7 cm past and creep back)."""
+    stack = start_stack(launch, tmp_path, world_file(OPEN), listen, ("profile:=slow-brake",))
+    log = lambda: open(stack["launch"].log.name).read()
+    wait_until(lambda: "braking as the robot's CONFIG says: 0.20 m/s^2" in log(), 15,
+               lambda: "the Controller to take the CONFIG's deceleration:\n" + log()[-2000:])
+    client = connect(stack["port"])
+    start = robot_truth(stack["truth"].get(), "player-01").pose.x
+    report = client.advance(0.5, 0.3)
+    assert report.ok, report.reason
+    travelled = [m.pose.pose.position.x - start for _, m in stack["truth_odom"].history
+                 if m.header.stamp.to_sec() > 0]
+    assert abs(travelled[-1] - 0.5) < 0.01, travelled[-1]
+    assert max(travelled) < 0.5 + 0.01, max(travelled)          # no overshoot
     client.finish()
 
 

@@ -7,6 +7,7 @@ stand_still / finish requests, running each move (p3dx_sokoban.control.moves) ag
 a dropped connection or silence stops the robot at once. `bridge_state` (latched
 std_msgs/String) says "listening", "connected CLIENT", "closed" or "error CODE".
 """
+import dataclasses
 import math
 import select
 import socket
@@ -19,7 +20,7 @@ from std_msgs.msg import String
 
 from pelea import bridge
 from p3dx_sokoban.control.moves import Advance, MoveSettings, Odom, Turn, front_range
-from p3dx_sokoban.msg import MotorState, SensorsData
+from p3dx_sokoban.msg import MotorState, RobotConfig, SensorsData
 
 
 def yaw_of(q):
@@ -103,6 +104,10 @@ class ControllerNode:
         defaults = MoveSettings()
         self.settings = MoveSettings(**{k: float(p(k, v)) if isinstance(v, float) else int(p(k, v))
                                         for k, v in vars(defaults).items()})
+        # the robot's own decelerations (its CONFIG packet, which the driver publishes) are
+        # used for the stop prediction, unless the launch sets them
+        self.braking_from_launch = {k for k in ("braking_decel", "rot_braking_decel")
+                                    if rospy.has_param("~" + k)}
         self.robot = rospy.get_namespace().strip("/") or "robot"
         self.lock = threading.Lock()
         self.latest = None
@@ -112,6 +117,17 @@ class ControllerNode:
         self.motor_pub = rospy.Publisher("cmd_motor_state", MotorState, queue_size=1)
         self.state_pub = rospy.Publisher("bridge_state", String, queue_size=1, latch=True)
         rospy.Subscriber("sensors", SensorsData, self.on_sensors, queue_size=1)
+        rospy.Subscriber("robot_config", RobotConfig, self.on_robot_config, queue_size=1)
+
+    def on_robot_config(self, msg):
+        reported = {"braking_decel": msg.trans_decel, "rot_braking_decel": msg.rot_decel}
+        changes = {k: v for k, v in reported.items()
+                   if v > 0 and k not in self.braking_from_launch}
+        if changes:
+            self.settings = dataclasses.replace(self.settings, **changes)
+            rospy.loginfo("bridge %s: braking as the robot's CONFIG says: %.2f m/s^2, "
+                          "%.0f deg/s^2" % (self.robot, self.settings.braking_decel,
+                                            math.degrees(self.settings.rot_braking_decel)))
 
     def on_sensors(self, msg):
         with self.lock:

@@ -4,6 +4,7 @@ import signal
 import sys
 
 from p3dx_sokoban.sim.build import SimConfig, build
+from p3dx_sokoban.sim.profiles import PROFILES
 from p3dx_sokoban.sim.server import DEFAULT_PTY_DIR, MALFORMED, SerialFaults
 from p3dx_sokoban.sim.world import Faults
 
@@ -21,6 +22,8 @@ def main(argv=None):
     p.add_argument("--odom-noise", type=float, default=0.0)
     p.add_argument("--odom-drift", type=float, default=0.0)
     p.add_argument("--wheel-slip", type=float, default=0.0)
+    p.add_argument("--profile", default="p3dx", choices=sorted(PROFILES),
+                   help="how the robots move and report (sim/profiles.py)")
     p.add_argument("--serial-corrupt", type=float, default=0.0)
     p.add_argument("--serial-drop", type=float, default=0.0)
     p.add_argument("--malformed", default="", metavar="FAULTS",
@@ -35,6 +38,7 @@ def main(argv=None):
                        robots=[r for r in args.robots.split(",") if r],
                        pty_dir=args.pty_dir, tcp_base_port=args.tcp_base_port,
                        tcp_host=args.tcp_host, motors_start_enabled=args.motors_enabled,
+                       profile=args.profile,
                        world_faults=Faults(args.odom_noise, args.odom_drift, args.wheel_slip),
                        serial_faults=SerialFaults(args.serial_corrupt, args.serial_drop,
                                                   malformed=malformed))

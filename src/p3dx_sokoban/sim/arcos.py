@@ -17,7 +17,8 @@ WAIT, CONNECTED, OPEN = "wait", "connected", "open"
 
 class ArcosRobot:
     def __init__(self, robot, world, params=P3DX_SH, name=None, sip_cycle=0.1, watchdog=2.0,
-                 motors_start_enabled=False, sonar_cycle=0.04, log=None, malformed=()):
+                 motors_start_enabled=False, sonar_cycle=0.04, log=None, malformed=(),
+                 heading_step=0.0):
         self.robot = robot            # the world's SimRobot
         self.world = world
         self.params = params
@@ -36,6 +37,7 @@ class ArcosRobot:
         self._sonar_index = [0, 0]    # next disc to fire in the front (0-7) and rear (8-15) ring
         self._sonar_new = []          # readings since the last SIP
         self.unknown_commands = 0
+        self.heading_step = heading_step   # rad: the SIP's heading rounded to this (0: none)
         self.opened_at = None         # time of the last OPEN
         # malformed packets still to send (server.MALFORMED), and the SIP fault due next
         self._malformed = set(malformed)
@@ -218,10 +220,13 @@ class ArcosRobot:
         right = v_mm + r.w * half
         moving = abs(r.v) > 1e-6 or abs(r.w) > 1e-6
         flags = (1 if r.motors_enabled else 0) | (0b110 if self.sonar_on else 0)
+        heading = r.odom_th
+        if self.heading_step:
+            heading = round(heading / self.heading_step) * self.heading_step
         return codec.Sip(moving=moving,
                          xpos=int(round(r.odom_x * 1000.0 / conv)) & 0x7FFF,
                          ypos=int(round(r.odom_y * 1000.0 / conv)) & 0x7FFF,
-                         thpos=int(round(r.odom_th / ANGLE_CONV)),
+                         thpos=int(round(heading / ANGLE_CONV)),
                          left_vel=int(round(left / self.params.vel_conv)),
                          right_vel=int(round(right / self.params.vel_conv)),
                          battery=int(round(r.battery * 10)), left_stall=r.left_stall,

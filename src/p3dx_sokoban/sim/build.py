@@ -8,8 +8,9 @@ from pelea.pddl.reader import load_problem_and_domain
 from pelea.sokoban import SokobanGrid, parse_location
 from p3dx_sokoban.names import pddl_name, ros_name
 from p3dx_sokoban.sim.arcos import ArcosRobot
+from p3dx_sokoban.sim.profiles import DEFAULT_PROFILE, profile as find_profile
 from p3dx_sokoban.sim.server import DEFAULT_PTY_DIR, RobotPort, SerialFaults, SimServer
-from p3dx_sokoban.sim.world import Faults, World
+from p3dx_sokoban.sim.world import Faults, Motion, World
 
 
 @dataclass
@@ -27,6 +28,7 @@ class SimConfig:
     world_faults: Faults = field(default_factory=Faults)
     serial_faults: SerialFaults = field(default_factory=SerialFaults)
     extra_walls: List[str] = field(default_factory=list)   # pos-C-R cells not in the problem
+    profile: str = DEFAULT_PROFILE                          # sim/profiles.py
 
 
 def load_grid(problem, domain=None):
@@ -35,6 +37,7 @@ def load_grid(problem, domain=None):
 
 
 def build(config: SimConfig, log=print):
+    robot_profile = find_profile(config.profile)
     grid = load_grid(config.problem, config.domain)
     names = [pddl_name(r) for r in config.robots] or [n for n, _ in grid.players]
     world = World(grid, robots=names, faults=config.world_faults, battery=config.battery,
@@ -43,11 +46,15 @@ def build(config: SimConfig, log=print):
     robots, ports = {}, {}
     for i, name in enumerate(names):
         ros = ros_name(name)
+        world.robots[name].motion = Motion(**robot_profile.motion)
         robots[name] = ArcosRobot(world.robots[name], world, name=ros, watchdog=config.watchdog,
-                                  motors_start_enabled=config.motors_start_enabled, log=log,
-                                  malformed=config.serial_faults.malformed)
+                                  motors_start_enabled=(config.motors_start_enabled
+                                                        or robot_profile.motors_start_enabled),
+                                  log=log, malformed=config.serial_faults.malformed,
+                                  heading_step=robot_profile.heading_step)
         tcp = config.tcp_base_port + i if config.tcp_base_port else None
         ports[name] = RobotPort(os.path.join(config.pty_dir, ros), tcp, config.tcp_host)
         log("robot %s: serial %s -> %s%s" % (name, ports[name].link_path, ports[name].slave_path,
                                              ", tcp %s:%d" % (config.tcp_host, tcp) if tcp else ""))
+    log("robot profile %s: %s" % (robot_profile.name, robot_profile.description))
     return SimServer(world, robots, ports, serial_faults=config.serial_faults, log=log)
