@@ -5,7 +5,7 @@ grid target (mean, max; in odometry and in the simulator's ground truth), time p
 against the ideal at the commanded speed, and the CPU of one idle robot stack.
 
   source env.bash && python bench/control.py [--moves 30] [--speed 0.3] [--turn-speed 45]
-      [--profile p3dx|maker-p3dx|slow-brake]     the simulated robot (sim/profiles.py)
+      [--profile ideal|maker-p3dx|slow-brake]     the simulated robot (sim/profiles.py)
       [--robot socket://HOST:PORT]               another robot instead (e.g. MobileSim): no
                                                  simulator is started, no true pose known
 """
@@ -32,7 +32,7 @@ def main():
     parser.add_argument("--speed", type=float, default=0.3, help="m/s")
     parser.add_argument("--turn-speed", type=float, default=45.0, help="deg/s")
     parser.add_argument("--idle-seconds", type=float, default=20.0)
-    parser.add_argument("--profile", default="p3dx", help="the simulator's robot profile")
+    parser.add_argument("--profile", default="ideal", help="the simulator's robot profile")
     parser.add_argument("--robot", help="the robot's port instead of the simulator's pty, e.g. "
                         "socket://127.0.0.1:8101 (MobileSim)")
     args = parser.parse_args()

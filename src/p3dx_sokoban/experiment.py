@@ -26,10 +26,12 @@ import tempfile
 import threading
 import time
 
+from pelea.pddl import PddlError
 from pelea.pddl.reader import load_problem_and_domain
 from pelea.transport import free_port
-from pelea.sokoban import SokobanGrid, cell_centre, location_name, parse_location
+from pelea.sokoban import GridError, SokobanGrid, cell_centre, location_name, parse_location
 from p3dx_sokoban.names import ros_name
+from p3dx_sokoban.sim.profiles import DEFAULT_PROFILE, PROFILES, profile as sim_profile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 # Monitoring's last word when a robot was brought home with a low battery
@@ -235,6 +237,9 @@ def main(argv=None):
     parser.add_argument("--timeout", type=float, default=900.0, help="s for the whole run")
     parser.add_argument("--sim", action="append", default=[], metavar="PARAM=VALUE",
                         help="a simulator parameter (e.g. odom_noise=0.01), repeatable")
+    parser.add_argument("--sim-profile", metavar="NAME",
+                        help="the simulated robots' profile: %s (default %s)" % (
+                            ", ".join(sorted(PROFILES)), DEFAULT_PROFILE))
     parser.add_argument("--summary", help="also write the summary as JSON to this file")
     parser.add_argument("--parallel", action="store_true",
                         help="run non-conflicting actions of different robots at once")
@@ -247,16 +252,25 @@ def main(argv=None):
     parser.add_argument("--debug", action="store_true",
                         help="PELEA prints its messages (the sensors and states in XML too)")
     args = parser.parse_args(argv)
+    sim_args = _key_values(parser, args.sim, "--sim")
+    if args.sim_profile:
+        sim_args["profile"] = args.sim_profile
+    try:
+        sim_profile(sim_args.get("profile"))
+    except ValueError as e:
+        parser.error(str(e))
     started = time.monotonic()
     problem_file = os.path.abspath(args.problem)
-    domain_file, domain, problem = load_problem_and_domain(problem_file, args.domain)
+    try:
+        domain_file, domain, problem = load_problem_and_domain(problem_file, args.domain)
+        grid = SokobanGrid.from_problem(problem, domain)
+    except (OSError, PddlError, GridError) as e:
+        parser.exit(2, "p3dx-experiment: %s\n" % e)
     domain_file = os.path.abspath(domain_file)
-    grid = SokobanGrid.from_problem(problem, domain)
     players = [n for n, _ in grid.players]
     work = tempfile.mkdtemp(prefix="p3dx-experiment-")
     bridge_ports = {p: free_port() for p in players}
     hub_port = free_port()
-    sim_args = _key_values(parser, args.sim, "--sim")
     with open(os.path.join(work, "experiment.launch"), "w") as f:
         f.write(launch_file(problem_file, domain_file, players, bridge_ports,
                             os.path.join(work, "pty"), args.rviz, sim_args))

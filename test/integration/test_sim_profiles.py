@@ -44,7 +44,7 @@ def test_each_profile_brakes_as_it_says(tmp_path, world_file):
             assert distances[name] == pytest.approx(expected, abs=0.006), name
         finally:
             server.close()
-    assert distances["maker-p3dx"] < distances["p3dx"] < distances["slow-brake"]
+    assert distances["maker-p3dx"] < distances["ideal"] < distances["slow-brake"]
 
 
 def test_the_maker_profile_reports_whole_degrees_and_starts_with_motors_on(tmp_path,
@@ -65,5 +65,5 @@ def test_the_maker_profile_reports_whole_degrees_and_starts_with_motors_on(tmp_p
 
 def test_an_unknown_profile_is_refused_naming_the_known_ones():
     with pytest.raises(ValueError, match="unknown simulator profile 'mobilesim': choose from "
-                                         "maker-p3dx, p3dx, slow-brake"):
+                                         "ideal, maker-p3dx, slow-brake"):
         profile("mobilesim")

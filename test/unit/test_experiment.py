@@ -57,3 +57,24 @@ def test_help_describes_the_command_in_whole_sentences(capsys):
     assert ("One command per experiment: the simulator from a problem, one robot stack per "
             "player, the PELEA nodes, the bridges connected, no interaction (RF-002);") in text
     assert text.count("exit 0 when the goals hold") == 1
+
+
+def test_an_unknown_simulator_profile_is_refused_before_anything_starts(capsys):
+    with pytest.raises(SystemExit) as stop:
+        experiment.main(["--sim-profile", "mobilesim"])
+    assert stop.value.code == 2
+    assert "unknown simulator profile 'mobilesim': choose from ideal, maker-p3dx, slow-brake" \
+        in capsys.readouterr().err
+
+
+def test_a_malformed_or_missing_problem_is_one_line_naming_file_and_place(tmp_path, capsys):
+    bad = tmp_path / "room.pddl"
+    bad.write_text("(define (problem room) (:domain sokoban-twoplayer) (:objects")
+    with pytest.raises(SystemExit) as stop:
+        experiment.main([str(bad), "--domain", experiment.ROOT + "/domains/sokoban-twoplayer.pddl"])
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert "%s:1:" % bad in err and "expected ')'" in err and "Traceback" not in err
+    with pytest.raises(SystemExit):
+        experiment.main([str(tmp_path / "missing.pddl")])
+    assert "missing.pddl" in capsys.readouterr().err

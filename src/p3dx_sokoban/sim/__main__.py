@@ -22,7 +22,7 @@ def main(argv=None):
     p.add_argument("--odom-noise", type=float, default=0.0)
     p.add_argument("--odom-drift", type=float, default=0.0)
     p.add_argument("--wheel-slip", type=float, default=0.0)
-    p.add_argument("--profile", default="p3dx", choices=sorted(PROFILES),
+    p.add_argument("--profile", default="ideal", choices=sorted(PROFILES),
                    help="how the robots move and report (sim/profiles.py)")
     p.add_argument("--serial-corrupt", type=float, default=0.0)
     p.add_argument("--serial-drop", type=float, default=0.0)

@@ -2,8 +2,9 @@
 a behaviour can be shown on more than one robot and nothing is tuned to one simulator.
 Pure data; build.py applies a profile to every robot of a world.
 
-  p3dx        today's model: ARCOS's FLASH defaults (0.3 m/s^2 both ways, 100 deg/s^2),
-              a 50 ms command lag, full heading resolution, motors off after OPEN
+  ideal       today's model: ARCOS's FLASH defaults (0.3 m/s^2 both ways, 100 deg/s^2),
+              a 50 ms command lag, full heading resolution, motors off after OPEN, exact
+              odometry
   maker-p3dx  like the robot maker's simulator's p3dx model, as measured side by side: it
               brakes at 0.6 m/s^2 after a longer command lag, reports its heading in whole
               degrees and starts with its motors on
@@ -24,7 +25,7 @@ class SimProfile:
 
 
 PROFILES = {p.name: p for p in (
-    SimProfile("p3dx", "ARCOS's FLASH defaults, 50 ms command lag"),
+    SimProfile("ideal", "ARCOS's FLASH defaults, 50 ms command lag, exact odometry"),
     SimProfile("maker-p3dx", "the maker's simulator's p3dx: 0.6 m/s^2 braking after 0.15 s, "
                "heading in whole degrees, motors on at start",
                motion={"trans_decel": 0.6, "latency": 0.15}, heading_step=math.radians(1.0),
@@ -32,7 +33,7 @@ PROFILES = {p.name: p for p in (
     SimProfile("slow-brake", "0.2 m/s^2 translational deceleration",
                motion={"trans_decel": 0.2}),
 )}
-DEFAULT_PROFILE = "p3dx"
+DEFAULT_PROFILE = "ideal"
 
 
 def profile(name):

@@ -37,7 +37,7 @@ def config_from_params():
                             float(p("wheel_slip", 0.0)), stuck, int(p("seed", 1))),
         serial_faults=SerialFaults(float(p("serial_corrupt", 0.0)), float(p("serial_drop", 0.0)),
                                    int(p("seed", 1)) + 1, tuple(_list(p("malformed_packets", "")))),
-        extra_walls=_list(p("extra_walls", "")), profile=p("profile", "p3dx"))
+        extra_walls=_list(p("extra_walls", "")), profile=p("profile", "ideal"))
 
 
 def _pose2d(target, x, y, th):
