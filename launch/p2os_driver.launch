@@ -9,9 +9,11 @@
   <!-- output: screen, or log (files in ROS_LOG_DIR); required: a node that dies ends the launch -->
   <arg name="output" default="screen"/>
   <arg name="required" default="false"/>
+  <!-- clear_params: start each node with only the private parameters set here -->
+  <arg name="clear_params" default="false"/>
   <arg name="cmd_vel_timeout" default="0.5"/>
   <group ns="$(arg robot)">
-    <node pkg="p3dx_sokoban" type="p2os_driver" name="p2os_driver" output="$(arg output)" required="$(arg required)">
+    <node pkg="p3dx_sokoban" type="p2os_driver" name="p2os_driver" output="$(arg output)" required="$(arg required)" clear_params="$(arg clear_params)">
       <param name="port" value="$(arg port)"/>
       <param name="use_sonar" value="$(arg use_sonar)"/>
       <param name="cmd_vel_timeout" value="$(arg cmd_vel_timeout)"/>

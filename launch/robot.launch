@@ -12,20 +12,23 @@
   <!-- output: screen, or log (files in ROS_LOG_DIR); required: a node that dies ends the launch -->
   <arg name="output" default="screen"/>
   <arg name="required" default="false"/>
+  <!-- clear_params: start each node with only the private parameters set here -->
+  <arg name="clear_params" default="false"/>
   <include file="$(find p3dx_sokoban)/launch/p2os_driver.launch">
     <arg name="robot" value="$(arg robot)"/>
     <arg name="port" value="$(arg port)"/>
     <arg name="use_sonar" value="$(arg use_sonar)"/>
     <arg name="output" value="$(arg output)"/>
     <arg name="required" value="$(arg required)"/>
+    <arg name="clear_params" value="$(arg clear_params)"/>
   </include>
   <group ns="$(arg robot)">
-    <node pkg="p3dx_sokoban" type="motion" name="motion" output="$(arg output)" required="$(arg required)">
+    <node pkg="p3dx_sokoban" type="motion" name="motion" output="$(arg output)" required="$(arg required)" clear_params="$(arg clear_params)">
       <param name="rate" value="20.0"/>
       <param name="move_timeout" value="1.0"/>
     </node>
-    <node pkg="p3dx_sokoban" type="sensors" name="sensors" output="$(arg output)" required="$(arg required)"/>
-    <node pkg="p3dx_sokoban" type="controller" name="controller" output="$(arg output)" required="$(arg required)">
+    <node pkg="p3dx_sokoban" type="sensors" name="sensors" output="$(arg output)" required="$(arg required)" clear_params="$(arg clear_params)"/>
+    <node pkg="p3dx_sokoban" type="controller" name="controller" output="$(arg output)" required="$(arg required)" clear_params="$(arg clear_params)">
       <param name="bridge_port" value="$(arg bridge_port)"/>
       <param name="bind_address" value="$(arg bind_address)"/>
     </node>

@@ -7,8 +7,10 @@
   <arg name="rviz" default="true"/>
   <arg name="output" default="screen"/>
   <arg name="required" default="false"/>
+  <!-- clear_params: start each node with only the private parameters set here -->
+  <arg name="clear_params" default="false"/>
   <node pkg="p3dx_sokoban" type="map_frames" name="map_frames" output="$(arg output)"
-        required="$(arg required)">
+        required="$(arg required)" clear_params="$(arg clear_params)">
     <param name="problem" value="$(arg problem)"/>
     <param name="domain" value="$(arg domain)"/>
   </node>

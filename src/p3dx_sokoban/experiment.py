@@ -90,23 +90,25 @@ def pelea_config(domain_file, problem_file, players, hub_port, bridge_ports, wor
 def launch_file(problem_file, domain_file, players, bridge_ports, pty_dir, rviz=False,
                 sim_args=None):
     """A roslaunch file with the simulator, one robot stack per player and the map frames.
-    Every node is required (one that dies ends the launch) and logs to its own file."""
+    Every node is required (one that dies ends the launch), logs to its own file and starts
+    with only the parameters given here (not those an earlier run left on the master)."""
     sim_params = "".join('<param name="%s" value="%s"/>' % kv for kv in (sim_args or {}).items())
     robots = "".join(
         '  <include file="$(find p3dx_sokoban)/launch/robot.launch">'
         '<arg name="robot" value="{r}"/><arg name="port" value="{pty}/{r}"/>'
         '<arg name="bridge_port" value="{port}"/><arg name="bind_address" value="127.0.0.1"/>'
         '<arg name="output" value="log"/><arg name="required" value="true"/>'
-        '</include>\n'.format(r=ros_name(p), pty=pty_dir, port=bridge_ports[p]) for p in players)
+        '<arg name="clear_params" value="true"/></include>\n'.format(r=ros_name(p), pty=pty_dir, port=bridge_ports[p]) for p in players)
     return """<launch>
-  <node pkg="p3dx_sokoban" type="p3dx_sim" name="p3dx_sim" output="log" required="true">
+  <node pkg="p3dx_sokoban" type="p3dx_sim" name="p3dx_sim" output="log" required="true"
+        clear_params="true">
     <param name="problem" value="{problem}"/><param name="domain" value="{domain}"/>
     <param name="pty_dir" value="{pty}"/>{sim}
   </node>
 {robots}  <include file="$(find p3dx_sokoban)/launch/rviz.launch">
     <arg name="problem" value="{problem}"/><arg name="domain" value="{domain}"/>
     <arg name="rviz" value="{rviz}"/><arg name="output" value="log"/>
-    <arg name="required" value="true"/>
+    <arg name="required" value="true"/><arg name="clear_params" value="true"/>
   </include>
 </launch>
 """.format(problem=problem_file, domain=domain_file, pty=pty_dir, sim=sim_params,
@@ -284,6 +286,7 @@ def main(argv=None):
         problem.name, len(players), ", ".join(players), work), flush=True)
 
     env = _ros_environment(work)
+    shared_master = not env.get("P3DX_OWN_MASTER")
     pelea = []                                  # the PELEA launcher, once started
 
     def stop_pelea():
@@ -318,6 +321,8 @@ def main(argv=None):
         watch.stopping = True
         # a ROS side that already lost a node is not waited for long
         _kill_group(roslaunch, signal.SIGINT, 3 if watch.died else 30)
+        if shared_master:
+            _clear_run_parameters(env["ROS_MASTER_URI"], players)
     wall = time.monotonic() - started
     if args.summary:
         with open(args.summary, "w") as f:
@@ -418,6 +423,19 @@ def _ros_environment(work):
     print("[experiment] ROS master %s (export ROS_MASTER_URI=%s to look in)" % (uri, uri),
           flush=True)
     return env
+
+
+def _clear_run_parameters(master_uri, players):
+    """Delete the parameters this run's nodes had on a master that outlives the run, so the
+    next run or launch there does not start with them (a fault, a port)."""
+    import rosgraph
+    master = rosgraph.Master("/p3dx_experiment_cleanup", master_uri=master_uri)
+    for namespace in ["/p3dx_sim", "/map_frames"] + ["/" + ros_name(p) for p in players]:
+        try:
+            if master.hasParam(namespace):
+                master.deleteParam(namespace)
+        except (rosgraph.MasterError, OSError):
+            pass                    # the master is gone: nothing left to clean
 
 
 def _check_ros_side(watch):

@@ -111,3 +111,15 @@ def test_a_node_that_fails_at_start_ends_the_run_with_its_error(rosmaster, tmp_p
     tail = out[out.index("--- last lines of p3dx_sim-"):]
     assert "location 'pos-x-y' is not named pos-COLUMN-ROW" in tail, out
     assert "starting PELEA" not in out
+    # the next run on the same master starts with its own parameters, not the ones the
+    # failed run left there (the bad extra_walls)
+    again = Run(problem_without_domain(tmp_path, "room"))
+    try:
+        assert again.wait(120) == 0, again.text()[-3000:]
+    finally:
+        again.stop()
+    assert "ROS master %s (the one running)" % rosmaster in again.text()
+    # and it leaves no parameters of its nodes behind for the launches that follow
+    import rosgraph
+    master = rosgraph.Master("/pytest")
+    assert not any(master.hasParam(n) for n in ("/p3dx_sim", "/map_frames", "/player_01"))

@@ -16,11 +16,13 @@ def test_every_node_that_reads_the_problem_gets_the_domain():
     assert sim.find("param[@name='domain']").get("value") == "/d/sokoban-twoplayer.pddl"
     rviz = launch.find("include[@file='$(find p3dx_sokoban)/launch/rviz.launch']")
     assert rviz.find("arg[@name='domain']").get("value") == "/d/sokoban-twoplayer.pddl"
-    # every node of the run is required and logs to its own file
+    # every node of the run is required, logs to its own file and starts with only the
+    # parameters given here
     assert sim.get("required") == "true" and sim.get("output") == "log"
+    assert sim.get("clear_params") == "true"
     for include in launch.findall("include"):
-        assert include.find("arg[@name='required']").get("value") == "true"
-        assert include.find("arg[@name='output']").get("value") == "log"
+        for arg, value in (("required", "true"), ("output", "log"), ("clear_params", "true")):
+            assert include.find("arg[@name='%s']" % arg).get("value") == value
 
 
 @pytest.mark.parametrize("line, died", [
