@@ -285,6 +285,8 @@ def main(argv=None):
     print("[experiment] %s: %d robots (%s); work folder %s" % (
         problem.name, len(players), ", ".join(players), work), flush=True)
 
+    # SIGTERM (a CI's or a batch system's stop) ends the run as Ctrl-C does: nothing left
+    signal.signal(signal.SIGTERM, _interrupt)
     env = _ros_environment(work)
     shared_master = not env.get("P3DX_OWN_MASTER")
     pelea = []                                  # the PELEA launcher, once started
@@ -308,6 +310,9 @@ def main(argv=None):
     try:
         summary, battery_stop, reason = _run(args, problem, grid, players, work, config_path,
                                              env, watch, pelea, timed_out, started)
+    except KeyboardInterrupt:
+        reason = "interrupted"
+        print("[experiment] interrupted: stopping PELEA and the ROS side", flush=True)
     except RosSideDied as e:
         reason = str(e)
         print("[experiment] %s" % reason, flush=True)
@@ -345,6 +350,10 @@ def main(argv=None):
 
 class RosSideDied(RuntimeError):
     pass
+
+
+def _interrupt(*_):
+    raise KeyboardInterrupt
 
 
 _master_lock = None

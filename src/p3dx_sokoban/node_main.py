@@ -3,7 +3,9 @@ with a crash's traceback written to stdout.
 
 Why stdout: with output="log" (as p3dx-experiment launches every node) roslaunch keeps a
 node's stdout in its log file (NAME-stdout.log) but not its stderr, and that file is what
-p3dx-experiment shows of a node that died. An import error counts too.
+p3dx-experiment shows of a node that died. An import error counts too. Both streams are made
+line-buffered: a node's stdout is a file or a pipe under roslaunch, where Python would hold
+rospy's INFO lines back until the node ends.
 """
 import importlib
 import sys
@@ -11,6 +13,8 @@ import traceback
 
 
 def run(module, function="main"):
+    sys.stdout.reconfigure(line_buffering=True)
+    sys.stderr.reconfigure(line_buffering=True)
     try:
         getattr(importlib.import_module(module), function)()
     except Exception:

@@ -111,7 +111,7 @@ def run_two_robots(a, b, problem, domain, folder, parallel=False):
     from p3dx_sokoban.experiment import launch_file, pelea_config
     folder = str(folder)
     with open(os.path.join(folder, "a.launch"), "w") as f:
-        f.write(launch_file(problem, ["player-01"], {"player-01": BRIDGE_1},
+        f.write(launch_file(problem, domain, ["player-01"], {"player-01": BRIDGE_1},
                             os.path.join(folder, "pty"),
                             sim_args={"tcp_base_port": SIM_TCP, "tcp_host": A_IP}))
     with open(os.path.join(folder, "b.launch"), "w") as f:

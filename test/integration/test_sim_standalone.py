@@ -106,5 +106,5 @@ def test_the_link_drops_and_counts_malformed_packets_at_sync_and_in_the_first_si
         assert sips[-1].sonars
         link.close()
     finally:
-        proc.send_signal(signal.SIGINT)
+        proc.send_signal(signal.SIGTERM)      # (SIGINT may be ignored, inherited so)
         proc.wait(10)

@@ -49,7 +49,7 @@ class Run:
 
     def stop(self):
         if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGINT)
+            self.proc.send_signal(signal.SIGTERM)
             self.proc.wait(30)
 
 

@@ -24,10 +24,11 @@ def imported_modules():
         for base, _, files in os.walk(os.path.join(ROOT, folder)):
             for name in files:
                 path = os.path.join(base, name)
+                # Python sources: *.py, and the scripts of nodes/ and scripts/ (no suffix)
+                if not (name.endswith(".py") or (folder != "src" and "." not in name)):
+                    continue
                 with open(path, encoding="utf-8") as f:
                     text = f.read()
-                if not (name.endswith(".py") or text.startswith("#!/usr/bin")):
-                    continue
                 for node in ast.walk(ast.parse(text, path)):
                     if isinstance(node, ast.Import):
                         names = [a.name for a in node.names]

@@ -61,11 +61,14 @@ class Link:
     def request_config(self, timeout=1.0):
         """CONFIG 1, then the robot's CONFIGpac decoded (codec.RobotConfig), or None when
         none came within timeout (as ARIA, which then keeps its parameter files' limits).
-        Other packets that arrive meanwhile are dropped: this is part of the set-up."""
+        The SIPs that arrive meanwhile are not used (this is part of the set-up), but a
+        malformed one is counted as always."""
         self.send(codec.command(codec.CONFIG, 1))
         deadline = self.clock() + timeout
         while self.clock() < deadline:
-            for packet in self.read_packets():
+            packets = self.read_packets()
+            self.decode_sips(packets)
+            for packet in packets:
                 if packet.type == codec.CONFIG_PAC:
                     try:
                         return codec.decode_config(packet)
