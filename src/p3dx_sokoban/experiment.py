@@ -129,8 +129,9 @@ def died_process(line):
 
 def node_log_tail(log_dir, process, count=15):
     """The last lines of what a process wrote, as (file name, lines): its output file
-    (NAME-stdout.log, where roslaunch puts a node's stdout and stderr with output="log"), and
-    its rospy log (NAME.log) only when the output file is empty or missing."""
+    (NAME-stdout.log, where roslaunch puts a node's stdout with output="log"; node_main puts
+    a crash's traceback there too), and its rospy log (NAME.log) only when the output file
+    is empty or missing."""
     prefix = process.replace("/", "-")
     found = {}
     for folder, _, files in os.walk(log_dir):
@@ -287,8 +288,7 @@ def main(argv=None):
 
     # SIGTERM (a CI's or a batch system's stop) ends the run as Ctrl-C does: nothing left
     signal.signal(signal.SIGTERM, _interrupt)
-    env = _ros_environment(work)
-    shared_master = not env.get("P3DX_OWN_MASTER")
+    env, own_master = _ros_environment(work)
     pelea = []                                  # the PELEA launcher, once started
 
     def stop_pelea():
@@ -296,8 +296,7 @@ def main(argv=None):
             _kill_group(proc, signal.SIGTERM, 3)
 
     roslaunch = subprocess.Popen(
-        ["roslaunch"] + (["-p", env["ROS_MASTER_URI"].rsplit(":", 1)[1]]
-                         if env.pop("P3DX_OWN_MASTER", None) else [])
+        ["roslaunch"] + (["-p", env["ROS_MASTER_URI"].rsplit(":", 1)[1]] if own_master else [])
         + [os.path.join(work, "experiment.launch")], stdin=subprocess.DEVNULL,
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env,
         start_new_session=True)
@@ -326,7 +325,7 @@ def main(argv=None):
         watch.stopping = True
         # a ROS side that already lost a node is not waited for long
         _kill_group(roslaunch, signal.SIGINT, 3 if watch.died else 30)
-        if shared_master:
+        if not own_master:
             _clear_run_parameters(env["ROS_MASTER_URI"], players)
     wall = time.monotonic() - started
     if args.summary:
@@ -410,9 +409,10 @@ def _claim_master(master_uri):
 
 
 def _ros_environment(work):
-    """The environment for roslaunch and PELEA: the running master if there is one and no
-    other experiment uses it (its node names would clash), else a master of our own;
-    every node's log in WORK/ros-logs. Sets ROS_MASTER_URI in this process too."""
+    """(The environment for roslaunch and PELEA, whether roslaunch must start its own master):
+    the running master if there is one and no other experiment uses it (its node names
+    would clash), else a master of our own; every node's log in WORK/ros-logs. Sets
+    ROS_MASTER_URI in this process too."""
     import rosgraph
     env = dict(os.environ, ROS_LOG_DIR=os.path.join(work, "ros-logs"))
     master_uri = os.environ.get("ROS_MASTER_URI", "")
@@ -421,17 +421,17 @@ def _ros_environment(work):
         _master_lock = _claim_master(master_uri)
         if _master_lock and not _experiment_on(master_uri):
             print("[experiment] ROS master %s (the one running)" % master_uri, flush=True)
-            return env
+            return env, False
         print("[experiment] another experiment runs on the master at %s: this one starts "
               "its own" % master_uri, flush=True)
     uri = "http://127.0.0.1:%d" % free_port()
-    env.update(ROS_MASTER_URI=uri, P3DX_OWN_MASTER="1")
+    env["ROS_MASTER_URI"] = uri
     env.setdefault("ROS_IP", "127.0.0.1")
     os.environ["ROS_MASTER_URI"] = uri
     os.environ.setdefault("ROS_IP", "127.0.0.1")
     print("[experiment] ROS master %s (export ROS_MASTER_URI=%s to look in)" % (uri, uri),
           flush=True)
-    return env
+    return env, True
 
 
 def _clear_run_parameters(master_uri, players):

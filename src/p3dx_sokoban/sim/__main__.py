@@ -30,18 +30,18 @@ def main(argv=None):
                    help="comma-separated protocol-breaking packets, once each: "
                    + "; ".join("%s: %s" % kv for kv in sorted(MALFORMED.items())))
     args = p.parse_args(argv)
-    malformed = tuple(m for m in args.malformed.split(",") if m)
-    if set(malformed) - set(MALFORMED):
-        p.error("--malformed: unknown fault(s) %s; choose from %s" % (
-            ",".join(sorted(set(malformed) - set(MALFORMED))), ",".join(sorted(MALFORMED))))
+    try:        # SerialFaults checks the fault names
+        serial_faults = SerialFaults(args.serial_corrupt, args.serial_drop,
+                                     malformed=tuple(m for m in args.malformed.split(",") if m))
+    except ValueError as e:
+        p.error("--malformed: %s" % e)
     config = SimConfig(problem=args.problem, domain=args.domain,
                        robots=[r for r in args.robots.split(",") if r],
                        pty_dir=args.pty_dir, tcp_base_port=args.tcp_base_port,
                        tcp_host=args.tcp_host, motors_start_enabled=args.motors_enabled,
                        profile=args.profile,
                        world_faults=Faults(args.odom_noise, args.odom_drift, args.wheel_slip),
-                       serial_faults=SerialFaults(args.serial_corrupt, args.serial_drop,
-                                                  malformed=malformed))
+                       serial_faults=serial_faults)
     server = build(config)
     stop = []
     signal.signal(signal.SIGTERM, lambda *_: stop.append(1))

@@ -194,10 +194,8 @@ class ArcosRobot:
 
     def _malformed_sip(self):
         """A SIP with a good checksum whose length does not fit its contents."""
-        kind = self._bad_sips.pop(0)
-        body = codec.encode_sip(self.sip())[3:-2]
-        if kind == "first_sip":
-            return codec.frame(body[:11])
+        if self._bad_sips.pop(0) == "first_sip":
+            return codec.frame(codec.encode_sip(self.sip())[3:14])     # type + 10 data bytes
         # 16 sonar readings announced; the type byte and 35 data bytes follow
         full = codec.encode_sip(codec.Sip(sonars=[(i, 1000) for i in range(16)]))[3:-2]
         return codec.frame(full[:36])
