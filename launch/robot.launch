@@ -2,13 +2,18 @@
      the Controller (the bridge server PELEA's Execution connects to).
        simulator:   roslaunch p3dx_sokoban robot.launch robot:=player_01 bridge_port:=9001
        real robot:  roslaunch p3dx_sokoban robot.launch robot:=player_01 port:=/dev/ttyUSB0
-     robot: the ROS name of the PDDL player (player-01 -> player_01). -->
+     robot: the ROS name of the PDDL player (player-01 -> player_01).
+     problem: the Sokoban PDDL problem; given, the localizer estimates the robot's pose on its
+     map and publishes map -> ROBOT/odom (then leave the robot out of map_frames' static
+     frames: rviz.launch localized:=...); empty, the robot runs on odometry alone. -->
 <launch>
   <arg name="robot" default="player_01"/>
   <arg name="port" default="/tmp/p3dx_sokoban/$(arg robot)"/>
   <arg name="bridge_port" default="9000"/>
   <arg name="bind_address" default="0.0.0.0"/>
   <arg name="use_sonar" default="true"/>
+  <arg name="problem" default=""/>
+  <arg name="domain" default=""/>
   <!-- output: screen, or log (files in ROS_LOG_DIR); required: a node that dies ends the launch -->
   <arg name="output" default="screen"/>
   <arg name="required" default="false"/>
@@ -31,6 +36,10 @@
     <node pkg="p3dx_sokoban" type="controller" name="controller" output="$(arg output)" required="$(arg required)" clear_params="$(arg clear_params)">
       <param name="bridge_port" value="$(arg bridge_port)"/>
       <param name="bind_address" value="$(arg bind_address)"/>
+    </node>
+    <node if="$(eval problem != '')" pkg="p3dx_sokoban" type="localizer" name="localizer" output="$(arg output)" required="$(arg required)" clear_params="$(arg clear_params)">
+      <param name="problem" value="$(arg problem)"/>
+      <param name="domain" value="$(arg domain)"/>
     </node>
   </group>
 </launch>

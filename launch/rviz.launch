@@ -5,6 +5,8 @@
   <arg name="problem" default="$(find p3dx_sokoban)/domains/experiment-2.pddl"/>
   <arg name="domain" default=""/>  <!-- default: the domain file beside the problem -->
   <arg name="rviz" default="true"/>
+  <!-- robots whose localizer publishes map -> ROBOT/odom (e.g. "player_01 player_02") -->
+  <arg name="localized" default=""/>
   <arg name="output" default="screen"/>
   <arg name="required" default="false"/>
   <!-- clear_params: start each node with only the private parameters set here -->
@@ -13,6 +15,7 @@
         required="$(arg required)" clear_params="$(arg clear_params)">
     <param name="problem" value="$(arg problem)"/>
     <param name="domain" value="$(arg domain)"/>
+    <param name="localized" value="$(arg localized)"/>
   </node>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
         args="-d $(find p3dx_sokoban)/rviz/p3dx_sokoban.rviz"/>

@@ -9,7 +9,7 @@
   <arg name="pty_dir" default="/tmp/p3dx_sokoban"/>
   <arg name="tcp_base_port" default="0"/>
   <arg name="motors_start_enabled" default="false"/>
-  <!-- how the robots move and report: ideal, maker-p3dx, slow-brake (sim/profiles.py) -->
+  <!-- how the robots move and report: ideal, maker-p3dx, slow-brake, p3dx, harsh (sim/profiles.py) -->
   <arg name="profile" default="ideal"/>
   <arg name="odom_noise" default="0.0"/>
   <arg name="wheel_slip" default="0.0"/>

@@ -88,8 +88,9 @@ def pelea_config(domain_file, problem_file, players, hub_port, bridge_ports, wor
 
 
 def launch_file(problem_file, domain_file, players, bridge_ports, pty_dir, rviz=False,
-                sim_args=None):
-    """A roslaunch file with the simulator, one robot stack per player and the map frames.
+                sim_args=None, localize=True):
+    """A roslaunch file with the simulator, one robot stack per player (with its localizer,
+    unless localize is False) and the map frames.
     Every node is required (one that dies ends the launch), logs to its own file and starts
     with only the parameters given here (not those an earlier run left on the master)."""
     sim_params = "".join('<param name="%s" value="%s"/>' % kv for kv in (sim_args or {}).items())
@@ -98,7 +99,10 @@ def launch_file(problem_file, domain_file, players, bridge_ports, pty_dir, rviz=
         '<arg name="robot" value="{r}"/><arg name="port" value="{pty}/{r}"/>'
         '<arg name="bridge_port" value="{port}"/><arg name="bind_address" value="127.0.0.1"/>'
         '<arg name="output" value="log"/><arg name="required" value="true"/>'
-        '<arg name="clear_params" value="true"/></include>\n'.format(r=ros_name(p), pty=pty_dir, port=bridge_ports[p]) for p in players)
+        '<arg name="clear_params" value="true"/>{loc}</include>\n'.format(
+            r=ros_name(p), pty=pty_dir, port=bridge_ports[p],
+            loc=('<arg name="problem" value="%s"/><arg name="domain" value="%s"/>'
+                 % (problem_file, domain_file)) if localize else "") for p in players)
     return """<launch>
   <node pkg="p3dx_sokoban" type="p3dx_sim" name="p3dx_sim" output="log" required="true"
         clear_params="true">
@@ -108,11 +112,13 @@ def launch_file(problem_file, domain_file, players, bridge_ports, pty_dir, rviz=
 {robots}  <include file="$(find p3dx_sokoban)/launch/rviz.launch">
     <arg name="problem" value="{problem}"/><arg name="domain" value="{domain}"/>
     <arg name="rviz" value="{rviz}"/><arg name="output" value="log"/>
+    <arg name="localized" value="{localized}"/>
     <arg name="required" value="true"/><arg name="clear_params" value="true"/>
   </include>
 </launch>
 """.format(problem=problem_file, domain=domain_file, pty=pty_dir, sim=sim_params,
-           robots=robots, rviz="true" if rviz else "false")
+           robots=robots, rviz="true" if rviz else "false",
+           localized=" ".join(ros_name(p) for p in players) if localize else "")
 
 
 def died_process(line):
@@ -243,6 +249,8 @@ def main(argv=None):
     parser.add_argument("--sim-profile", metavar="NAME",
                         help="the simulated robots' profile: %s (default %s)" % (
                             ", ".join(sorted(PROFILES)), DEFAULT_PROFILE))
+    parser.add_argument("--no-localize", action="store_true",
+                        help="run the robots on odometry alone (no localizer on the map)")
     parser.add_argument("--summary", help="also write the summary as JSON to this file")
     parser.add_argument("--parallel", action="store_true",
                         help="run non-conflicting actions of different robots at once")
@@ -276,7 +284,8 @@ def main(argv=None):
     hub_port = free_port()
     with open(os.path.join(work, "experiment.launch"), "w") as f:
         f.write(launch_file(problem_file, domain_file, players, bridge_ports,
-                            os.path.join(work, "pty"), args.rviz, sim_args))
+                            os.path.join(work, "pty"), args.rviz, sim_args,
+                            localize=not args.no_localize))
     config_path = os.path.join(work, "configuration.xml")
     with open(config_path, "w") as f:
         f.write(pelea_config(domain_file, problem_file, players, hub_port,

@@ -1,6 +1,7 @@
 """map_frames node: the problem's floor on /map (nav_msgs/OccupancyGrid, latched) and a static
 tf map -> ROBOT/odom at each robot's start cell, so rviz shows every robot's odometry in one
-frame. Works the same with the simulator and with real robots (~problem: the PDDL problem)."""
+frame. Works the same with the simulator and with real robots (~problem: the PDDL problem).
+Robots listed in ~localized (their localizer publishes map -> ROBOT/odom) get no static one."""
 import math
 
 import rospy
@@ -32,15 +33,19 @@ def main():
     msg.data = data
     pub = rospy.Publisher("/map", OccupancyGrid, queue_size=1, latch=True)
     pub.publish(msg)
+    localized = {ros_name(n) for n in str(rospy.get_param("~localized", "")).replace(",", " ").split()}
     transforms = []
     for name, (x, y, yaw) in odom_origins(grid, size).items():
+        if ros_name(name) in localized:
+            continue
         t = TransformStamped()
         t.header.stamp, t.header.frame_id = stamp, "map"
         t.child_frame_id = "%s/odom" % ros_name(name)
         t.transform.translation.x, t.transform.translation.y = x, y
         t.transform.rotation.z, t.transform.rotation.w = math.sin(yaw / 2), math.cos(yaw / 2)
         transforms.append(t)
-    tf2_ros.StaticTransformBroadcaster().sendTransform(transforms)
+    if transforms:
+        tf2_ros.StaticTransformBroadcaster().sendTransform(transforms)
     rospy.loginfo("map %dx%d cells; odom frames of %s" % (width, height,
                                                         ", ".join(t.child_frame_id for t in transforms)))
     rospy.spin()

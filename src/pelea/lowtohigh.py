@@ -2,7 +2,8 @@
 
 The grid model: cell 1,1 at x = 0, y = 0 of the map frame, cells of the configured size
 (0.5 m), each robot's odometry frame at its start cell (from the problem) with its initial
-heading along +x (dir-right). A robot's cell is where its odometry puts it; a box is assumed
+heading along +x (dir-right). A robot's cell is where its report puts it: a pose in the map
+frame (frame "map": a localised robot) as it is, odometry from its start cell; a box is assumed
 pushed on to the next cell, in the direction the robot came from, when a robot enters its
 cell (a big box moves as a whole). Static facts (IS-GOAL, IS-NONGOAL, MOVE-DIR) come from the
 problem; clear, at, at-goal, big-at and big-at-goal from the model.
@@ -52,14 +53,21 @@ class GridModel:
         model.bigs = dict(grid.bigs)
         return model
 
-    def robot_cell(self, name, x, y):
-        """The cell that odometry (x, y), in the robot's own odom frame, puts the robot in."""
+    def in_map(self, name, x, y, frame=None):
+        """(x, y) of the map frame: a reported position in frame "map" as it is, odometry
+        (any other frame) from the robot's start cell."""
+        if frame == "map":
+            return x, y
         sx, sy = self.starts[name]
-        return cell_at(sx + x, sy + y, self.cell)
+        return sx + x, sy + y
 
-    def observe(self, name, x, y, yaw):
-        """Move robot name to where its odometry says; push what it entered."""
-        new = self.robot_cell(name, x, y)
+    def robot_cell(self, name, x, y, frame=None):
+        """The cell that the reported position (x, y) puts the robot in."""
+        return cell_at(*self.in_map(name, x, y, frame), self.cell)
+
+    def observe(self, name, x, y, yaw, frame=None):
+        """Move robot name to where its report says; push what it entered."""
+        new = self.robot_cell(name, x, y, frame)
         old = self.robots[name]
         self.headings[name] = heading_of(yaw)
         if new == old:
@@ -81,16 +89,18 @@ class GridModel:
             cells.update(pair)
         return cells
 
-    def see(self, name, x, y, yaw, ranges):
-        """Robot name's sonar ranges at odometry (x, y, yaw): update the obstacles. Returns the
-        cells that became obstacles."""
-        sx, sy = self.starts[name]
+    def see(self, name, x, y, yaw, ranges, frame=None):
+        """Robot name's sonar ranges at the reported pose (x, y, yaw): update the obstacles.
+        Returns the cells that became obstacles."""
+        mx, my = self.in_map(name, x, y, frame)
         occupied = self.occupied()
         others = [c for r, c in self.robots.items() if r != name]
+        own = self.robots[name]
+        known = lambda c: c != own and (c not in self.grid.floor or c in occupied)
         new = set()
-        for hit, crossed in echoes(sx + x, sy + y, yaw, ranges, self.cell):
+        for hit, crossed in echoes(mx, my, yaw, ranges, self.cell, known=known):
             self.obstacles -= crossed
-            if (hit in self.grid.floor and hit not in occupied and
+            if (hit is not None and hit in self.grid.floor and hit not in occupied and
                     all(abs(hit[0] - c[0]) + abs(hit[1] - c[1]) > 2 for c in others)):
                 if hit not in self.obstacles:
                     new.add(hit)

@@ -156,10 +156,10 @@ class LowToHighNode(ClientNode):
         poses = {robot.lower(): r["sensors"] for robot, r in reports.items()
                  if "x" in r["sensors"]}
         for robot, s in poses.items():
-            self.model.observe(robot, s["x"], s["y"], s["yaw"])
+            self.model.observe(robot, s["x"], s["y"], s["yaw"], s.get("frame"))
         for robot, s in poses.items():           # after every robot is in its new cell
             for cell in sorted(self.model.see(robot, s["x"], s["y"], s["yaw"],
-                                              s.get("sonar") or ())):
+                                              s.get("sonar") or (), s.get("frame"))):
                 self.log("sonar of %s: an obstacle in %s, which the map holds free"
                          % (robot, location_name(cell)))
         state = self.model.facts(self.problem)

@@ -5,9 +5,13 @@ echo on the map; the driver and the simulator (p3dx_sokoban.p2os.params) use thi
 
 An echo at range r of sonar i puts a reflector at r along that sonar's axis. The cell just
 beyond the echo point holds what reflected it (a wall, a box, a robot or something the map
-does not know); the cells the ray crossed before it are empty.
+does not know); the cells the ray crossed before it are empty. A real sonar hears the first
+echo anywhere in its cone, so an echo that something known (a wall, a box, a robot) could
+have returned from within the cone places nothing: only echoes shorter than everything known
+in the cone are reflectors of their own.
 """
 import math
+from dataclasses import dataclass
 
 from .sokoban import cell_at
 
@@ -24,19 +28,30 @@ P3DX_SONAR_MAX_RANGE = 5.0      # m
 P3DX_SONAR_MIN_RANGE = 0.1      # m
 
 TRUSTED_RANGE = 2.0     # m: farther echoes are not used (a real sonar's cone grows with range)
+EXPLAIN_HALF_WIDTH = math.radians(15)   # a cone at least as wide as a real transducer's
+EXPLAIN_INCIDENCE = math.radians(60)    # surfaces struck this obliquely may still echo
+EXPLAIN_MARGIN = 0.05   # m: an echo this much shorter than the known things is still theirs
 BEYOND = 0.02           # m past the echo point: inside the reflector
 CORNER = 0.08           # m: echoes this close to a cell corner are not placed
 SAMPLE = 0.05           # m between the points checked along a ray for the cells it crossed
 
 
-def echoes(x, y, yaw, ranges, cell=0.5, poses=P3DX_SONAR_POSES, trusted=TRUSTED_RANGE):
+def echoes(x, y, yaw, ranges, cell=0.5, poses=P3DX_SONAR_POSES, trusted=TRUSTED_RANGE,
+           known=None):
     """For each usable reading, (cell of the reflector, cells the ray crossed empty), from the
-    robot's pose (x, y, yaw) in the map frame and its sonar ranges (m, in sonar order)."""
+    robot's pose (x, y, yaw) in the map frame and its sonar ranges (m, in sonar order).
+    known(cell) -> whether something is known to be in that cell: a reading that what is known
+    explains gives None for the reflector (the crossed cells are still empty)."""
     out = []
     c, s = math.cos(yaw), math.sin(yaw)
     for (sx, sy, sth), r in zip(poses, ranges):
         if not (P3DX_SONAR_MIN_RANGE < r <= trusted):
             continue            # nothing within range, or too close to place (min range)
+        explained = False
+        if known is not None:
+            echo = first_echo(known, x, y, yaw, (sx, sy, sth), cell, EXPLAIN_HALF_WIDTH, 7,
+                              EXPLAIN_INCIDENCE, r + 1.0)
+            explained = echo is not None and r >= echo.range - EXPLAIN_MARGIN
         ox, oy = x + c * sx - s * sy, y + s * sx + c * sy
         dx, dy = math.cos(yaw + sth), math.sin(yaw + sth)
         px, py = ox + dx * r, oy + dy * r
@@ -49,7 +64,7 @@ def echoes(x, y, yaw, ranges, cell=0.5, poses=P3DX_SONAR_POSES, trusted=TRUSTED_
             crossed.add(cell_at(ox + dx * t, oy + dy * t, cell))
             t += SAMPLE
         crossed.discard(hit)
-        out.append((hit, crossed))
+        out.append((None if explained else hit, crossed))
     return out
 
 
@@ -58,3 +73,81 @@ def _near_corner(x, y, cell):
     cells, since cell centres are at multiples of the cell size)."""
     off = lambda v: abs((v / cell + 0.5) - round(v / cell + 0.5)) * cell
     return math.hypot(off(x), off(y)) < CORNER
+
+
+# --- ray casting on the grid (shared by the simulator, the localiser and LowToHigh) ---------
+
+def ray_to_cells(blocked, ox, oy, dx, dy, cell=0.5, max_range=P3DX_SONAR_MAX_RANGE):
+    """(distance, axis) from (ox, oy) along the unit direction (dx, dy) of the map frame to the
+    first cell c for which blocked(c) is true (a grid walk, cell by cell); axis is 0 when the
+    ray enters that cell through a face normal to x, 1 through one normal to y. Nothing within
+    max_range: (max_range, None). A ray that starts inside a blocked cell hits it at 0."""
+    u, w = ox / cell + 0.5, -oy / cell + 0.5        # grid units: column index, row index
+    du, dw = dx / cell, -dy / cell
+    i, j = int(math.floor(u)), int(math.floor(w))
+    if blocked((i + 1, j + 1)):
+        return 0.0, None
+    step_i = 1 if du > 0 else -1
+    step_j = 1 if dw > 0 else -1
+    # distance (m) along the ray to the next column border and the next row border
+    next_u = ((i + 1 - u) if du > 0 else (u - i)) / abs(du) if du else math.inf
+    next_w = ((j + 1 - w) if dw > 0 else (w - j)) / abs(dw) if dw else math.inf
+    delta_u = 1.0 / abs(du) if du else math.inf
+    delta_w = 1.0 / abs(dw) if dw else math.inf
+    while True:
+        if next_u <= next_w:
+            t, axis = next_u, 0
+            i += step_i
+            next_u += delta_u
+        else:
+            t, axis = next_w, 1
+            j += step_j
+            next_w += delta_w
+        if t > max_range:
+            return max_range, None
+        if blocked((i + 1, j + 1)):
+            return t, axis
+
+
+@dataclass(frozen=True)
+class Echo:
+    """The first echo in a sonar's cone: its range (m), the axis of the face that returned it
+    (0: normal to x, 1: to y), and the direction (rad, map frame) of the ray that found it;
+    normal=True when that ray is the face's normal (the cone holds the perpendicular)."""
+    range: float
+    axis: int
+    angle: float
+    normal: bool
+
+
+def first_echo(blocked, x, y, yaw, pose, cell=0.5, half_width=math.radians(10), rays=5,
+               incidence_max=math.radians(25), max_range=P3DX_SONAR_MAX_RANGE):
+    """What a sonar at pose (x, y, heading in the robot frame) of a robot at (x, y, yaw) in
+    the map frame should hear from the grid's blocked cells: the nearest echo among rays
+    across its cone (and the faces' normals, where the cone holds them) from a face hit within
+    incidence_max of its normal; None if no such echo within max_range (a specular miss)."""
+    sx, sy, sth = pose
+    c, s = math.cos(yaw), math.sin(yaw)
+    ox, oy = x + c * sx - s * sy, y + s * sx + c * sy
+    axis_angle = yaw + sth
+    candidates = [(axis_angle + half_width * (2.0 * k / (rays - 1) - 1.0) if rays > 1
+                   else axis_angle, False) for k in range(rays)]
+    for normal in (0.0, math.pi / 2, math.pi, -math.pi / 2):
+        if abs(math.atan2(math.sin(normal - axis_angle), math.cos(normal - axis_angle))) \
+                < half_width:
+            candidates.append((normal, True))
+    best = None
+    for angle, is_normal in candidates:
+        dx, dy = math.cos(angle), math.sin(angle)
+        t, axis = ray_to_cells(blocked, ox, oy, dx, dy, cell, max_range)
+        if axis is None:
+            continue
+        incidence = math.acos(min(1.0, abs(dx if axis == 0 else dy)))
+        if incidence > incidence_max:
+            continue
+        # the perpendicular must land on the face the axis is normal to
+        if is_normal and (axis != (0 if abs(dx) > 0.5 else 1)):
+            continue
+        if best is None or t < best.range:
+            best = Echo(t, axis, angle, is_normal)
+    return best

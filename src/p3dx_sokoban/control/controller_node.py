@@ -3,7 +3,9 @@
 It accepts one Execution at a time over TCP (~bridge_port, default 9000, on ~bind_address),
 enables the motors if they are off, reports the sensors, then serves advance / turn /
 stand_still / finish requests, running each move (p3dx_sokoban.control.moves) against the
-`sensors` topic and publishing the movement on `move` at ~control_rate. Any protocol error,
+`sensors` topic and publishing the movement on `move` at ~control_rate. Where tf has map ->
+ROBOT/odom (the localizer's estimate, or map_frames' start cell), each move runs in the map
+frame as that transform stands when the move starts, and reports give the pose in map. Any protocol error,
 a dropped connection or silence stops the robot at once. `bridge_state` (latched
 std_msgs/String) says "listening", "connected CLIENT", "closed" or "error CODE".
 """
@@ -15,11 +17,12 @@ import threading
 import time
 
 import rospy
+import tf2_ros
 from geometry_msgs.msg import Twist
 from std_msgs.msg import String
 
 from pelea import bridge
-from p3dx_sokoban.control.moves import Advance, MoveSettings, Odom, Turn, front_range
+from p3dx_sokoban.control.moves import Advance, MoveSettings, Odom, Turn, front_range, in_frame
 from p3dx_sokoban.msg import MotorState, RobotConfig, SensorsData
 
 
@@ -27,12 +30,16 @@ def yaw_of(q):
     return math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
 
 
-def sensors_dict(msg):
-    """The report's 'sensors' object from a SensorsData (units: docs/bridge-protocol.md)."""
+def sensors_dict(msg, map_to_odom=None):
+    """The report's 'sensors' object from a SensorsData (units: docs/bridge-protocol.md): the
+    pose in the odom frame, or in map given map_to_odom (x, y, yaw)."""
     o = msg.odometry
-    return {"stamp": o.header.stamp.to_sec(), "frame": o.header.frame_id,
-            "x": o.pose.pose.position.x, "y": o.pose.pose.position.y,
-            "yaw": yaw_of(o.pose.pose.orientation), "linear": o.twist.twist.linear.x,
+    odom = odom_of(msg)
+    if map_to_odom is not None:
+        odom = in_frame(odom, map_to_odom)
+    return {"stamp": o.header.stamp.to_sec(),
+            "frame": "map" if map_to_odom is not None else o.header.frame_id,
+            "x": odom.x, "y": odom.y, "yaw": odom.yaw, "linear": o.twist.twist.linear.x,
             "angular": o.twist.twist.angular.z, "motors": msg.motor.state,
             "battery": round(msg.battery.voltage, 3), "sonar": list(msg.sonar.ranges)}
 
@@ -118,6 +125,19 @@ class ControllerNode:
         self.state_pub = rospy.Publisher("bridge_state", String, queue_size=1, latch=True)
         rospy.Subscriber("sensors", SensorsData, self.on_sensors, queue_size=1)
         rospy.Subscriber("robot_config", RobotConfig, self.on_robot_config, queue_size=1)
+        self.tf = tf2_ros.Buffer()
+        self.tf_listener = tf2_ros.TransformListener(self.tf)
+
+    def map_to_odom(self, msg):
+        """(x, y, yaw) of the transform map -> the odometry's frame as tf has it now, or None."""
+        if msg is None:
+            return None
+        try:
+            t = self.tf.lookup_transform("map", msg.odometry.header.frame_id, rospy.Time(0))
+        except (tf2_ros.LookupException, tf2_ros.ConnectivityException,
+                tf2_ros.ExtrapolationException):
+            return None
+        return (t.transform.translation.x, t.transform.translation.y, yaw_of(t.transform.rotation))
 
     def on_robot_config(self, msg):
         reported = {"braking_decel": msg.trans_decel, "rot_braking_decel": msg.rot_decel}
@@ -236,7 +256,7 @@ class ControllerNode:
     def report(self, request_id, msg, reason, seconds=0.0):
         return {"type": "sensors", "id": request_id, "status": "failed" if reason else "ok",
                 "reason": reason, "move_seconds": round(seconds, 3),
-                "sensors": sensors_dict(msg) if msg is not None else {}}
+                "sensors": sensors_dict(msg, self.map_to_odom(msg)) if msg is not None else {}}
 
     def serve(self, session):
         while not rospy.is_shutdown():
@@ -259,11 +279,14 @@ class ControllerNode:
         msg = self.fresh_sensors(wait=2.0)
         if msg is None:
             return self.report(request["id"], None, "no_sensors")
+        # the whole move in one frame: the localiser's corrections wait for the next move
+        frame = self.map_to_odom(msg) or (0.0, 0.0, 0.0)
         if request["type"] == "advance":
-            move = Advance(odom_of(msg), request["distance"], request["speed"], self.settings,
-                           request.get("clear_ahead", False))
+            move = Advance(in_frame(odom_of(msg), frame), request["distance"], request["speed"],
+                           self.settings, request.get("clear_ahead", False))
         else:
-            move = Turn(odom_of(msg), request["direction"], request["speed"], self.settings)
+            move = Turn(in_frame(odom_of(msg), frame), request["direction"], request["speed"],
+                        self.settings)
         period = 1.0 / self.control_rate
         status = "running"
         while status == "running":
@@ -272,7 +295,7 @@ class ControllerNode:
                 self.stop_robot()
                 return self.report(request["id"], self.latest, "no_sensors",
                                    time.monotonic() - start)
-            v, w, status = move.step(odom_of(msg), rospy.get_time())
+            v, w, status = move.step(in_frame(odom_of(msg), frame), rospy.get_time())
             twist = Twist()
             twist.linear.x, twist.angular.z = v, w
             self.move_pub.publish(twist)

@@ -7,11 +7,13 @@ distance (v^2 / 2a plus the distance covered during the braking lag), then the m
 until the robot is still. Beyond the thesis: while advancing it holds the heading and the
 grid line, and when the robot has settled outside the tolerance it creeps to the target.
 """
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Optional, Tuple
 
 from pelea.sonar import P3DX_SONAR_POSES
+from p3dx_sokoban.localization import compose
 
 RUNNING, DONE, FAILED = "running", "done", "failed"
 FRONT_SONARS = (3, 4)                          # +-10 degrees, in front of the centre
@@ -52,6 +54,14 @@ class MoveSettings:
     clear_margin: float = 0.08                # m: an echo this much nearer than the far
                                               # side of the target cell is in the way
     time_slack: float = 10.0
+
+
+def in_frame(odom, transform):
+    """The odometry reading odom in the parent of its frame, given the transform parent ->
+    odom frame (x, y, yaw): e.g. in the map frame of the localiser's map -> odom. The
+    velocities are the robot's own (body frame) and do not change."""
+    x, y, yaw = compose(transform, (odom.x, odom.y, odom.yaw))
+    return dataclasses.replace(odom, x=x, y=y, yaw=yaw)
 
 
 def front_range(ranges):

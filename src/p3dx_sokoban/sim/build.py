@@ -1,5 +1,6 @@
 """Build a whole simulation (world, ARCOS robots, ports) from a Sokoban PDDL problem, so one
 file drives both planning and simulation."""
+import dataclasses
 import os
 from dataclasses import dataclass, field
 from typing import List, Optional
@@ -10,7 +11,7 @@ from p3dx_sokoban.names import pddl_name, ros_name
 from p3dx_sokoban.sim.arcos import ArcosRobot
 from p3dx_sokoban.sim.profiles import DEFAULT_PROFILE, profile as find_profile
 from p3dx_sokoban.sim.server import DEFAULT_PTY_DIR, RobotPort, SerialFaults, SimServer
-from p3dx_sokoban.sim.world import Faults, Motion, World
+from p3dx_sokoban.sim.world import Faults, Motion, SonarModel, World
 
 
 @dataclass
@@ -36,17 +37,29 @@ def load_grid(problem, domain=None):
     return SokobanGrid.from_problem(problem_model, domain_model)
 
 
+def make_world(grid, robot_profile, names=None, faults=None, **world_args):
+    """The world of a grid under a profile (sim/profiles.py): the profile's odometry error
+    added to the faults given, its sonar model and every robot's motion limits."""
+    faults = faults or Faults()
+    faults = dataclasses.replace(faults, **{k: getattr(faults, k) + v
+                                            for k, v in robot_profile.odometry.items()})
+    world = World(grid, robots=names, faults=faults, sonar=SonarModel(**robot_profile.sonar),
+                  **world_args)
+    for robot in world.robots.values():
+        robot.motion = Motion(**robot_profile.motion)
+    return world
+
+
 def build(config: SimConfig, log=print):
     robot_profile = find_profile(config.profile)
     grid = load_grid(config.problem, config.domain)
     names = [pddl_name(r) for r in config.robots] or [n for n, _ in grid.players]
-    world = World(grid, robots=names, faults=config.world_faults, battery=config.battery,
-                  battery_drain=config.battery_drain,
-                  extra_walls=[parse_location(c) for c in config.extra_walls])
+    world = make_world(grid, robot_profile, names, config.world_faults, battery=config.battery,
+                       battery_drain=config.battery_drain,
+                       extra_walls=[parse_location(c) for c in config.extra_walls])
     robots, ports = {}, {}
     for i, name in enumerate(names):
         ros = ros_name(name)
-        world.robots[name].motion = Motion(**robot_profile.motion)
         robots[name] = ArcosRobot(world.robots[name], world, name=ros, watchdog=config.watchdog,
                                   motors_start_enabled=(config.motors_start_enabled
                                                         or robot_profile.motors_start_enabled),

@@ -1,21 +1,31 @@
 """A simulated robot wired straight to the driver's logic, in simulated time and without I/O:
 World + ArcosRobot on one side, DriverCore on the other, packets passed by hand. For tests of
 the move logic and for benchmarks that need many moves fast; the real thing (ptys, nodes)
-is tested in test/ros."""
-from p3dx_sokoban.control.moves import Odom, front_range
+is tested in test/ros.
+
+With localize=True a PoseFilter follows the robot as the localizer node does, and localize()
+puts odom() in the map frame of its latest estimate, as the Controller does before each move."""
+from p3dx_sokoban.control.moves import Odom, front_range, in_frame
+from p3dx_sokoban.localization import PoseFilter
 from p3dx_sokoban.p2os import codec
 from p3dx_sokoban.p2os.driver_core import DriverCore, DriverSettings
 from p3dx_sokoban.p2os.params import P3DX_SH
 from p3dx_sokoban.sim.arcos import ArcosRobot
-from p3dx_sokoban.sim.world import World
+from p3dx_sokoban.sim.build import make_world
+from p3dx_sokoban.sim.profiles import profile as find_profile
 
 
 class LoopbackRobot:
-    def __init__(self, grid, name=None, faults=None, dt=0.01):
-        self.world = World(grid, faults=faults)
+    def __init__(self, grid, name=None, faults=None, dt=0.01, profile=None, localize=False):
+        robot_profile = find_profile(profile)
+        self.world = make_world(grid, robot_profile, faults=faults)
         name = name or next(iter(self.world.robots))
         self.robot = self.world.robots[name]
-        self.arcos = ArcosRobot(self.robot, self.world)
+        self.arcos = ArcosRobot(self.robot, self.world, heading_step=robot_profile.heading_step,
+                                motors_start_enabled=robot_profile.motors_start_enabled)
+        self.frame = (0.0, 0.0, 0.0)         # odom() is in this frame's parent
+        self.filter = (PoseFilter(self.world.is_wall, (self.robot.x, self.robot.y, self.robot.th),
+                                  self.world.cell) if localize else None)
         self.core = DriverCore(P3DX_SH, DriverSettings(cmd_vel_timeout=0))
         self.deframer = codec.Deframer()
         self.dt = dt
@@ -46,11 +56,19 @@ class LoopbackRobot:
                     reading = self.core.on_sip(codec.decode_sip(p), self.now)
                     if reading is not None:
                         self.reading, self.reading_time = reading, self.now
+                        if self.filter is not None:
+                            self.filter.update((reading.x, reading.y, reading.yaw),
+                                               reading.linear, reading.angular, self.now,
+                                               reading.sonar_ranges)
+
+    def localize(self):
+        """odom() from now on in the map frame of the filter's latest estimate."""
+        self.frame = self.filter.map_to_odom()
 
     def odom(self):
         r = self.reading
-        return Odom(r.x, r.y, r.yaw, r.linear, r.angular, self.reading_time,
-                    front_range(r.sonar_ranges))
+        return in_frame(Odom(r.x, r.y, r.yaw, r.linear, r.angular, self.reading_time,
+                             front_range(r.sonar_ranges)), self.frame)
 
     def perform(self, move, period=0.02):
         """Run a move to its end, stepping it every period (as the Controller's loop).

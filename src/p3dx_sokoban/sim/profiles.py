@@ -9,6 +9,20 @@ Pure data; build.py applies a profile to every robot of a world.
               brakes at 0.6 m/s^2 after a longer command lag, reports its heading in whole
               degrees and starts with its motors on
   slow-brake  a robot with a worn or soft brake: 0.2 m/s^2 translational deceleration
+  p3dx        ideal's dynamics with the odometry and sonar error of a real P3-DX (below)
+  harsh       twice p3dx's error levels
+
+The error levels of p3dx. Odometry: Borenstein and Feng's UMBmark (Univ. of Michigan report
+UM-MEAM-94-22, 1994, and SPIE 1995) measured systematic dead-reckoning errors of differential
+drive robots of this class at a few mm per metre and a fraction of a degree per metre, with
+non-systematic slip of about a percent on ordinary floors; the Pioneer 3 Operations Manual
+(MobileRobots, 2006) has ARIA calibrate the P3-DX's wheels (TicksMM, DriftFactor, RevCount)
+because of errors of that size. So: 1 % wheel slip (the floor keeps less motion than the
+encoders count, turns included), 0.005 rad (0.3 deg) of heading drift per metre, 2 % noise
+on each increment. Sonar: the P3-DX's SensComp (Polaroid) 600-series transducers have a beam
+of about 30 degrees (ranges are the first echo within about +-12 degrees), return nothing
+from a wall struck more than about 35 degrees from its normal, resolve about 1 % of the range
+(the manual: 15 cm to 5 m), and lose a reading now and then (2 % here).
 """
 import math
 from dataclasses import dataclass, field
@@ -22,6 +36,9 @@ class SimProfile:
     motion: Dict[str, float] = field(default_factory=dict)   # world.Motion fields
     heading_step: float = 0.0         # rad: the SIP's heading is rounded to this (0: 4096ths)
     motors_start_enabled: bool = False
+    odometry: Dict[str, float] = field(default_factory=dict)  # world.Faults' odometry fields,
+                                                              # added to any fault given
+    sonar: Dict[str, float] = field(default_factory=dict)     # world.SonarModel fields
 
 
 PROFILES = {p.name: p for p in (
@@ -32,6 +49,16 @@ PROFILES = {p.name: p for p in (
                motors_start_enabled=True),
     SimProfile("slow-brake", "0.2 m/s^2 translational deceleration",
                motion={"trans_decel": 0.2}),
+    SimProfile("p3dx", "a real P3-DX's odometry error (1 % slip, 0.3 deg/m drift, 2 % noise) "
+               "and sonar (+-12 deg cone, specular misses past 35 deg, 1 cm + 1 % noise, 2 % lost)",
+               odometry={"wheel_slip": 0.01, "odom_drift": 0.005, "odom_noise": 0.02},
+               sonar={"half_width": math.radians(12), "rays": 7, "specular": math.radians(35),
+                      "noise": 0.01, "noise_rel": 0.01, "dropout": 0.02}),
+    SimProfile("harsh", "twice p3dx's errors (2 % slip, 0.6 deg/m drift, 4 % noise; sonar "
+               "+-15 deg cone, misses past 30 deg, 2 cm + 2 % noise, 4 % lost)",
+               odometry={"wheel_slip": 0.02, "odom_drift": 0.01, "odom_noise": 0.04},
+               sonar={"half_width": math.radians(15), "rays": 9, "specular": math.radians(30),
+                      "noise": 0.02, "noise_rel": 0.02, "dropout": 0.04}),
 )}
 DEFAULT_PROFILE = "ideal"
 

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 from typing import Dict, List, Set, Tuple
 
 from pelea.sokoban import SokobanGrid, cell_at, cell_centre
+from pelea.sonar import ray_to_cells
 
 CELL = 0.5
 BODY_RADIUS = 0.22       # m: a P3-DX is 0.425 m wide; its disc must fit a 0.5 m corridor
@@ -36,6 +37,20 @@ class Faults:
     wheel_slip: float = 0.0       # fraction of wheel motion lost on the floor (truth < odometry)
     stuck_boxes: Dict[str, int] = field(default_factory=dict)   # box -> pushes it refuses
     seed: int = 1
+
+
+@dataclass
+class SonarModel:
+    """How the simulated sonars answer. The default is an exact ray along each sonar's axis;
+    a real transducer hears the first echo anywhere in its cone, hears nothing from a surface
+    struck far from its normal (the sound is reflected away: a specular miss), is noisy, and
+    now and then loses a reading."""
+    half_width: float = 0.0       # rad: the cone's half-angle
+    rays: int = 1                 # rays traced across the cone
+    specular: float = math.pi / 2     # rad: no echo from a surface hit farther from its normal
+    noise: float = 0.0            # m: std-dev of a reading
+    noise_rel: float = 0.0        # and its part proportional to the range
+    dropout: float = 0.0          # probability that a reading is lost (reads the maximum)
 
 
 @dataclass
@@ -123,7 +138,7 @@ def _rects_overlap(a, b):
 
 class World:
     def __init__(self, grid: SokobanGrid, robots=None, faults=None, battery=13.0,
-                 battery_drain=(1e-4, 0.002), extra_walls=(), cell=CELL):
+                 battery_drain=(1e-4, 0.002), extra_walls=(), cell=CELL, sonar=None):
         """robots: the PDDL player names to simulate (default: all the grid's players).
         battery_drain: (V per second, V per metre). extra_walls: cells that are walls here
         although the problem says floor (undeclared obstacles)."""
@@ -131,6 +146,8 @@ class World:
         self.cell = cell
         self.faults = faults or Faults()
         self.rng = random.Random(self.faults.seed)
+        self.sonar = sonar or SonarModel()
+        self.sonar_rng = random.Random(self.faults.seed + 1000)
         self.battery_drain = battery_drain
         self.walls: Set[Tuple[int, int]] = set(grid.walls) | set(extra_walls)
         players = grid.player_cells()
@@ -388,27 +405,45 @@ class World:
 
     # --- sensing ------------------------------------------------------------------------
     def sonar_range(self, robot, pose, max_range=5.0, min_range=0.1):
-        """Range (m) along one sonar's axis to the nearest wall, box or other robot."""
+        """One sonar's reading (m): the first echo in its cone from walls, boxes and other
+        robots, under the world's sonar model (exact rays by default)."""
+        model = self.sonar
         sx, sy, sth = pose
         c, s = math.cos(robot.th), math.sin(robot.th)
         ox, oy = robot.x + c * sx - s * sy, robot.y + s * sx + c * sy
-        a = robot.th + sth
-        dx, dy = math.cos(a), math.sin(a)
         best = max_range
-        for cell in self._walls_near(ox, oy, max_range):
-            t = _ray_rect(ox, oy, dx, dy, self.wall_rect(cell))
-            if t is not None and t < best:
+        for k in range(model.rays):
+            offset = (model.half_width * (2.0 * k / (model.rays - 1) - 1.0)
+                      if model.rays > 1 else 0.0)
+            t, incidence = self._ray(robot, ox, oy, robot.th + sth + offset, max_range)
+            if incidence <= model.specular and t < best:
                 best = t
+        if model.dropout and self.sonar_rng.random() < model.dropout:
+            return max_range
+        if best < max_range and (model.noise or model.noise_rel):
+            best += self.sonar_rng.gauss(0.0, model.noise + model.noise_rel * best)
+        return min(max_range, max(min_range, best))
+
+    def _ray(self, robot, ox, oy, angle, max_range):
+        """(distance, incidence from the surface normal) of one ray to the nearest wall, box
+        or other robot; (max_range, 0) when it hits nothing."""
+        dx, dy = math.cos(angle), math.sin(angle)
+        best, normal = ray_to_cells(self.is_wall, ox, oy, dx, dy, self.cell, max_range)
+        incidence = 0.0 if normal is None else math.acos(min(1.0, abs(dx if normal == 0 else dy)))
         for box in self.boxes.values():
-            t = _ray_rect(ox, oy, dx, dy, box.rect())
-            if t is not None and t < best:
-                best = t
+            hit = _ray_rect(ox, oy, dx, dy, box.rect())
+            if hit is not None and hit[0] < best:
+                best = hit[0]
+                incidence = math.acos(min(1.0, abs(dx if hit[1] == 0 else dy)))
         for other in self.robots.values():
             if other is not robot:
                 t = _ray_disc(ox, oy, dx, dy, other.x, other.y, BODY_RADIUS)
                 if t is not None and t < best:
                     best = t
-        return max(min_range, best)
+                    px, py = ox + dx * t, oy + dy * t
+                    incidence = math.acos(min(1.0, abs(dx * (px - other.x) + dy * (py - other.y))
+                                              / BODY_RADIUS))
+        return best, incidence
 
     # --- state for tests and rviz -------------------------------------------------------
     def box_cells(self):
@@ -434,9 +469,10 @@ def _wrap(a):
 
 
 def _ray_rect(ox, oy, dx, dy, rect):
-    """Distance along the ray to an axis-aligned rectangle (slab method), or None."""
-    tmin, tmax = 0.0, math.inf
-    for o, d, lo, hi in ((ox, dx, rect[0], rect[2]), (oy, dy, rect[1], rect[3])):
+    """(distance along the ray, axis of the face it enters: 0 normal to x, 1 to y) to an
+    axis-aligned rectangle (slab method), or None."""
+    tmin, tmax, axis = 0.0, math.inf, 0
+    for k, (o, d, lo, hi) in enumerate(((ox, dx, rect[0], rect[2]), (oy, dy, rect[1], rect[3]))):
         if abs(d) < 1e-12:
             if o < lo or o > hi:
                 return None
@@ -444,10 +480,12 @@ def _ray_rect(ox, oy, dx, dy, rect):
             t1, t2 = (lo - o) / d, (hi - o) / d
             if t1 > t2:
                 t1, t2 = t2, t1
-            tmin, tmax = max(tmin, t1), min(tmax, t2)
+            if t1 > tmin:
+                tmin, axis = t1, k
+            tmax = min(tmax, t2)
             if tmin > tmax:
                 return None
-    return tmin
+    return tmin, axis
 
 
 def _ray_disc(ox, oy, dx, dy, cx, cy, r):

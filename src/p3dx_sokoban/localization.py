@@ -1,0 +1,218 @@
+"""Localisation on the known map, pure: an extended Kalman filter over a robot's pose in the
+map frame (x, y, yaw), driven by its odometry and corrected by its sonar echoes against the
+map's walls. The ROS shell is p3dx_sokoban.localizer_node.
+
+Why an EKF and not a particle filter (AMCL): the robot starts on a known cell (the problem
+says which), so its pose only has to be tracked, never found; on a grid of straight walls a
+sonar's range is a smooth function of the pose, so a Gaussian with analytic Jacobians tracks
+it to millimetres for a few dozen operations per echo, while a particle filter needs hundreds
+of particles times 16 rays for the same precision in pure Python, and its estimate jitters
+(which a Controller that stops on millimetres would chase). The EKF's weak point, which echo
+belongs to which wall, is small here: an echo is used only when it agrees with the one the
+map predicts (an innovation gate), so echoes from boxes, other robots, specular misses and
+the cone's edges are dropped, not believed.
+
+Which echoes are fresh: the driver reports each sonar's latest reading, and a ring fires all
+8 of its discs in about 0.3 s, so a reading may be that old. While the robot turns no echo is
+used; while it drives straight, only the side sonars (their range does not change along the
+heading); once it has been still for a ring period, all of them. Each sonar is used at most
+once per ring period, so one reading is not counted twice.
+"""
+import math
+from dataclasses import dataclass
+from typing import List, Optional, Sequence, Tuple
+
+from pelea.sonar import P3DX_SONAR_MIN_RANGE, P3DX_SONAR_POSES, first_echo
+
+Pose = Tuple[float, float, float]
+
+
+@dataclass
+class LocalizerSettings:
+    # odometry's error, as the filter assumes it (deliberately wider than a P3-DX's)
+    trans_noise: float = 0.03          # fraction of each translation
+    lateral_noise: float = 0.01        # m across the heading per m travelled
+    rot_noise: float = 0.03            # fraction of each rotation
+    drift_noise: float = 0.01          # rad per m travelled
+    # the sonar, as the filter models it
+    sonar_noise: float = 0.02          # m
+    sonar_noise_rel: float = 0.02      # and per m of range
+    half_width: float = math.radians(10)
+    rays: int = 5
+    incidence_max: float = math.radians(25)
+    max_range: float = 3.0             # m: farther echoes are not used
+    gate: float = 3.0                  # std-devs: an echo farther from the prediction is dropped
+    gate_max: float = 0.25             # m: and never more than this (half a cell)
+    # freshness
+    ring_period: float = 0.35          # s for a ring to fire all its discs
+    still_linear: float = 0.005        # m/s
+    still_angular: float = 0.01        # rad/s
+    straight_angular: float = 0.03     # rad/s: slower than this is driving straight
+    side_cos: float = 0.2              # |cos| of a side sonar's heading in the robot frame
+    initial_sd: Tuple[float, float, float] = (0.01, 0.01, math.radians(1.0))
+
+
+def wrap(a):
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+def compose(a: Pose, b: Pose) -> Pose:
+    """Pose b (given in frame a) in a's parent frame."""
+    c, s = math.cos(a[2]), math.sin(a[2])
+    return a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], wrap(a[2] + b[2])
+
+
+def inverse(a: Pose) -> Pose:
+    c, s = math.cos(a[2]), math.sin(a[2])
+    return -c * a[0] - s * a[1], s * a[0] - c * a[1], wrap(-a[2])
+
+
+def _mat_mul(a, b):
+    return [[sum(a[i][k] * b[k][j] for k in range(len(b))) for j in range(len(b[0]))]
+            for i in range(len(a))]
+
+
+def _transpose(a):
+    return [list(r) for r in zip(*a)]
+
+
+class PoseFilter:
+    """The pose of one robot in the map frame, from its odometry and sonar."""
+
+    def __init__(self, blocked, start: Pose, cell=0.5, settings=None,
+                 sonar_poses=P3DX_SONAR_POSES):
+        """blocked(cell) -> whether that (column, row) cell is a wall; start: the pose in the
+        map frame where the odometry's first reading is."""
+        self.blocked = blocked
+        self.cell = cell
+        self.s = settings or LocalizerSettings()
+        self.sonar_poses = sonar_poses
+        self.pose = list(start)
+        sd = self.s.initial_sd
+        self.cov = [[sd[0] ** 2, 0.0, 0.0], [0.0, sd[1] ** 2, 0.0], [0.0, 0.0, sd[2] ** 2]]
+        self.last_odom: Optional[Pose] = None
+        self.still_since = None
+        self.used_at = [-math.inf] * len(sonar_poses)
+        self.echoes_used = 0
+        self.echoes_dropped = 0
+
+    # --- the two steps --------------------------------------------------------------------
+    def update(self, odom: Pose, linear, angular, stamp, ranges: Sequence[float]) -> int:
+        """One odometry reading (pose in the odom frame, velocities, time) and the sonar
+        ranges that came with it: predict, then correct with the fresh echoes. Returns how
+        many echoes were used."""
+        self.predict(odom)
+        used = 0
+        for i in self.fresh_sonars(linear, angular, stamp, ranges):
+            if self.correct(i, ranges[i]):
+                used += 1
+            self.used_at[i] = stamp
+        return used
+
+    def predict(self, odom: Pose):
+        if self.last_odom is None:
+            self.last_odom = odom
+            return
+        step = compose(inverse(self.last_odom), odom)       # in the robot's previous frame
+        self.last_odom = odom
+        a, b, dth = step
+        x, y, th = self.pose
+        c, s = math.cos(th), math.sin(th)
+        self.pose = [x + c * a - s * b, y + s * a + c * b, wrap(th + dth)]
+        f = [[1.0, 0.0, -s * a - c * b], [0.0, 1.0, c * a - s * b], [0.0, 0.0, 1.0]]
+        d = math.hypot(a, b)
+        var_a = (self.s.trans_noise * d) ** 2
+        var_b = (self.s.lateral_noise * d) ** 2
+        var_th = (self.s.rot_noise * dth) ** 2 + (self.s.drift_noise * d) ** 2
+        q = [[c * c * var_a + s * s * var_b, c * s * (var_a - var_b), 0.0],
+             [c * s * (var_a - var_b), s * s * var_a + c * c * var_b, 0.0],
+             [0.0, 0.0, var_th]]
+        p = _mat_mul(_mat_mul(f, self.cov), _transpose(f))
+        self.cov = [[p[i][j] + q[i][j] for j in range(3)] for i in range(3)]
+
+    def fresh_sonars(self, linear, angular, stamp, ranges) -> List[int]:
+        """The sonars whose readings may be used now (see the module's docstring)."""
+        s = self.s
+        still = abs(linear) < s.still_linear and abs(angular) < s.still_angular
+        if not still:
+            self.still_since = None
+        elif self.still_since is None:
+            self.still_since = stamp
+        if still and stamp - self.still_since >= s.ring_period:
+            candidates = range(len(self.sonar_poses))
+        elif not still and abs(angular) < s.straight_angular:
+            candidates = [i for i, p in enumerate(self.sonar_poses) if abs(math.cos(p[2])) < s.side_cos]
+        else:
+            return []
+        return [i for i in candidates if i < len(ranges)
+                and stamp - self.used_at[i] >= s.ring_period]
+
+    def expected(self, i, pose=None) -> Optional[Tuple[float, List[float], float]]:
+        """(range, its gradient over x, y, yaw, the variance of not knowing the beam) that
+        sonar i should read from pose (default: the estimate), or None when the map predicts
+        no echo that is safe to use.
+
+        A sonar whose axis strikes a wall close to its normal is used (within incidence_max
+        of it); the range it reads lies between the first echo in the cone (a real
+        transducer) and the echo along its axis (a narrow beam): the prediction is their
+        middle, and half their difference counts as noise, so that the filter is right for
+        any beam width up to half_width."""
+        x, y, th = pose or self.pose
+        s = self.s
+        sx, sy, sth = self.sonar_poses[i]
+        along_axis = first_echo(self.blocked, x, y, th, self.sonar_poses[i], self.cell, 0.0, 1,
+                                s.incidence_max, s.max_range)
+        if along_axis is None:
+            return None
+        echo = first_echo(self.blocked, x, y, th, self.sonar_poses[i], self.cell,
+                          s.half_width, s.rays, math.pi / 2, s.max_range)
+        if echo is None or echo.axis != along_axis.axis:
+            return None                 # the cone's first echo is another face: a corner
+        c, sn = math.cos(th), math.sin(th)
+        # the sonar's origin and its derivative over yaw
+        dox, doy = -sn * sx - c * sy, c * sx - sn * sy
+        if echo.normal:
+            # the perpendicular from the origin to the face: moves with the origin only
+            sign = 1.0 if (math.cos(echo.angle) if echo.axis == 0 else math.sin(echo.angle)) > 0 else -1.0
+            grad = ([-sign, 0.0, -sign * dox] if echo.axis == 0 else [0.0, -sign, -sign * doy])
+        else:
+            # a ray at a fixed angle to the robot: r = (plane - origin) / direction component
+            ca, sa = math.cos(echo.angle), math.sin(echo.angle)
+            grad = ([-1.0 / ca, 0.0, -dox / ca + echo.range * sa / ca] if echo.axis == 0 else
+                    [0.0, -1.0 / sa, -doy / sa - echo.range * ca / sa])
+        spread = along_axis.range - echo.range
+        return echo.range + spread / 2, grad, (spread / 2) ** 2
+
+    def correct(self, i, measured) -> bool:
+        """One echo of sonar i: a Kalman update if it agrees with the map's prediction."""
+        s = self.s
+        if not (P3DX_SONAR_MIN_RANGE < measured < s.max_range):
+            return False
+        prediction = self.expected(i)
+        if prediction is None:
+            self.echoes_dropped += 1
+            return False
+        h, grad, beam_var = prediction
+        p = self.cov
+        ph = [sum(p[r][k] * grad[k] for k in range(3)) for r in range(3)]
+        noise = (s.sonar_noise + s.sonar_noise_rel * measured) ** 2 + beam_var
+        innovation_var = sum(grad[k] * ph[k] for k in range(3)) + noise
+        innovation = measured - h
+        if abs(innovation) > min(s.gate * math.sqrt(innovation_var), s.gate_max):
+            self.echoes_dropped += 1
+            return False
+        gain = [v / innovation_var for v in ph]
+        self.pose = [self.pose[0] + gain[0] * innovation, self.pose[1] + gain[1] * innovation,
+                     wrap(self.pose[2] + gain[2] * innovation)]
+        # Joseph form: (I - K H) P (I - K H)^T + K R K^T stays symmetric and positive
+        a = [[(1.0 if r == c else 0.0) - gain[r] * grad[c] for c in range(3)] for r in range(3)]
+        p = _mat_mul(_mat_mul(a, p), _transpose(a))
+        self.cov = [[p[r][c] + gain[r] * gain[c] * noise for c in range(3)] for r in range(3)]
+        self.echoes_used += 1
+        return True
+
+    # --- results ----------------------------------------------------------------------------
+    def map_to_odom(self) -> Pose:
+        """The transform map -> odom that puts the latest odometry on the estimate (REP 105:
+        the localiser publishes this, so odom itself stays continuous)."""
+        return compose(tuple(self.pose), inverse(self.last_odom or (0.0, 0.0, 0.0)))

@@ -1,0 +1,93 @@
+"""localizer node: one robot's pose on the known map (p3dx_sokoban.localization's EKF over its
+odometry and sonar), in the robot's namespace, the way AMCL runs beside a ROS robot (REP 105).
+
+Parameters: ~problem (the Sokoban PDDL problem: its walls are the map, the robot's start cell
+the initial pose), ~domain, ~robot (the PDDL player; default: from the namespace), ~cell_size,
+~odom_frame_id (default ROBOT/odom), and the filter's settings by their names in
+LocalizerSettings (e.g. ~sonar_noise). Subscribes `sensors` (SensorsData: odometry and sonar
+together). Publishes the transform map -> ROBOT/odom with every reading, so that odom stays
+continuous and map -> base_link is the estimate; `map_pose`
+(geometry_msgs/PoseWithCovarianceStamped in map, as AMCL's amcl_pose); and `localization`
+(std_msgs/String, latched, every 5 s: echoes used and dropped).
+"""
+import dataclasses
+import math
+
+import rospy
+import tf2_ros
+from geometry_msgs.msg import PoseWithCovarianceStamped, TransformStamped
+from std_msgs.msg import String
+
+from pelea.sokoban import cell_centre
+from p3dx_sokoban.control.controller_node import yaw_of
+from p3dx_sokoban.localization import LocalizerSettings, PoseFilter
+from p3dx_sokoban.msg import SensorsData
+from p3dx_sokoban.names import pddl_name, ros_name
+from p3dx_sokoban.sim.build import load_grid
+
+
+def settings_from_params():
+    defaults = LocalizerSettings()
+    values = {}
+    for f in dataclasses.fields(defaults):
+        default = getattr(defaults, f.name)
+        if isinstance(default, (int, float)):
+            values[f.name] = type(default)(rospy.get_param("~" + f.name, default))
+    return dataclasses.replace(defaults, **values)
+
+
+def main():
+    rospy.init_node("localizer")
+    problem = rospy.get_param("~problem", "")
+    if not problem:
+        rospy.logfatal("~problem is not set: give the Sokoban PDDL problem whose map to use")
+        raise SystemExit(2)
+    robot = pddl_name(rospy.get_param("~robot", "") or rospy.get_namespace().strip("/"))
+    cell = float(rospy.get_param("~cell_size", 0.5))
+    grid = load_grid(problem, rospy.get_param("~domain", "") or None)
+    starts = dict(grid.players)
+    if robot not in starts:
+        rospy.logfatal("robot '%s' is not a player of %s (players: %s)"
+                       % (robot, problem, ", ".join(sorted(starts))))
+        raise SystemExit(2)
+    odom_frame = rospy.get_param("~odom_frame_id", "%s/odom" % ros_name(robot))
+    start = cell_centre(starts[robot], cell) + (0.0,)
+    pose_filter = PoseFilter(lambda c: c not in grid.floor, start, cell, settings_from_params())
+    broadcaster = tf2_ros.TransformBroadcaster()
+    pose_pub = rospy.Publisher("map_pose", PoseWithCovarianceStamped, queue_size=10)
+    state_pub = rospy.Publisher("localization", String, queue_size=1, latch=True)
+    last_state = [0.0]
+
+    def on_sensors(msg):
+        o = msg.odometry
+        odom = (o.pose.pose.position.x, o.pose.pose.position.y, yaw_of(o.pose.pose.orientation))
+        stamp = o.header.stamp
+        pose_filter.update(odom, o.twist.twist.linear.x, o.twist.twist.angular.z,
+                           stamp.to_sec(), list(msg.sonar.ranges))
+        x, y, yaw = pose_filter.map_to_odom()
+        t = TransformStamped()
+        t.header.stamp, t.header.frame_id, t.child_frame_id = stamp, "map", odom_frame
+        t.transform.translation.x, t.transform.translation.y = x, y
+        t.transform.rotation.z, t.transform.rotation.w = math.sin(yaw / 2), math.cos(yaw / 2)
+        broadcaster.sendTransform(t)
+        pose = PoseWithCovarianceStamped()
+        pose.header.stamp, pose.header.frame_id = stamp, "map"
+        px, py, pyaw = pose_filter.pose
+        pose.pose.pose.position.x, pose.pose.pose.position.y = px, py
+        pose.pose.pose.orientation.z = math.sin(pyaw / 2)
+        pose.pose.pose.orientation.w = math.cos(pyaw / 2)
+        cov = [0.0] * 36                     # x, y, z, roll, pitch, yaw, row-major
+        for i, a in enumerate((0, 1, 5)):
+            for j, b in enumerate((0, 1, 5)):
+                cov[a * 6 + b] = pose_filter.cov[i][j]
+        pose.pose.covariance = cov
+        pose_pub.publish(pose)
+        if stamp.to_sec() - last_state[0] >= 5.0:
+            last_state[0] = stamp.to_sec()
+            state_pub.publish(String(data="echoes used %d, dropped %d" % (
+                pose_filter.echoes_used, pose_filter.echoes_dropped)))
+
+    rospy.Subscriber("sensors", SensorsData, on_sensors, queue_size=10)
+    rospy.loginfo("localizer %s: on %s from %s, start %.2f %.2f" % (robot, problem, odom_frame,
+                                                                    start[0], start[1]))
+    rospy.spin()
