@@ -14,6 +14,7 @@ The pure parts (the PELEA configuration, the launch file, judging the ground tru
 roslaunch's output) are functions here; main() runs them.
 """
 import argparse
+import bisect
 import fcntl
 import json
 import math
@@ -31,6 +32,7 @@ from pelea.pddl.reader import load_problem_and_domain
 from pelea.transport import free_port
 from pelea.sokoban import GridError, SokobanGrid, cell_centre, location_name, parse_location
 from p3dx_sokoban.names import ros_name
+from p3dx_sokoban.localization import yaw_of
 from p3dx_sokoban.sim.profiles import DEFAULT_PROFILE, PROFILES, profile as sim_profile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -222,6 +224,52 @@ def judge(problem, grid, truth, poses=None):
         cells = truth.get(name, [])
         rows.append(("robot", name, cells, "-", True, position_error(cells, poses.get(name))))
     return rows, ok
+
+
+class PoseErrors:
+    """Each robot's localisation error: every estimate (map_pose) against the ground truth
+    interpolated at the estimate's stamp (both in the map frame)."""
+
+    MAX_GAP = 0.25            # s: truth samples farther apart than this are not interpolated
+
+    def __init__(self):
+        self.truth = {}       # robot -> [(t, x, y, yaw)], in time order
+        self.estimates = {}   # robot -> [(t, x, y, yaw)]
+
+    def add_truth(self, robot, t, x, y, yaw):
+        self.truth.setdefault(robot, []).append((t, x, y, yaw))
+
+    def add_estimate(self, robot, t, x, y, yaw):
+        self.estimates.setdefault(robot, []).append((t, x, y, yaw))
+
+    def errors(self, robot):
+        """[(position error m, heading error rad)] of every estimate the truth brackets."""
+        truth = sorted(self.truth.get(robot, []))
+        times = [t for t, _, _, _ in truth]
+        out = []
+        for t, x, y, yaw in self.estimates.get(robot, []):
+            i = bisect.bisect_left(times, t)
+            if i == 0 or i == len(times) or times[i] - times[i - 1] > self.MAX_GAP:
+                continue
+            (t0, x0, y0, a0), (t1, x1, y1, a1) = truth[i - 1], truth[i]
+            f = (t - t0) / (t1 - t0) if t1 > t0 else 0.0
+            da = math.atan2(math.sin(a1 - a0), math.cos(a1 - a0))
+            tx, ty, ta = x0 + f * (x1 - x0), y0 + f * (y1 - y0), a0 + f * da
+            out.append((math.hypot(x - tx, y - ty),
+                        abs(math.atan2(math.sin(yaw - ta), math.cos(yaw - ta)))))
+        return out
+
+    def summary(self):
+        """{robot: {samples, mean_m, max_m, mean_rad, max_rad}} of the robots with errors."""
+        out = {}
+        for robot in sorted(self.estimates):
+            e = self.errors(robot)
+            if e:
+                out[robot] = {"samples": len(e), "mean_m": sum(d for d, _ in e) / len(e),
+                              "max_m": max(d for d, _ in e),
+                              "mean_rad": sum(a for _, a in e) / len(e),
+                              "max_rad": max(a for _, a in e)}
+        return out
 
 
 def _cells(cells):
@@ -456,6 +504,11 @@ def _clear_run_parameters(master_uri, players):
             pass                    # the master is gone: nothing left to clean
 
 
+def _stamped_pose(header, pose):
+    """(t, x, y, yaw) of a stamped pose message's header and pose."""
+    return header.stamp.to_sec(), pose.position.x, pose.position.y, yaw_of(pose.orientation)
+
+
 def _check_ros_side(watch):
     if not watch.ended.is_set():
         return
@@ -472,6 +525,8 @@ def _run(args, problem, grid, players, work, config_path, env, watch, pelea, tim
     or None). Raises RosSideDied when a ROS node died."""
     import rosgraph
     import rospy
+    from geometry_msgs.msg import PoseWithCovarianceStamped
+    from nav_msgs.msg import Odometry
     from p3dx_sokoban.msg import GroundTruth, JointPush
     from std_msgs.msg import String
     deadline = time.monotonic() + 60
@@ -492,6 +547,13 @@ def _run(args, problem, grid, players, work, config_path, env, watch, pelea, tim
                 poses[o.name] = (o.pose.x, o.pose.y)
 
     rospy.Subscriber("/sim/ground_truth", GroundTruth, on_truth)
+    pose_errors = PoseErrors()
+    for p in players:
+        rospy.Subscriber("/%s/ground_truth" % ros_name(p), Odometry, lambda m, p=p: (
+            pose_errors.add_truth(p, *_stamped_pose(m.header, m.pose.pose))))
+        rospy.Subscriber("/%s/map_pose" % ros_name(p), PoseWithCovarianceStamped,
+                         lambda m, p=p: pose_errors.add_estimate(
+                             p, *_stamped_pose(m.header, m.pose.pose)))
     joint_pushes = []
     rospy.Subscriber("/sim/joint_pushes", JointPush, lambda m: joint_pushes.append(
         {"box": m.box, "robots": list(m.robots), "start_skew": m.start_skew}))
@@ -551,6 +613,12 @@ def _run(args, problem, grid, players, work, config_path, env, watch, pelea, tim
     for push in joint_pushes:
         print("  joint push of %s by %s: the robots' advance commands reached them %.1f ms "
               "apart" % (push["box"], " and ".join(push["robots"]), 1000 * push["start_skew"]))
+    localization = pose_errors.summary()
+    for robot, e in localization.items():
+        print("  localisation of %s against the ground truth: %.1f mm mean, %.1f mm max; "
+              "%.2f deg mean, %.2f deg max (%d estimates)" % (
+                  robot, 1000 * e["mean_m"], 1000 * e["max_m"], math.degrees(e["mean_rad"]),
+                  math.degrees(e["max_rad"]), e["samples"]))
     print("  bridges: %s" % ", ".join("%s %s" % (p, states.get(p)) for p in players))
     print("  wall time %.1f s; results %s" % (time.monotonic() - started,
                                              ", ".join(results) or "none"))
@@ -570,7 +638,7 @@ def _run(args, problem, grid, players, work, config_path, env, watch, pelea, tim
     elif not all(states.get(p) == "closed" for p in players):
         reason = "not every Controller closed its socket (RF-016): %s" % states
     summary = {"problem": problem.name, "pelea": summary_lines, "joint_pushes": joint_pushes,
-               "battery_stop": battery_stop, "results": results,
+               "battery_stop": battery_stop, "results": results, "localization": localization,
                "objects": [{"kind": k, "name": n, "cells": c, "ok": g, "position_error": e}
                            for k, n, c, _, g, e in rows]}
     return summary, battery_stop, reason

@@ -56,6 +56,11 @@ def wrap(a):
     return math.atan2(math.sin(a), math.cos(a))
 
 
+def yaw_of(q):
+    """The yaw of a quaternion (anything with x, y, z, w), rad."""
+    return math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
+
+
 def compose(a: Pose, b: Pose) -> Pose:
     """Pose b (given in frame a) in a's parent frame."""
     c, s = math.cos(a[2]), math.sin(a[2])

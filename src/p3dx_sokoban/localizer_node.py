@@ -19,8 +19,7 @@ from geometry_msgs.msg import PoseWithCovarianceStamped, TransformStamped
 from std_msgs.msg import String
 
 from pelea.sokoban import cell_centre
-from p3dx_sokoban.control.controller_node import yaw_of
-from p3dx_sokoban.localization import LocalizerSettings, PoseFilter
+from p3dx_sokoban.localization import LocalizerSettings, PoseFilter, yaw_of
 from p3dx_sokoban.msg import SensorsData
 from p3dx_sokoban.names import pddl_name, ros_name
 from p3dx_sokoban.sim.build import load_grid

@@ -22,12 +22,9 @@ from geometry_msgs.msg import Twist
 from std_msgs.msg import String
 
 from pelea import bridge
+from p3dx_sokoban.localization import yaw_of
 from p3dx_sokoban.control.moves import Advance, MoveSettings, Odom, Turn, front_range, in_frame
 from p3dx_sokoban.msg import MotorState, RobotConfig, SensorsData
-
-
-def yaw_of(q):
-    return math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
 
 
 def sensors_dict(msg, map_to_odom=None):

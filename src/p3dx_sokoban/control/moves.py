@@ -50,6 +50,10 @@ class MoveSettings:
     still_angular: float = 0.005              # rad/s
     still_time: float = 0.25                  # s of stillness that ends a move
     stall_timeout: float = 1.5                # s of commanded motion without any: stalled
+    contact_tolerance: float = 0.03           # m: an advance that stalls this close to its
+                                              # target has arrived, against a box or a wall
+                                              # (the localised target and the truth differ
+                                              # by the estimate's error)
     time_factor: float = 3.0                  # time limit = factor x ideal time + slack
     clear_margin: float = 0.08                # m: an echo this much nearer than the far
                                               # side of the target cell is in the way
@@ -95,6 +99,7 @@ class _Move:
         self.no_motion_since = None
         self.reason = None
         self.direction = 1.0
+        self.contact_tolerance = 0.0
 
     def _still(self, odom):
         if abs(odom.linear) < self.s.still_linear and abs(odom.angular) < self.s.still_angular:
@@ -143,6 +148,10 @@ class _Move:
                 self.no_motion_since = None
                 return self.hold(odom, 0.0) + (RUNNING,)
             failure = self._watch_progress(odom, True) or self._blocked(odom, error)
+            if failure == "stalled" and abs(error) <= self.contact_tolerance:
+                self.phase = DONE
+                self.reason = "contact"
+                return 0.0, 0.0, DONE
             if failure:
                 return self._fail(failure)
             return self.command(odom, self.direction * speed) + (RUNNING,)
@@ -176,6 +185,7 @@ class Advance(_Move):
         self.speed = speed
         self.creep = min(settings.creep_speed, speed)
         self.tolerance = settings.position_tolerance
+        self.contact_tolerance = settings.contact_tolerance
         self.heading = snap_angle(start.yaw)
         ux, uy = math.cos(self.heading), math.sin(self.heading)
         along = start.x * ux + start.y * uy
