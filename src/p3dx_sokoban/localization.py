@@ -12,6 +12,14 @@ belongs to which wall, is small here: an echo is used only when it agrees with t
 map predicts (an innovation gate), so echoes from boxes, other robots, specular misses and
 the cone's edges are dropped, not believed.
 
+Systematic odometry error: a robot's wheels slip, or their diameters differ from the
+calibration, in the same way on every turn (Borenstein and Feng's UMBmark), and on a P3-DX
+that error per turn (about a degree) is larger than what the sonar can measure of the
+heading in one stop. So the state also holds the odometry's rotation scale (true rotation
+per rotation counted), estimated from how the sonar corrects the heading after turns, the way
+odometry is calibrated on line (Martinelli et al., "Simultaneous localization and odometry
+self calibration for mobile robot", Autonomous Robots 2007).
+
 Which echoes are fresh: the driver reports each sonar's latest reading, and a ring fires all
 8 of its discs in about 0.3 s, so a reading may be that old. While the robot turns no echo is
 used; while it drives straight, only the side sonars (their range does not change along the
@@ -34,6 +42,8 @@ class LocalizerSettings:
     lateral_noise: float = 0.01        # m across the heading per m travelled
     rot_noise: float = 0.03            # fraction of each rotation
     drift_noise: float = 0.01          # rad per m travelled
+    scale_sd: float = 0.03             # the odometry's rotation scale: its initial std-dev
+    scale_walk: float = 1e-4           # and its random walk per rad turned
     # the sonar, as the filter models it
     sonar_noise: float = 0.02          # m
     sonar_noise_rel: float = 0.02      # and per m of range
@@ -93,8 +103,12 @@ class PoseFilter:
         self.s = settings or LocalizerSettings()
         self.sonar_poses = sonar_poses
         self.pose = list(start)
+        self.rotation_scale = 1.0
         sd = self.s.initial_sd
-        self.cov = [[sd[0] ** 2, 0.0, 0.0], [0.0, sd[1] ** 2, 0.0], [0.0, 0.0, sd[2] ** 2]]
+        # covariance of (x, y, yaw, rotation scale)
+        self.cov = [[0.0] * 4 for _ in range(4)]
+        for i, v in enumerate((sd[0], sd[1], sd[2], self.s.scale_sd)):
+            self.cov[i][i] = v * v
         self.last_odom: Optional[Pose] = None
         self.still_since = None
         self.used_at = [-math.inf] * len(sonar_poses)
@@ -122,18 +136,20 @@ class PoseFilter:
         self.last_odom = odom
         a, b, dth = step
         x, y, th = self.pose
+        k = self.rotation_scale
         c, s = math.cos(th), math.sin(th)
-        self.pose = [x + c * a - s * b, y + s * a + c * b, wrap(th + dth)]
-        f = [[1.0, 0.0, -s * a - c * b], [0.0, 1.0, c * a - s * b], [0.0, 0.0, 1.0]]
+        self.pose = [x + c * a - s * b, y + s * a + c * b, wrap(th + k * dth)]
+        f = [[1.0, 0.0, -s * a - c * b, 0.0], [0.0, 1.0, c * a - s * b, 0.0],
+             [0.0, 0.0, 1.0, dth], [0.0, 0.0, 0.0, 1.0]]
         d = math.hypot(a, b)
         var_a = (self.s.trans_noise * d) ** 2
         var_b = (self.s.lateral_noise * d) ** 2
         var_th = (self.s.rot_noise * dth) ** 2 + (self.s.drift_noise * d) ** 2
-        q = [[c * c * var_a + s * s * var_b, c * s * (var_a - var_b), 0.0],
-             [c * s * (var_a - var_b), s * s * var_a + c * c * var_b, 0.0],
-             [0.0, 0.0, var_th]]
+        q = [[c * c * var_a + s * s * var_b, c * s * (var_a - var_b), 0.0, 0.0],
+             [c * s * (var_a - var_b), s * s * var_a + c * c * var_b, 0.0, 0.0],
+             [0.0, 0.0, var_th, 0.0], [0.0, 0.0, 0.0, self.s.scale_walk * abs(dth)]]
         p = _mat_mul(_mat_mul(f, self.cov), _transpose(f))
-        self.cov = [[p[i][j] + q[i][j] for j in range(3)] for i in range(3)]
+        self.cov = [[p[i][j] + q[i][j] for j in range(4)] for i in range(4)]
 
     def fresh_sonars(self, linear, angular, stamp, ranges) -> List[int]:
         """The sonars whose readings may be used now (see the module's docstring)."""
@@ -198,10 +214,11 @@ class PoseFilter:
             self.echoes_dropped += 1
             return False
         h, grad, beam_var = prediction
+        grad = grad + [0.0]                       # the range does not depend on the scale
         p = self.cov
-        ph = [sum(p[r][k] * grad[k] for k in range(3)) for r in range(3)]
+        ph = [sum(p[r][k] * grad[k] for k in range(4)) for r in range(4)]
         noise = (s.sonar_noise + s.sonar_noise_rel * measured) ** 2 + beam_var
-        innovation_var = sum(grad[k] * ph[k] for k in range(3)) + noise
+        innovation_var = sum(grad[k] * ph[k] for k in range(4)) + noise
         innovation = measured - h
         if abs(innovation) > min(s.gate * math.sqrt(innovation_var), s.gate_max):
             self.echoes_dropped += 1
@@ -209,10 +226,11 @@ class PoseFilter:
         gain = [v / innovation_var for v in ph]
         self.pose = [self.pose[0] + gain[0] * innovation, self.pose[1] + gain[1] * innovation,
                      wrap(self.pose[2] + gain[2] * innovation)]
+        self.rotation_scale += gain[3] * innovation
         # Joseph form: (I - K H) P (I - K H)^T + K R K^T stays symmetric and positive
-        a = [[(1.0 if r == c else 0.0) - gain[r] * grad[c] for c in range(3)] for r in range(3)]
+        a = [[(1.0 if r == c else 0.0) - gain[r] * grad[c] for c in range(4)] for r in range(4)]
         p = _mat_mul(_mat_mul(a, p), _transpose(a))
-        self.cov = [[p[r][c] + gain[r] * gain[c] * noise for c in range(3)] for r in range(3)]
+        self.cov = [[p[r][c] + gain[r] * gain[c] * noise for c in range(4)] for r in range(4)]
         self.echoes_used += 1
         return True
 

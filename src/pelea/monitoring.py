@@ -90,3 +90,68 @@ class RunRecord:
         etree.SubElement(e, "SEQUENCE").text = ";".join("%.3f" % ep["time"]
                                                          for ep in self.planning_episodes)
         return etree.tostring(root, pretty_print=True, xml_declaration=True, encoding="UTF-8")
+
+
+# --- failed actions: never a third time the same way -----------------------------------------
+
+@dataclass
+class Hold:
+    """A cell held blocked: an action that needed it clear failed twice the same way."""
+    cell_fact: object            # the (clear CELL) atom withheld from the states
+    action: str                  # the action that failed, as the plan wrote it
+    reasons: tuple               # how it failed
+    movers: dict                 # object -> its (at ...) facts when the hold began
+
+
+class FailureMemory:
+    """What failed how. An action that fails a second time the same way (the same action, the
+    same failure reasons, e.g. 'player-01 stalled': a push into a box that does not move) is
+    not tried a third time unchanged: every cell it needed clear, e.g. the cell its box was to
+    enter, is held blocked (its clear fact withheld from the observed states, so the planner
+    goes another way), until one of the action's non-robot objects (its box) has moved, or
+    something is seen in the cell."""
+
+    REPEATS = 2
+
+    def __init__(self, robots=()):
+        self.robots = set(robots)
+        self.counts = {}
+        self.holds: List[Hold] = []
+
+    @staticmethod
+    def _positions(state, objects):
+        return {o: frozenset(a for a in state if a.predicate in ("at", "big-at") and
+                             a.args[0] == o) for o in objects}
+
+    def failed(self, action, reasons, state):
+        """An action (GroundAction) failed for reasons (strings) and the world is now state.
+        Returns the holds this begins (a list, usually empty)."""
+        key = (str(action.step), tuple(sorted(reasons)))
+        self.counts[key] = self.counts.get(key, 0) + 1
+        if self.counts[key] < self.REPEATS:
+            return []
+        movers = [o for o in action.step.args if o not in self.robots]
+        positions = self._positions(state, movers)
+        movers = {o: p for o, p in positions.items() if p}        # objects with a place: boxes
+        new = []
+        for lit in action.precondition:
+            if lit.positive and lit.atom.predicate == "clear" and \
+                    all(h.cell_fact != lit.atom for h in self.holds):
+                hold = Hold(lit.atom, str(action.step), key[1], movers)
+                self.holds.append(hold)
+                new.append(hold)
+        return new
+
+    def apply(self, state):
+        """state without the clear facts of the cells held, once the holds that no longer
+        apply are dropped: (state, the holds dropped)."""
+        dropped = []
+        for hold in list(self.holds):
+            moved = self._positions(state, hold.movers) != hold.movers
+            cell = hold.cell_fact.args[0]
+            seen = any(a.predicate in ("at", "big-at") and a.args[-1] == cell for a in state)
+            if moved or seen:
+                self.holds.remove(hold)
+                dropped.append(hold)
+        held = {h.cell_fact for h in self.holds}
+        return frozenset(a for a in state if a not in held), dropped

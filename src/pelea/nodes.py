@@ -305,6 +305,7 @@ class Monitoring:
                                      self.problem.name))
             self.homes[execution.lower()] = cell
         self.homing = None                   # (robot, voltage, home cell name)
+        self.failures = monitoring.FailureMemory(n for n, _ in grid.players)
         self.hub = Hub(config.get("GENERAL", "IP"), config.integer("GENERAL", "PORT"), name)
 
     def log(self, text):
@@ -350,7 +351,11 @@ class Monitoring:
                              xpddl.document(xpddl.low_state_to_xml(reports)), Msg.TRANSLATELTH_RES)
         items = xpddl.read(reply.content)
         self.headings = xpddl.headings_from_xml(items["headings"])
-        return xpddl.state_from_xml(items["state"])
+        state, dropped = self.failures.apply(xpddl.state_from_xml(items["state"]))
+        for hold in dropped:
+            self.log("    %s is no longer held blocked (the world around it changed)"
+                     % hold.cell_fact.args[0])
+        return state
 
     def gather(self, kind, content):
         replies = self.ask(NodeType.EXECUTION, kind, content, Msg.GETSENSORS_RES)
@@ -373,6 +378,9 @@ class Monitoring:
         if "error" in items:
             code, text = xpddl.error_from_xml(items["error"])
             self.log("no plan: %s" % text)
+            for hold in self.failures.holds:
+                self.log("    while %s is held blocked: %s failed twice (%s)" % (
+                    hold.cell_fact.args[0], hold.action, "; ".join(hold.reasons)))
             return None
         steps = [s for g in xpddl.plans_from_xml(items["plans"]) for s in g]
         if self.parallel:
@@ -536,6 +544,12 @@ class Monitoring:
                      % (job.index + 1, " (%s)" % "; ".join(failed) if failed else "", missing,
                         extra))
             why = why or "action %d did not go as expected" % (job.index + 1)
+            for hold in self.failures.failed(action, failed or ["the world was not as expected"],
+                                             observed):
+                self.log("    %s failed twice the same way (%s): %s is held blocked, so the "
+                         "replan goes another way" % (hold.action, "; ".join(hold.reasons),
+                                                      hold.cell_fact.args[0]))
+                state = state - {hold.cell_fact}
         self.record.mission_ended = time.time()
         if target is self.problem:
             self.log("the goals hold: execution finished")

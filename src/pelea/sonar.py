@@ -30,7 +30,8 @@ P3DX_SONAR_MIN_RANGE = 0.1      # m
 TRUSTED_RANGE = 2.0     # m: farther echoes are not used (a real sonar's cone grows with range)
 EXPLAIN_HALF_WIDTH = math.radians(15)   # a cone at least as wide as a real transducer's
 EXPLAIN_INCIDENCE = math.radians(60)    # surfaces struck this obliquely may still echo
-EXPLAIN_MARGIN = 0.05   # m: an echo this much shorter than the known things is still theirs
+EXPLAIN_MARGIN = 0.05   # m, and EXPLAIN_MARGIN_REL of the range: an echo this much shorter
+EXPLAIN_MARGIN_REL = 0.05   # than the known things is still theirs (noise, the pose's error)
 BEYOND = 0.02           # m past the echo point: inside the reflector
 CORNER = 0.08           # m: echoes this close to a cell corner are not placed
 SAMPLE = 0.05           # m between the points checked along a ray for the cells it crossed
@@ -51,7 +52,8 @@ def echoes(x, y, yaw, ranges, cell=0.5, poses=P3DX_SONAR_POSES, trusted=TRUSTED_
         if known is not None:
             echo = first_echo(known, x, y, yaw, (sx, sy, sth), cell, EXPLAIN_HALF_WIDTH, 7,
                               EXPLAIN_INCIDENCE, r + 1.0)
-            explained = echo is not None and r >= echo.range - EXPLAIN_MARGIN
+            explained = echo is not None and \
+                r >= echo.range - EXPLAIN_MARGIN - EXPLAIN_MARGIN_REL * r
         ox, oy = x + c * sx - s * sy, y + s * sx + c * sy
         dx, dy = math.cos(yaw + sth), math.sin(yaw + sth)
         px, py = ox + dx * r, oy + dy * r

@@ -7,8 +7,10 @@ p3dx-experiment options, e.g. simulator faults) and checks, from the simulator's
             (RF-016), every object near its cell centre;
   ~expect = home:  the run stopped for a low battery with that robot on its home cell.
 
+~max_error: how far (m) every box and robot may end from its cell centre (default 0.1).
 ~log_has: phrases ("|"-separated) that PELEA's output must contain, e.g. that a replan
-happened and why."""
+happened and why; ~log_count: "PHRASE=N" entries ("|"-separated): the phrase occurs exactly N
+times (e.g. an action tried twice and not a third time)."""
 import json
 import os
 import shlex
@@ -35,9 +37,13 @@ class Experiment(unittest.TestCase):
             result = json.load(f)
         for phrase in filter(None, rospy.get_param("~log_has", "").split("|")):
             self.assertIn(phrase, run.stdout)
+        for entry in filter(None, rospy.get_param("~log_count", "").split("|")):
+            phrase, count = entry.rsplit("=", 1)
+            self.assertEqual(run.stdout.count(phrase), int(count), phrase)
         self.assertIn("player-01 closed", run.stdout)
+        max_error = float(rospy.get_param("~max_error", 0.1))
         for o in result["objects"]:        # on its cell, near the centre
-            self.assertLess(o["position_error"], 0.1, o)
+            self.assertLess(o["position_error"], max_error, o)
         if expect == "home":
             self.assertEqual(run.returncode, 3, run.stdout[-3000:])
             stop = result["battery_stop"]

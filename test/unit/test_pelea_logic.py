@@ -151,3 +151,28 @@ def test_merge_starts_every_robots_moves_together():
     merged = lowlevel.merge([a, b])
     assert [[(m["robot"], m["kind"]) for m in g] for g in merged] == [
         [("player-01", "advance"), ("player-02", "turn")], [("player-02", "advance")]]
+
+
+# --- failed actions ---------------------------------------------------------------------------
+
+def test_a_push_that_fails_twice_the_same_way_holds_its_cell_blocked(experiment_3):
+    from pelea.pddl.plan import ground
+    domain, problem = experiment_3
+    state = frozenset(problem.init)
+    push = ground(domain, problem, Step("push-to-nongoal", (
+        "player-01", "stone-01", "pos-6-3", "pos-5-3", "pos-4-3", "dir-left")))
+    memory = monitoring.FailureMemory(["player-01", "player-02"])
+    clear = Atom("clear", ("pos-4-3",))
+    assert clear in state
+    assert memory.failed(push, ["player-01 stalled"], state) == []       # once: may be chance
+    assert memory.failed(push, ["player-01 timeout"], state) == []       # another way
+    [hold] = memory.failed(push, ["player-01 stalled"], state)           # twice the same way
+    assert hold.cell_fact == clear
+    held, dropped = memory.apply(state)
+    assert clear not in held and dropped == []
+    assert set(state) - set(held) == {clear}
+    # the stone moves (e.g. pushed some other way): the hold is dropped
+    moved = (state - {Atom("at", ("stone-01", "pos-5-3"))}) | {Atom("at", ("stone-01",
+                                                                         "pos-5-2"))}
+    held, dropped = memory.apply(moved)
+    assert clear in held and dropped == [hold] and memory.holds == []

@@ -22,9 +22,39 @@ def _list(value):
     return list(value or [])
 
 
+def box_offsets(text):
+    """'stone-01:0.05:0,big-01:0:-0.03' -> {box: (dx, dy)} (m); a malformed entry is a
+    ValueError that names it."""
+    out = {}
+    for entry in _list(text):
+        parts = entry.split(":")
+        try:
+            name, dx, dy = parts[0], float(parts[1]), float(parts[2])
+            if len(parts) != 3:
+                raise ValueError
+        except (ValueError, IndexError):
+            raise ValueError("~box_offsets: '%s' is not BOX:DX:DY (metres), e.g. "
+                             "stone-01:0.05:0" % entry) from None
+        out[name] = (dx, dy)
+    return out
+
+
+def stuck_boxes(text):
+    """'stone-01,big-01:3' -> {box: pushes it refuses} (1 unless :COUNT is given)."""
+    out = {}
+    for entry in _list(text):
+        name, _, count = entry.partition(":")
+        try:
+            out[name] = int(count) if count else 1
+        except ValueError:
+            raise ValueError("~stuck_boxes: '%s' is not BOX or BOX:COUNT, e.g. stone-01:3"
+                             % entry) from None
+    return out
+
+
 def config_from_params():
     p = lambda name, default: rospy.get_param("~" + name, default)
-    stuck = {name: 1 for name in _list(p("stuck_boxes", ""))}
+    stuck = stuck_boxes(p("stuck_boxes", ""))
     return SimConfig(
         problem=p("problem", ""), domain=p("domain", "") or None,
         robots=_list(p("robots", "")), pty_dir=p("pty_dir", DEFAULT_PTY_DIR),
@@ -34,7 +64,8 @@ def config_from_params():
         battery_drain=(float(p("battery_drain_per_s", 1e-4)),
                        float(p("battery_drain_per_m", 0.002))),
         world_faults=Faults(float(p("odom_noise", 0.0)), float(p("odom_drift", 0.0)),
-                            float(p("wheel_slip", 0.0)), stuck, int(p("seed", 1))),
+                            float(p("wheel_slip", 0.0)), stuck, int(p("seed", 1)),
+                            box_offsets(p("box_offsets", ""))),
         serial_faults=SerialFaults(float(p("serial_corrupt", 0.0)), float(p("serial_drop", 0.0)),
                                    int(p("seed", 1)) + 1, tuple(_list(p("malformed_packets", "")))),
         extra_walls=_list(p("extra_walls", "")), profile=p("profile", "ideal"))
@@ -106,11 +137,15 @@ def markers_message(world, stamp):
 
 def main():
     rospy.init_node("p3dx_sim")
-    config = config_from_params()
-    if not config.problem:
-        rospy.logfatal("~problem is not set: give the Sokoban PDDL problem that is the world")
+    try:
+        config = config_from_params()
+        if not config.problem:
+            raise ValueError("~problem is not set: give the Sokoban PDDL problem that is the "
+                             "world")
+        server = build(config, log=rospy.loginfo)
+    except ValueError as e:            # a bad parameter: say which, and do not start
+        rospy.logfatal("p3dx_sim: %s" % e)
         raise SystemExit(2)
-    server = build(config, log=rospy.loginfo)
     rate = float(rospy.get_param("~ground_truth_rate", 10.0))
     truth_pub = rospy.Publisher("/sim/ground_truth", GroundTruth, queue_size=10)
     marker_pub = rospy.Publisher("/sim/markers", MarkerArray, queue_size=2)

@@ -37,6 +37,8 @@ class Faults:
     wheel_slip: float = 0.0       # fraction of wheel motion lost on the floor (truth < odometry)
     stuck_boxes: Dict[str, int] = field(default_factory=dict)   # box -> pushes it refuses
     seed: int = 1
+    box_offsets: Dict[str, Tuple[float, float]] = field(default_factory=dict)  # box -> (dx, dy)
+                                  # m off its cell centre at the start (a box placed carelessly)
 
 
 @dataclass
@@ -171,6 +173,12 @@ class World:
             hy = STONE_HALF if horizontal else cell / 2 + STONE_HALF
             self.boxes[name] = Box(name, "big", (ax + bx) / 2, (ay + by) / 2, hx, hy,
                                    self.faults.stuck_boxes.get(name, 0))
+        for name, (dx, dy) in self.faults.box_offsets.items():
+            if name not in self.boxes:
+                raise ValueError("box_offsets: '%s' is not a box of the problem (boxes: %s)"
+                                 % (name, ", ".join(sorted(self.boxes))))
+            self.boxes[name].x += dx
+            self.boxes[name].y += dy
         self.time = 0.0
         self.joint_pushes: List[dict] = []     # pushes of big boxes, in order
         self._pushes: Dict[str, dict] = {}      # box -> its latest push

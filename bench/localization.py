@@ -1,0 +1,81 @@
+#!/usr/bin/env python3
+"""Benchmark of the experiments under realistic odometry and sonar error (not a test): each
+problem, in each execution mode, once per seed, on a simulator profile (sim/profiles.py:
+p3dx is a real P3-DX's error, harsh twice that). For each problem and mode it prints how many
+runs were solved in the ground truth, the final distance of every box and robot from its
+cell centre (worst over the runs), each robot's localisation error against the ground truth
+(mean of the runs' means, worst of their maxima; position and heading), the mean mission
+time and replans; and every failed run with its reason and work folder.
+
+  source env.bash && python bench/localization.py [--profile p3dx] [--seeds 10]
+      [--modes sequential,parallel] [PROBLEM ...]
+"""
+import argparse
+import math
+import os
+import statistics
+
+from common import ROOT, run_experiment
+
+
+def one_run(problem, profile, seed, parallel):
+    s, record, code = run_experiment(problem, "--sim-profile", profile, "--sim", "seed=%d" % seed,
+                                     *(["--parallel"] if parallel else []))
+    if s is None:
+        return {"solved": False, "reason": "no summary (exit %d)" % code, "work": "?"}
+    boxes = [o["position_error"] for o in s["objects"] if o["kind"] == "box"]
+    robots = [o["position_error"] for o in s["objects"] if o["kind"] == "robot"]
+    loc = list(s.get("localization", {}).values())
+    return {"solved": s["solved"], "reason": s.get("reason"),
+            "work": os.path.dirname(os.path.dirname(s["results"][0])) if s["results"] else "?",
+            "box_error": max((e for e in boxes if e is not None), default=float("nan")),
+            "robot_error": max((e for e in robots if e is not None), default=float("nan")),
+            "loc_mean_m": statistics.mean(e["mean_m"] for e in loc) if loc else float("nan"),
+            "loc_max_m": max((e["max_m"] for e in loc), default=float("nan")),
+            "loc_mean_rad": statistics.mean(e["mean_rad"] for e in loc) if loc else float("nan"),
+            "loc_max_rad": max((e["max_rad"] for e in loc), default=float("nan")),
+            "mission": float(record.get("MISSIONTIME", "nan")),
+            "replans": int(record.get("REPLANING", 0) or 0)}
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("problems", nargs="*", default=[
+        os.path.join(ROOT, "domains", p) for p in ("experiment-1.pddl", "experiment-2.pddl",
+                                                   "experiment-3.pddl", "three-robots.pddl")])
+    parser.add_argument("--profile", default="p3dx", help="simulator profile (sim/profiles.py)")
+    parser.add_argument("--seeds", type=int, default=10, help="runs per problem and mode")
+    parser.add_argument("--first-seed", type=int, default=1)
+    parser.add_argument("--modes", default="sequential,parallel")
+    args = parser.parse_args()
+    modes = [m.strip() for m in args.modes.split(",") if m.strip()]
+    print("== localisation benchmark: profile %s, seeds %d..%d" % (
+        args.profile, args.first_seed, args.first_seed + args.seeds - 1), flush=True)
+    for problem in args.problems:
+        for mode in modes:
+            runs = []
+            for seed in range(args.first_seed, args.first_seed + args.seeds):
+                r = one_run(problem, args.profile, seed, mode == "parallel")
+                r["seed"] = seed
+                runs.append(r)
+            done = [r for r in runs if "box_error" in r]
+            worst = lambda key: max((r[key] for r in done if not math.isnan(r[key])),
+                                    default=float("nan"))
+            mean = lambda key: statistics.mean(r[key] for r in done if not math.isnan(r[key])) \
+                if any(not math.isnan(r[key]) for r in done) else float("nan")
+            print("  %-18s %-10s solved %2d/%d; final error max: boxes %.1f mm, robots %.1f mm; "
+                  "localisation: mean %.1f mm / %.2f deg, max %.1f mm / %.2f deg; mission %.1f s,"
+                  " replans %.1f" % (
+                      os.path.basename(problem), mode, sum(r["solved"] for r in runs), len(runs),
+                      1000 * worst("box_error"), 1000 * worst("robot_error"),
+                      1000 * mean("loc_mean_m"), math.degrees(mean("loc_mean_rad")),
+                      1000 * worst("loc_max_m"), math.degrees(worst("loc_max_rad")),
+                      mean("mission"), mean("replans")), flush=True)
+            for r in runs:
+                if not r["solved"]:
+                    print("      seed %d NOT SOLVED: %s (%s)" % (r["seed"], r["reason"], r["work"]),
+                          flush=True)
+
+
+if __name__ == "__main__":
+    main()
