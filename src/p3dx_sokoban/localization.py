@@ -15,8 +15,10 @@ the cone's edges are dropped, not believed.
 Systematic odometry error: a robot's wheels slip, or their diameters differ from the
 calibration, in the same way on every turn (Borenstein and Feng's UMBmark), and on a P3-DX
 that error per turn (about a degree) is larger than what the sonar can measure of the
-heading in one stop. So the state also holds the odometry's rotation scale (true rotation
-per rotation counted), estimated from how the sonar corrects the heading after turns, the way
+heading in one stop. So the state also holds the odometry's rotation and translation scales (true
+motion per motion counted), estimated from how the sonar corrects the heading after turns and
+the position along walls it sees, and used where it sees none (a robot pushing a box along a
+corridor sees only the box ahead), the way
 odometry is calibrated on line (Martinelli et al., "Simultaneous localization and odometry
 self calibration for mobile robot", Autonomous Robots 2007).
 
@@ -33,6 +35,7 @@ from typing import List, Optional, Sequence, Tuple
 from pelea.sonar import P3DX_SONAR_MIN_RANGE, P3DX_SONAR_POSES, first_echo
 
 Pose = Tuple[float, float, float]
+N = 5                  # the state: x, y, yaw, rotation scale, translation scale
 
 
 @dataclass
@@ -42,8 +45,8 @@ class LocalizerSettings:
     lateral_noise: float = 0.01        # m across the heading per m travelled
     rot_noise: float = 0.03            # fraction of each rotation
     drift_noise: float = 0.01          # rad per m travelled
-    scale_sd: float = 0.03             # the odometry's rotation scale: its initial std-dev
-    scale_walk: float = 1e-4           # and its random walk per rad turned
+    scale_sd: float = 0.03             # the odometry's rotation and translation scales:
+    scale_walk: float = 1e-4           # initial std-dev, random walk (variance) per rad or m
     # the sonar, as the filter models it
     sonar_noise: float = 0.02          # m
     sonar_noise_rel: float = 0.02      # and per m of range
@@ -104,10 +107,11 @@ class PoseFilter:
         self.sonar_poses = sonar_poses
         self.pose = list(start)
         self.rotation_scale = 1.0
+        self.translation_scale = 1.0
         sd = self.s.initial_sd
-        # covariance of (x, y, yaw, rotation scale)
-        self.cov = [[0.0] * 4 for _ in range(4)]
-        for i, v in enumerate((sd[0], sd[1], sd[2], self.s.scale_sd)):
+        # covariance of (x, y, yaw, rotation scale, translation scale)
+        self.cov = [[0.0] * N for _ in range(N)]
+        for i, v in enumerate((sd[0], sd[1], sd[2], self.s.scale_sd, self.s.scale_sd)):
             self.cov[i][i] = v * v
         self.last_odom: Optional[Pose] = None
         self.still_since = None
@@ -136,20 +140,24 @@ class PoseFilter:
         self.last_odom = odom
         a, b, dth = step
         x, y, th = self.pose
-        k = self.rotation_scale
+        kr, kt = self.rotation_scale, self.translation_scale
         c, s = math.cos(th), math.sin(th)
-        self.pose = [x + c * a - s * b, y + s * a + c * b, wrap(th + k * dth)]
-        f = [[1.0, 0.0, -s * a - c * b, 0.0], [0.0, 1.0, c * a - s * b, 0.0],
-             [0.0, 0.0, 1.0, dth], [0.0, 0.0, 0.0, 1.0]]
+        self.pose = [x + c * kt * a - s * b, y + s * kt * a + c * b, wrap(th + kr * dth)]
+        f = [[1.0, 0.0, -s * kt * a - c * b, 0.0, c * a],
+             [0.0, 1.0, c * kt * a - s * b, 0.0, s * a],
+             [0.0, 0.0, 1.0, dth, 0.0], [0.0, 0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 0.0, 1.0]]
         d = math.hypot(a, b)
         var_a = (self.s.trans_noise * d) ** 2
         var_b = (self.s.lateral_noise * d) ** 2
         var_th = (self.s.rot_noise * dth) ** 2 + (self.s.drift_noise * d) ** 2
-        q = [[c * c * var_a + s * s * var_b, c * s * (var_a - var_b), 0.0, 0.0],
-             [c * s * (var_a - var_b), s * s * var_a + c * c * var_b, 0.0, 0.0],
-             [0.0, 0.0, var_th, 0.0], [0.0, 0.0, 0.0, self.s.scale_walk * abs(dth)]]
+        q = [[0.0] * N for _ in range(N)]
+        q[0][0], q[0][1] = c * c * var_a + s * s * var_b, c * s * (var_a - var_b)
+        q[1][0], q[1][1] = q[0][1], s * s * var_a + c * c * var_b
+        q[2][2] = var_th
+        q[3][3] = self.s.scale_walk * abs(dth)
+        q[4][4] = self.s.scale_walk * abs(a)
         p = _mat_mul(_mat_mul(f, self.cov), _transpose(f))
-        self.cov = [[p[i][j] + q[i][j] for j in range(4)] for i in range(4)]
+        self.cov = [[p[i][j] + q[i][j] for j in range(N)] for i in range(N)]
 
     def fresh_sonars(self, linear, angular, stamp, ranges) -> List[int]:
         """The sonars whose readings may be used now (see the module's docstring)."""
@@ -214,11 +222,11 @@ class PoseFilter:
             self.echoes_dropped += 1
             return False
         h, grad, beam_var = prediction
-        grad = grad + [0.0]                       # the range does not depend on the scale
+        grad = grad + [0.0, 0.0]                 # the range does not depend on the scales
         p = self.cov
-        ph = [sum(p[r][k] * grad[k] for k in range(4)) for r in range(4)]
+        ph = [sum(p[r][k] * grad[k] for k in range(N)) for r in range(N)]
         noise = (s.sonar_noise + s.sonar_noise_rel * measured) ** 2 + beam_var
-        innovation_var = sum(grad[k] * ph[k] for k in range(4)) + noise
+        innovation_var = sum(grad[k] * ph[k] for k in range(N)) + noise
         innovation = measured - h
         if abs(innovation) > min(s.gate * math.sqrt(innovation_var), s.gate_max):
             self.echoes_dropped += 1
@@ -227,10 +235,11 @@ class PoseFilter:
         self.pose = [self.pose[0] + gain[0] * innovation, self.pose[1] + gain[1] * innovation,
                      wrap(self.pose[2] + gain[2] * innovation)]
         self.rotation_scale += gain[3] * innovation
+        self.translation_scale += gain[4] * innovation
         # Joseph form: (I - K H) P (I - K H)^T + K R K^T stays symmetric and positive
-        a = [[(1.0 if r == c else 0.0) - gain[r] * grad[c] for c in range(4)] for r in range(4)]
+        a = [[(1.0 if r == c else 0.0) - gain[r] * grad[c] for c in range(N)] for r in range(N)]
         p = _mat_mul(_mat_mul(a, p), _transpose(a))
-        self.cov = [[p[r][c] + gain[r] * gain[c] * noise for c in range(4)] for r in range(4)]
+        self.cov = [[p[r][c] + gain[r] * gain[c] * noise for c in range(N)] for r in range(N)]
         self.echoes_used += 1
         return True
 
