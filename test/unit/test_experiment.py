@@ -80,3 +80,16 @@ def test_a_malformed_or_missing_problem_is_one_line_naming_file_and_place(tmp_pa
     with pytest.raises(SystemExit):
         experiment.main([str(tmp_path / "missing.pddl")])
     assert "missing.pddl" in capsys.readouterr().err
+
+
+def test_localisation_errors_against_the_truth_interpolated_at_each_estimate():
+    errors = experiment.PoseErrors()
+    errors.add_truth("player-01", 10.0, 0.0, 0.0, 0.0)
+    errors.add_truth("player-01", 10.1, 0.03, 0.0, 0.02)       # moving along +x
+    errors.add_estimate("player-01", 10.05, 0.025, 0.0, 0.01)  # truth then: 0.015, yaw 0.01
+    errors.add_estimate("player-01", 11.0, 9.0, 9.0, 0.0)      # no truth around it: ignored
+    [(d, a)] = errors.errors("player-01")
+    assert d == pytest.approx(0.01) and a == pytest.approx(0.0, abs=1e-12)
+    summary = errors.summary()["player-01"]
+    assert summary["samples"] == 1 and summary["max_m"] == pytest.approx(0.01)
+    assert errors.summary().keys() == {"player-01"}

@@ -111,3 +111,21 @@ def test_wheel_slip_shows_in_truth_not_in_odometry():
     robot.run(0.3)
     assert abs(robot.odom().x - 0.5) < 0.006
     assert robot.robot.x - x0 == pytest.approx(0.5 * 0.95, abs=0.01)
+
+
+@pytest.mark.parametrize("believed_behind, arrives", [(0.045, True), (0.09, False)])
+def test_an_advance_stalled_close_to_its_target_has_arrived(believed_behind, arrives):
+    # a localised robot whose estimate is believed_behind its true position drives that much
+    # too far: at the end of the corridor it meets the wall. 3 cm of clearance are left at the
+    # cell centre, so the stall comes 1.5 cm short of the believed target (contact: arrived)
+    # or 6 cm short of it (a real failure)
+    robot = LoopbackRobot(read_map("#####\n#@  #\n#####"))
+    robot.perform(Advance(robot.odom(), 0.5, 0.3))
+    robot.run(0.3)
+    robot.frame = (-believed_behind, 0.0, 0.0)
+    status, _ = robot.perform(move := Advance(robot.odom(), 0.5, 0.3))
+    if arrives:
+        assert status == "done" and move.reason == "contact"
+    else:
+        assert status == "failed" and move.reason == "stalled"
+    assert robot.robot.x == pytest.approx(1.75 - 0.22, abs=0.002)      # against the wall

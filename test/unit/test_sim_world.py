@@ -187,3 +187,63 @@ def test_battery_drains_with_time_and_distance():
 def test_unknown_robot_name_is_an_error():
     with pytest.raises(ValueError, match="not a player"):
         World(read_map("####\n#@ #\n####"), robots=["player-07"])
+
+
+# --- the sonar model and the profiles' error ---------------------------------------------------
+
+def test_a_sonar_cone_hears_the_perpendicular_and_misses_grazing_walls():
+    from pelea.sonar import P3DX_SONAR_POSES
+    from p3dx_sokoban.sim.world import SonarModel
+    text = "##########\n#       @#\n##########"
+    exact = World(read_map(text))
+    cone = World(read_map(text), sonar=SonarModel(half_width=math.radians(12), rays=7,
+                                                  specular=math.radians(35)))
+    for world in (exact, cone):
+        world.robots["player-01"].th = math.pi     # facing the corridor's end, 3.75 m away
+    sonar = P3DX_SONAR_POSES[3]
+    ahead = lambda w: w.sonar_range(w.robots["player-01"], sonar)
+    perpendicular = 3.5 - sonar[0] + 0.25               # to the wall face at x = 0.25
+    # the exact ray strikes a side wall of the corridor at a grazing angle; the cone does not
+    # hear it, and hears the wall ahead at (nearly) its perpendicular distance
+    assert ahead(exact) < 1.5
+    assert ahead(cone) == pytest.approx(perpendicular, abs=0.005)
+
+
+def test_sonar_noise_and_lost_readings_are_seeded():
+    from pelea.sonar import P3DX_SONAR_POSES
+    from p3dx_sokoban.sim.world import SonarModel
+    model = SonarModel(noise=0.01, noise_rel=0.01, dropout=0.2)
+    readings = []
+    for _ in range(2):
+        world = World(read_map("#####\n#@  #\n#####"), faults=Faults(seed=5), sonar=model)
+        robot = world.robots["player-01"]
+        readings.append([world.sonar_range(robot, P3DX_SONAR_POSES[3]) for _ in range(200)])
+    assert readings[0] == readings[1]
+    lost = [r for r in readings[0] if r == 5.0]
+    heard = [r for r in readings[0] if r < 5.0]
+    assert 20 <= len(lost) <= 60
+    mean = sum(heard) / len(heard)
+    # the exact ray: from x = 0.5 + 0.166, 10 degrees left, to the wall face at x = 1.75
+    assert mean == pytest.approx((1.75 - 0.5 - P3DX_SONAR_POSES[3][0])
+                                 / math.cos(math.radians(10)), abs=0.005)
+    assert max(heard) - min(heard) > 0.01          # noisy
+
+
+def test_boxes_can_start_off_their_cell_centres():
+    grid = read_map("######\n#@$ .#\n######")
+    world = World(grid, faults=Faults(box_offsets={"stone-01": (-0.05, 0.01)}))
+    box = world.boxes["stone-01"]
+    assert (box.x, box.y) == pytest.approx((1.0 - 0.05, -0.5 + 0.01))
+    with pytest.raises(ValueError, match="box_offsets: 'stone-09' is not a box"):
+        World(grid, faults=Faults(box_offsets={"stone-09": (0.1, 0.0)}))
+
+
+def test_a_profile_adds_its_odometry_error_to_the_faults_given():
+    from p3dx_sokoban.sim.build import make_world
+    from p3dx_sokoban.sim.profiles import profile
+    world = make_world(read_map("####\n#@ #\n####"), profile("p3dx"),
+                       faults=Faults(wheel_slip=0.01, seed=3))
+    assert world.faults.wheel_slip == pytest.approx(0.02)
+    assert world.faults.odom_drift == pytest.approx(0.005) and world.faults.seed == 3
+    assert world.sonar.half_width == pytest.approx(math.radians(12))
+    assert make_world(read_map("####\n#@ #\n####"), profile("ideal")).sonar.rays == 1

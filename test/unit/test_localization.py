@@ -1,0 +1,145 @@
+"""Localisation on the known map, pure: the grid ray caster, a sonar's first echo in its cone,
+and the EKF (p3dx_sokoban.localization) on a simulated robot in simulated time (world physics,
+ARCOS and the driver's logic: sim/loopback.py), under the p3dx and harsh profiles."""
+import math
+import random
+
+import pytest
+
+from pelea.sokoban import cell_at, read_map
+from pelea.sonar import P3DX_SONAR_POSES, first_echo, ray_to_cells
+from p3dx_sokoban.control.moves import Advance, Turn
+from p3dx_sokoban.localization import PoseFilter, compose, inverse
+from p3dx_sokoban.sim.loopback import LoopbackRobot
+
+ROOMS = "\n".join(["##########", "#   ##   #", "# @      #", "#   ##   #", "## #### ##",
+                   "#        #", "##########"])
+CORRIDOR = "\n".join(["#############", "#####   #####", "#.   @      #", "#### # ######",
+                      "#############"])
+
+
+def walls(text):
+    grid = read_map(text)
+    return lambda c: c not in grid.floor
+
+
+def test_a_ray_walks_the_grid_to_the_first_wall():
+    blocked = walls(CORRIDOR)             # the robot's cell pos-6-3 is at (2.5, -1.0)
+    t, axis = ray_to_cells(blocked, 2.5, -1.0, 1.0, 0.0)
+    assert axis == 0 and t == pytest.approx(3.25)          # the wall at column 13
+    t, axis = ray_to_cells(blocked, 2.5, -1.0, 0.0, 1.0)    # up: pos-6-2 floor, pos-6-1 wall
+    assert axis == 1 and t == pytest.approx(0.75)
+    t, axis = ray_to_cells(blocked, 2.5, -1.0, 0.0, -1.0)   # down: pos-6-4 is a wall
+    assert axis == 1 and t == pytest.approx(0.25)
+    a = math.radians(-60)                  # down and right: through pos-6-4's top face
+    t, axis = ray_to_cells(blocked, 2.5, -1.0, math.cos(a), math.sin(a))
+    assert axis == 1 and t == pytest.approx(0.25 / math.sin(math.radians(60)))
+    assert ray_to_cells(blocked, 0.0, 0.0, 1.0, 0.0) == (0.0, None)     # inside a wall
+    assert ray_to_cells(blocked, 2.5, -1.0, 1.0, 0.0, max_range=2.0) == (2.0, None)
+
+
+def test_the_first_echo_in_a_cone_is_the_perpendicular_when_the_cone_holds_it():
+    blocked = walls(ROOMS)                # robot at pos-3-3 = (1.0, -1.0), facing -x
+    sonar = P3DX_SONAR_POSES[3]           # 10 degrees left of ahead
+    narrow = first_echo(blocked, 1.0, -1.0, math.pi, sonar, half_width=0.0, rays=1,
+                        incidence_max=math.pi / 2)
+    wide = first_echo(blocked, 1.0, -1.0, math.pi, sonar, half_width=math.radians(12))
+    assert not narrow.normal and wide.normal and wide.axis == 0
+    assert wide.range < narrow.range == pytest.approx(wide.range / math.cos(math.radians(10)))
+    # the perpendicular from the sonar's origin to the face of the wall ahead (x = 0.25)
+    assert wide.range == pytest.approx((1.0 - sonar[0]) - 0.25, abs=1e-9)
+
+
+def test_a_wall_struck_far_from_its_normal_gives_no_echo():
+    blocked = walls(CORRIDOR)
+    # sonar 1 (50 degrees left) from pos-6-3: the wall above is struck 40 degrees off
+    # its normal, beyond the 25 degrees allowed, and the cone does not reach the normal
+    assert first_echo(blocked, 2.5, -1.0, 0.0, P3DX_SONAR_POSES[1], half_width=0.0, rays=1,
+                      incidence_max=math.radians(25)) is None
+
+
+def test_pose_algebra():
+    a, b = (1.0, 2.0, 0.5), (0.3, -0.2, 1.1)
+    c = compose(a, b)
+    back = compose(inverse(a), c)
+    assert back == pytest.approx(b)
+    assert compose(a, inverse(a)) == pytest.approx((0.0, 0.0, 0.0))
+
+
+def test_a_wrong_initial_pose_converges_on_a_still_robot():
+    robot = LoopbackRobot(read_map(ROOMS), profile="p3dx", localize=True)
+    f = robot.filter
+    truth = robot.robot
+    f.pose = [truth.x + 0.03, truth.y - 0.02, math.radians(2.0)]
+    f.cov[0][0] = f.cov[1][1] = 0.03 ** 2
+    f.cov[2][2] = math.radians(3) ** 2
+    robot.run(8.0)
+    assert math.hypot(f.pose[0] - truth.x, f.pose[1] - truth.y) < 0.008
+    # the heading is the sonar's weak side (side sonars 0.23 m apart): it comes back slowly
+    assert abs(math.degrees(f.pose[2] - truth.th)) < 1.5
+    assert f.echoes_used > 50
+
+
+def tour(profile, localize, seed, moves=40, text=ROOMS):
+    """Random moves between free cells; after each, (truth's distance from its cell centre,
+    the estimate's position and heading error)."""
+    robot = LoopbackRobot(read_map(text), profile=profile, localize=localize)
+    robot.world.rng.seed(seed)
+    robot.world.sonar_rng.seed(seed + 1)
+    robot.frame = (robot.robot.x, robot.robot.y, 0.0)      # odometry from the start cell
+    rng = random.Random(seed)
+    out = []
+    for _ in range(moves):
+        if localize:
+            robot.localize()
+        o = robot.odom()
+        quarter = round(o.yaw / (math.pi / 2)) % 4
+        dx, dy = [(1, 0), (0, -1), (-1, 0), (0, 1)][quarter]
+        c = cell_at(o.x, o.y)
+        if rng.random() < 0.6 and not robot.world.is_wall((c[0] + dx, c[1] + dy)):
+            robot.perform(Advance(o, 0.5, 0.3))
+        else:
+            robot.perform(Turn(o, rng.choice(["left", "right"]), 0.8))
+        robot.run(0.5)
+        r = robot.robot
+        centre = cell_at(r.x, r.y)
+        truth_error = math.hypot(r.x - (centre[0] - 1) * 0.5, r.y + (centre[1] - 1) * 0.5)
+        if localize:
+            p = robot.filter.pose
+            out.append((truth_error, math.hypot(p[0] - r.x, p[1] - r.y),
+                        abs(math.atan2(math.sin(p[2] - r.th), math.cos(p[2] - r.th)))))
+        else:
+            out.append((truth_error, None, None))
+    return robot, out
+
+
+def test_on_a_p3dx_the_estimate_follows_the_truth_and_odometry_alone_does_not():
+    robot, rows = tour("p3dx", True, seed=4)
+    position = [p for _, p, _ in rows]
+    heading = [math.degrees(h) for _, _, h in rows]
+    assert sum(position) / len(position) < 0.012 and max(position) < 0.03
+    assert sum(heading) / len(heading) < 1.0 and max(heading) < 3.0
+    assert max(t for t, _, _ in rows) < 0.04
+    _, blind = tour("p3dx", False, seed=4)     # the same moves on odometry alone
+    assert max(t for t, _, _ in blind) > 2 * max(t for t, _, _ in rows)
+
+
+def test_the_filter_learns_that_the_wheels_slip_on_turns():
+    robot = LoopbackRobot(read_map(CORRIDOR), profile="p3dx", localize=True)   # 1 % slip
+    for _ in range(12):
+        robot.localize()
+        robot.perform(Turn(robot.odom(), "left", 0.8))
+        robot.run(0.8)
+    assert 0.97 < robot.filter.rotation_scale < 0.998
+
+
+def test_an_echo_from_something_off_the_map_is_dropped():
+    # the filter's map has walls only: a box right ahead echoes far shorter than the wall
+    f = PoseFilter(walls(ROOMS), (1.0, -1.0, math.pi))     # facing the wall at x = 0.25
+    f.predict((0.0, 0.0, 0.0))
+    before = list(f.pose)
+    assert f.correct(3, 0.2) is False and f.echoes_dropped == 1
+    assert f.pose == before
+    # the echo the wall should give is used
+    h, _, _ = f.expected(3)
+    assert f.correct(3, h + 0.005) is True and f.echoes_used == 1
