@@ -75,3 +75,25 @@ def test_a_neighbour_obstacle_ahead_or_beside_is_seen(yaw):
     robot.x, robot.y, robot.th = 1.0, -1.0, yaw
     model.observe("player-01", 0.5, -0.5, yaw)
     assert model.see("player-01", 0.5, -0.5, yaw, ranges(world, "player-01")) == {(2, 3)}
+
+
+@pytest.mark.parametrize("problem_name", ["experiment-2.pddl", "experiment-3.pddl"])
+def test_echoes_a_cone_hears_from_known_things_place_no_obstacle(problem_name):
+    # a real sonar hears the first echo in its cone: at experiment 3's start player-01's
+    # 50-degree sonar hears the wall above pos-7-2 from the cone's edge, nearer than along its
+    # axis; placed on the axis, that echo fell in pos-7-2, which is free
+    from p3dx_sokoban.sim.world import SonarModel
+    problem, _, model = world_and_model(problem_name)
+    world = World(model.grid, sonar=SonarModel(half_width=math.radians(12), rays=7,
+                                               specular=math.radians(35)))
+    for name in world.robots:
+        assert model.see(name, 0.0, 0.0, 0.0, ranges(world, name)) == set()
+
+
+def test_an_undeclared_wall_is_still_seen_by_a_cone():
+    from p3dx_sokoban.sim.world import SonarModel
+    problem, _, model = world_and_model("experiment-2.pddl")
+    world = World(model.grid, extra_walls=[(4, 2)],
+                  sonar=SonarModel(half_width=math.radians(12), rays=7,
+                                   specular=math.radians(35)))
+    assert model.see("player-01", 0.0, 0.0, 0.0, ranges(world, "player-01")) == {(4, 2)}
