@@ -25,8 +25,12 @@ self calibration for mobile robot", Autonomous Robots 2007).
 Which echoes are fresh: the driver reports each sonar's latest reading, and a ring fires all
 8 of its discs in about 0.3 s, so a reading may be that old. While the robot turns no echo is
 used; while it drives straight, only the side sonars (their range does not change along the
-heading); once it has been still for a ring period, all of them. Each sonar is used at most
-once per ring period, so one reading is not counted twice.
+heading) and the others whose reading is new in this SIP (predicted from where the robot was
+half a SIP period ago, the rest of its age counted as noise); once it has stopped, those fired
+since (their reading changed), and a ring period after the stop, all of them. Each sonar is used at most
+once per ring period, so one reading is not counted twice, and once per stop: from one pose a
+reading's error repeats (an echo from a box that happens to pass the gate, the cone's bias),
+and used again and again it would pull the estimate further each ring.
 """
 import math
 from dataclasses import dataclass
@@ -47,6 +51,7 @@ class LocalizerSettings:
     drift_noise: float = 0.01          # rad per m travelled
     scale_sd: float = 0.03             # the odometry's rotation and translation scales:
     scale_walk: float = 1e-4           # initial std-dev, random walk (variance) per rad or m
+    translation_scale_sd: float = 0.03
     # the sonar, as the filter models it
     sonar_noise: float = 0.02          # m
     sonar_noise_rel: float = 0.02      # and per m of range
@@ -54,10 +59,16 @@ class LocalizerSettings:
     rays: int = 5
     incidence_max: float = math.radians(25)
     max_range: float = 3.0             # m: farther echoes are not used
+    max_beam_spread: float = 0.01      # m: nor those a narrow beam and the cone would read
+                                       # this differently (the beam's width is not known, and
+                                       # the same error on every reading is a bias)
     gate: float = 3.0                  # std-devs: an echo farther from the prediction is dropped
-    gate_max: float = 0.25             # m: and never more than this (half a cell)
+    gate_max: float = 0.10             # m: and never more than this
     # freshness
     ring_period: float = 0.35          # s for a ring to fire all its discs
+    sip_period: float = 0.1            # s between SIPs: a reading new in this one is younger
+    slow_linear: float = 0.05          # m/s: slower than this, the front and rear sonars are
+                                       # used while driving (faster, their age would count)
     still_linear: float = 0.005        # m/s
     still_angular: float = 0.01        # rad/s
     straight_angular: float = 0.03     # rad/s: slower than this is driving straight
@@ -111,10 +122,14 @@ class PoseFilter:
         sd = self.s.initial_sd
         # covariance of (x, y, yaw, rotation scale, translation scale)
         self.cov = [[0.0] * N for _ in range(N)]
-        for i, v in enumerate((sd[0], sd[1], sd[2], self.s.scale_sd, self.s.scale_sd)):
+        for i, v in enumerate((sd[0], sd[1], sd[2], self.s.scale_sd,
+                               self.s.translation_scale_sd)):
             self.cov[i][i] = v * v
         self.last_odom: Optional[Pose] = None
         self.still_since = None
+        self.used_while_still = set()
+        self.previous_ranges: List[float] = []
+        self.ranges_at_stop: List[float] = []
         self.used_at = [-math.inf] * len(sonar_poses)
         self.echoes_used = 0
         self.echoes_dropped = 0
@@ -126,10 +141,22 @@ class PoseFilter:
         many echoes were used."""
         self.predict(odom)
         used = 0
+        moving = abs(linear) >= self.s.still_linear
         for i in self.fresh_sonars(linear, angular, stamp, ranges):
-            if self.correct(i, ranges[i]):
-                used += 1
+            along = math.cos(self.sonar_poses[i][2])
+            if moving and abs(along) >= self.s.side_cos:
+                # fired some time within the last SIP period, on average half of it ago: its
+                # range is predicted from where the robot was then, and its age counts as noise
+                back = linear * self.s.sip_period / 2
+                x, y, th = self.pose
+                then = (x - back * math.cos(th), y - back * math.sin(th), th)
+                extra = (linear * along * self.s.sip_period) ** 2 / 12
+                ok = self.correct(i, ranges[i], then, extra)
+            else:
+                ok = self.correct(i, ranges[i])
+            used += ok
             self.used_at[i] = stamp
+        self.previous_ranges = list(ranges)
         return used
 
     def predict(self, odom: Pose):
@@ -165,12 +192,29 @@ class PoseFilter:
         still = abs(linear) < s.still_linear and abs(angular) < s.still_angular
         if not still:
             self.still_since = None
+            self.used_while_still = set()
         elif self.still_since is None:
             self.still_since = stamp
-        if still and stamp - self.still_since >= s.ring_period:
-            candidates = range(len(self.sonar_poses))
-        elif not still and abs(angular) < s.straight_angular:
-            candidates = [i for i, p in enumerate(self.sonar_poses) if abs(math.cos(p[2])) < s.side_cos]
+            self.ranges_at_stop = list(ranges)
+        if still:
+            # once per stop: from one pose, a reading's error (an echo from a box that happens
+            # to pass the gate, the cone's bias) repeats, and used again it would pull the
+            # estimate further each ring. Fresh: fired since the stop (its reading changed),
+            # or, a ring period after the stop, any
+            settled = stamp - self.still_since >= s.ring_period
+            stop = self.ranges_at_stop
+            candidates = [i for i in range(min(len(ranges), len(self.sonar_poses)))
+                          if i not in self.used_while_still and
+                          (settled or (i < len(stop) and ranges[i] != stop[i]))]
+            self.used_while_still.update(candidates)
+        elif abs(angular) < s.straight_angular:
+            # driving straight: the side sonars (their range does not change along the
+            # heading), and the others whose reading is new in this SIP (it changed)
+            previous = self.previous_ranges
+            candidates = [i for i, p in enumerate(self.sonar_poses)
+                          if abs(math.cos(p[2])) < s.side_cos or
+                          (abs(linear) <= s.slow_linear and i < len(previous) and
+                           i < len(ranges) and ranges[i] != previous[i])]
         else:
             return []
         return [i for i in candidates if i < len(ranges)
@@ -210,14 +254,17 @@ class PoseFilter:
             grad = ([-1.0 / ca, 0.0, -dox / ca + echo.range * sa / ca] if echo.axis == 0 else
                     [0.0, -1.0 / sa, -doy / sa - echo.range * ca / sa])
         spread = along_axis.range - echo.range
+        if spread > s.max_beam_spread:
+            return None
         return echo.range + spread / 2, grad, (spread / 2) ** 2
 
-    def correct(self, i, measured) -> bool:
-        """One echo of sonar i: a Kalman update if it agrees with the map's prediction."""
+    def correct(self, i, measured, pose=None, extra_var=0.0) -> bool:
+        """One echo of sonar i: a Kalman update if it agrees with the map's prediction from
+        pose (default: the estimate; extra_var: the variance of not knowing it better)."""
         s = self.s
         if not (P3DX_SONAR_MIN_RANGE < measured < s.max_range):
             return False
-        prediction = self.expected(i)
+        prediction = self.expected(i, pose)
         if prediction is None:
             self.echoes_dropped += 1
             return False
@@ -225,7 +272,7 @@ class PoseFilter:
         grad = grad + [0.0, 0.0]                 # the range does not depend on the scales
         p = self.cov
         ph = [sum(p[r][k] * grad[k] for k in range(N)) for r in range(N)]
-        noise = (s.sonar_noise + s.sonar_noise_rel * measured) ** 2 + beam_var
+        noise = (s.sonar_noise + s.sonar_noise_rel * measured) ** 2 + beam_var + extra_var
         innovation_var = sum(grad[k] * ph[k] for k in range(N)) + noise
         innovation = measured - h
         if abs(innovation) > min(s.gate * math.sqrt(innovation_var), s.gate_max):

@@ -66,18 +66,26 @@ def test_pose_algebra():
     assert compose(a, inverse(a)) == pytest.approx((0.0, 0.0, 0.0))
 
 
-def test_a_wrong_initial_pose_converges_on_a_still_robot():
+def test_a_wrong_initial_pose_converges_over_a_few_stops():
     robot = LoopbackRobot(read_map(ROOMS), profile="p3dx", localize=True)
     f = robot.filter
     truth = robot.robot
     f.pose = [truth.x + 0.03, truth.y - 0.02, math.radians(2.0)]
     f.cov[0][0] = f.cov[1][1] = 0.03 ** 2
     f.cov[2][2] = math.radians(3) ** 2
-    robot.run(8.0)
-    assert math.hypot(f.pose[0] - truth.x, f.pose[1] - truth.y) < 0.008
-    # the heading is the sonar's weak side (side sonars 0.23 m apart): it comes back slowly
-    assert abs(math.degrees(f.pose[2] - truth.th)) < 1.5
-    assert f.echoes_used > 50
+    robot.run(1.0)
+    used_first_stop = f.echoes_used
+    robot.run(3.0)
+    assert f.echoes_used == used_first_stop      # each sonar once per stop
+    for direction in ["left", "right"] * 3:      # turn and back: a new stop each time
+        robot.localize()
+        robot.perform(Turn(robot.odom(), direction, 0.8))
+        robot.run(1.0)
+    assert math.hypot(f.pose[0] - truth.x, f.pose[1] - truth.y) < 0.012      # from 0.036
+    # the heading is the sonar's weak side (side sonars 0.23 m apart, and each turn adds its
+    # own error): it comes back slowly, but it does not run away
+    assert abs(math.degrees(f.pose[2] - truth.th)) < 2.0
+    assert f.echoes_used > used_first_stop + 20
 
 
 def tour(profile, localize, seed, moves=40, text=ROOMS):

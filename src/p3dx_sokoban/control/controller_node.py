@@ -23,7 +23,8 @@ from std_msgs.msg import String
 
 from pelea import bridge
 from p3dx_sokoban.localization import yaw_of
-from p3dx_sokoban.control.moves import Advance, MoveSettings, Odom, Turn, front_range, in_frame
+from p3dx_sokoban.control.moves import (Advance, MoveSettings, Odom, Turn, front_range, in_frame,
+                                        refinement)
 from p3dx_sokoban.msg import MotorState, RobotConfig, SensorsData
 
 
@@ -286,6 +287,7 @@ class ControllerNode:
                         self.settings)
         period = 1.0 / self.control_rate
         status = "running"
+        refined = False
         while status == "running":
             msg = self.fresh_sensors()
             if msg is None:
@@ -293,6 +295,15 @@ class ControllerNode:
                 return self.report(request["id"], self.latest, "no_sensors",
                                    time.monotonic() - start)
             v, w, status = move.step(in_frame(odom_of(msg), frame), rospy.get_time())
+            if status == "done" and not refined:
+                # the localiser has seen the robot stand still: judge the move once more
+                # in its newest estimate, and correct it if that puts it off its target
+                refined = True
+                fresh = self.map_to_odom(msg)
+                follow = fresh and refinement(move, in_frame(odom_of(msg), fresh),
+                                              self.settings)
+                if follow:
+                    move, frame, status = follow, fresh, "running"
             twist = Twist()
             twist.linear.x, twist.angular.z = v, w
             self.move_pub.publish(twist)

@@ -58,6 +58,8 @@ class MoveSettings:
     clear_margin: float = 0.08                # m: an echo this much nearer than the far
                                               # side of the target cell is in the way
     time_slack: float = 10.0
+    refine_position: float = 0.01             # m: a finished move that a fresher estimate
+    refine_yaw: float = math.radians(0.8)     # puts this far off its target is corrected
 
 
 def in_frame(odom, transform):
@@ -66,6 +68,20 @@ def in_frame(odom, transform):
     velocities are the robot's own (body frame) and do not change."""
     x, y, yaw = compose(transform, (odom.x, odom.y, odom.yaw))
     return dataclasses.replace(odom, x=x, y=y, yaw=yaw)
+
+
+def refinement(move, odom, settings):
+    """A move that has ended done, judged again from odom in a fresher frame (the localiser's
+    estimate once the robot has stood still): a correction to the same target if that frame
+    puts the robot more than refine_position or refine_yaw off it, else None."""
+    if isinstance(move, Advance):
+        if abs(move.error(odom)) <= settings.refine_position and \
+                abs(move.cross_error(odom)) <= settings.refine_position:
+            return None
+        return Advance(odom, 0.0, settings.creep_speed, settings)
+    if abs(move.error(odom)) <= settings.refine_yaw:
+        return None
+    return Turn(odom, None, settings.creep_rot_speed, settings)
 
 
 def front_range(ranges):
@@ -230,11 +246,12 @@ class Advance(_Move):
 
 class Turn(_Move):
     def __init__(self, start: Odom, direction, speed, settings=None):
+        """direction: left, right, or None: to the nearest right angle (a correction)."""
         settings = settings or MoveSettings()
         super().__init__(settings, start, (math.pi / 2) / speed + speed / settings.rot_braking_decel)
-        sign = 1.0 if direction == "left" else -1.0
+        sign = {"left": 1.0, "right": -1.0, None: 0.0}[direction]
         self.target = wrap(snap_angle(start.yaw) + sign * math.pi / 2)
-        self.direction = sign
+        self.direction = sign or (1.0 if self.error(start) >= 0 else -1.0)
         self.speed = speed
         self.creep = min(settings.creep_rot_speed, speed)
         self.tolerance = settings.yaw_tolerance
