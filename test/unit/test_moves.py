@@ -129,3 +129,27 @@ def test_an_advance_stalled_close_to_its_target_has_arrived(believed_behind, arr
     else:
         assert status == "failed" and move.reason == "stalled"
     assert robot.robot.x == pytest.approx(1.75 - 0.22, abs=0.002)      # against the wall
+
+
+def test_a_finished_move_is_corrected_when_a_fresher_estimate_puts_it_off_target():
+    from p3dx_sokoban.control.moves import refinement
+    settings = MoveSettings()
+    advance = Advance(Odom(0.0, 0.0, 0.0, 0, 0, 0.0), 0.5, 0.3, settings)
+    assert refinement(advance, Odom(0.496, 0.002, 0.0, 0, 0, 5.0), settings) is None
+    again = refinement(advance, Odom(0.478, 0.0, 0.0, 0, 0, 5.0), settings)   # 22 mm short
+    assert isinstance(again, Advance) and again.target == pytest.approx(advance.target)
+    assert refinement(advance, Odom(0.5, 0.015, 0.0, 0, 0, 5.0), settings) is not None
+    turn = Turn(Odom(0.0, 0.0, 0.0, 0, 0, 0.0), "left", 0.8, settings)
+    assert refinement(turn, Odom(0, 0, math.radians(89.5), 0, 0, 5.0), settings) is None
+    again = refinement(turn, Odom(0, 0, math.radians(88.5), 0, 0, 5.0), settings)
+    assert isinstance(again, Turn) and again.target == pytest.approx(turn.target)
+    assert again.direction == 1.0                      # the short way: left, 1.5 degrees
+
+
+def test_a_correcting_turn_ends_on_the_nearest_right_angle():
+    robot = LoopbackRobot(read_map(OPEN))
+    robot.frame = (0.0, 0.0, math.radians(-2.0))      # the estimate: 2 degrees right of +x
+    status, _ = robot.perform(move := Turn(robot.odom(), None, 0.09))
+    robot.run(0.3)
+    assert status == "done" and abs(move.error(robot.odom())) <= math.radians(0.4)
+    assert robot.robot.th == pytest.approx(math.radians(2.0), abs=math.radians(0.4))
