@@ -153,3 +153,24 @@ def test_a_correcting_turn_ends_on_the_nearest_right_angle():
     robot.run(0.3)
     assert status == "done" and abs(move.error(robot.odom())) <= math.radians(0.4)
     assert robot.robot.th == pytest.approx(math.radians(2.0), abs=math.radians(0.4))
+
+
+def test_after_a_stall_the_robot_backs_off_to_the_grid_point_behind_it():
+    from p3dx_sokoban.control.moves import backoff
+    from p3dx_sokoban.sim.world import Faults
+    # the stone refuses to move: the push stalls with the robot against it
+    robot = LoopbackRobot(read_map("#######\n#@ $ .#\n#######"),
+                          faults=Faults(stuck_boxes={"stone-01": 5}))
+    robot.perform(Advance(robot.odom(), 0.5, 0.3))                  # next to the stone
+    status, _ = robot.perform(push := Advance(robot.odom(), 0.5, 0.3))
+    assert status == "failed" and push.reason == "stalled"
+    # the robot stopped where its plate met the stone: its own cell centre (no way back to
+    # take); from 4 cm further on it would back off
+    assert backoff(push, robot.odom(), push.s) is None
+    robot.frame = (0.04, 0.0, 0.0)
+    back = backoff(push, robot.odom(), push.s)
+    assert back is not None and back.target == pytest.approx((0.5, 0.0))
+    status, _ = robot.perform(back)
+    robot.run(0.3)
+    assert status == "done" and robot.robot.x == pytest.approx(1.0 - 0.04, abs=0.006)
+    assert robot.odom().front is not None and robot.odom().front < 0.2     # sees the stone

@@ -5,7 +5,9 @@ enables the motors if they are off, reports the sensors, then serves advance / t
 stand_still / finish requests, running each move (p3dx_sokoban.control.moves) against the
 `sensors` topic and publishing the movement on `move` at ~control_rate. Where tf has map ->
 ROBOT/odom (the localizer's estimate, or map_frames' start cell), each move runs in the map
-frame as that transform stands when the move starts, and reports give the pose in map. Any protocol error,
+frame as that transform stands when the move starts, and reports give the pose in map. A
+finished move is judged once more in the newest estimate (and corrected); after an advance
+that stalls, the robot backs off to the grid point behind it before it reports. Any protocol error,
 a dropped connection or silence stops the robot at once. `bridge_state` (latched
 std_msgs/String) says "listening", "connected CLIENT", "closed" or "error CODE".
 """
@@ -23,8 +25,8 @@ from std_msgs.msg import String
 
 from pelea import bridge
 from p3dx_sokoban.localization import yaw_of
-from p3dx_sokoban.control.moves import (Advance, MoveSettings, Odom, Turn, front_range, in_frame,
-                                        refinement)
+from p3dx_sokoban.control.moves import (Advance, MoveSettings, Odom, Turn, backoff, front_range,
+                                        in_frame, refinement)
 from p3dx_sokoban.msg import MotorState, RobotConfig, SensorsData
 
 
@@ -288,6 +290,7 @@ class ControllerNode:
         period = 1.0 / self.control_rate
         status = "running"
         refined = False
+        stalled = None                   # the move that stalled, while the robot backs off
         while status == "running":
             msg = self.fresh_sensors()
             if msg is None:
@@ -304,6 +307,12 @@ class ControllerNode:
                                               self.settings)
                 if follow:
                     move, frame, status = follow, fresh, "running"
+            if status == "failed" and move.reason == "stalled" and stalled is None:
+                # stop pushing: back to the grid point behind, where the sonar sees what
+                # stopped the robot and the localiser has a stop; the report stays stalled
+                back = backoff(move, in_frame(odom_of(msg), frame), self.settings)
+                if back:
+                    stalled, move, status = move, back, "running"
             twist = Twist()
             twist.linear.x, twist.angular.z = v, w
             self.move_pub.publish(twist)
@@ -313,8 +322,9 @@ class ControllerNode:
             if rospy.is_shutdown():
                 raise SessionEnded("shutting down")
         self.stop_robot()
-        return self.report(request["id"], self.fresh_sensors(wait=0.5) or msg,
-                           move.reason if status == "failed" else None, time.monotonic() - start)
+        reason = stalled.reason if stalled else (move.reason if status == "failed" else None)
+        return self.report(request["id"], self.fresh_sensors(wait=0.5) or msg, reason,
+                           time.monotonic() - start)
 
 
 def main():

@@ -84,6 +84,18 @@ def refinement(move, odom, settings):
     return Turn(odom, None, settings.creep_rot_speed, settings)
 
 
+def backoff(move, odom, settings):
+    """After an advance that stalled (a box that does not move, a wall): back to the grid
+    point behind the robot, so that it no longer pushes, its sonar sees what stopped it and
+    the localiser has a stop; None when it is already within contact_tolerance of it."""
+    if not isinstance(move, Advance) or move.reason != "stalled":
+        return None
+    back = Advance(odom, -(settings.cell / 2 - 0.01), settings.creep_speed, settings)
+    if abs(back.error(odom)) <= settings.contact_tolerance:
+        return None
+    return back
+
+
 def front_range(ranges):
     """The nearer of the two front sonars' ranges (m), or None without sonar readings."""
     return min(ranges[i] for i in FRONT_SONARS) if len(ranges) > max(FRONT_SONARS) else None
@@ -197,7 +209,7 @@ class Advance(_Move):
         (less a margin) stops the robot and fails the move with 'blocked'."""
         settings = settings or MoveSettings()
         self.clear_ahead = clear_ahead
-        super().__init__(settings, start, distance / speed + speed / settings.braking_decel)
+        super().__init__(settings, start, abs(distance) / speed + speed / settings.braking_decel)
         self.speed = speed
         self.creep = min(settings.creep_speed, speed)
         self.tolerance = settings.position_tolerance
