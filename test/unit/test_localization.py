@@ -129,7 +129,8 @@ def test_on_a_p3dx_the_estimate_follows_the_truth_and_odometry_alone_does_not():
     assert sum(heading) / len(heading) < 1.0 and max(heading) < 3.0
     assert max(t for t, _, _ in rows) < 0.04
     _, blind = tour("p3dx", False, seed=4)     # the same moves on odometry alone
-    assert max(t for t, _, _ in blind) > 2 * max(t for t, _, _ in rows)
+    later = lambda r: sum(t for t, _, _ in r[20:]) / len(r[20:])
+    assert later(blind) > 3 * later(rows)     # its error grows; the localised one does not
 
 
 def test_the_filter_learns_that_the_wheels_slip_on_turns():

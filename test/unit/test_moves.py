@@ -118,7 +118,7 @@ def test_an_advance_stalled_close_to_its_target_has_arrived(believed_behind, arr
     # a localised robot whose estimate is believed_behind its true position drives that much
     # too far: at the end of the corridor it meets the wall. 3 cm of clearance are left at the
     # cell centre, so the stall comes 1.5 cm short of the believed target (contact: arrived)
-    # or 6 cm short of it (a real failure)
+    # or 6 cm short of it (a real failure: the robot then backs off to the grid point behind)
     robot = LoopbackRobot(read_map("#####\n#@  #\n#####"))
     robot.perform(Advance(robot.odom(), 0.5, 0.3))
     robot.run(0.3)
@@ -126,9 +126,10 @@ def test_an_advance_stalled_close_to_its_target_has_arrived(believed_behind, arr
     status, _ = robot.perform(move := Advance(robot.odom(), 0.5, 0.3))
     if arrives:
         assert status == "done" and move.reason == "contact"
+        assert robot.robot.x == pytest.approx(1.75 - 0.22, abs=0.002)   # against the wall
     else:
         assert status == "failed" and move.reason == "stalled"
-    assert robot.robot.x == pytest.approx(1.75 - 0.22, abs=0.002)      # against the wall
+        assert robot.robot.x == pytest.approx(1.0 + believed_behind, abs=0.006)
 
 
 def test_a_finished_move_is_corrected_when_a_fresher_estimate_puts_it_off_target():

@@ -5,7 +5,7 @@ is tested in test/ros.
 
 With localize=True a PoseFilter follows the robot as the localizer node does, and localize()
 puts odom() in the map frame of its latest estimate, as the Controller does before each move."""
-from p3dx_sokoban.control.moves import Odom, front_range, in_frame, refinement
+from p3dx_sokoban.control.moves import Odom, backoff, front_range, in_frame, refinement
 from p3dx_sokoban.localization import PoseFilter
 from p3dx_sokoban.p2os import codec
 from p3dx_sokoban.p2os.driver_core import DriverCore, DriverSettings
@@ -71,11 +71,13 @@ class LoopbackRobot:
                              front_range(r.sonar_ranges)), self.frame)
 
     def perform(self, move, period=0.02):
-        """Run a move to its end, stepping it every period (as the Controller's loop; with a
-        filter, a move that ends done is judged once more in the newest estimate and
-        corrected, as the Controller does). Returns (status, seconds)."""
+        """Run a move to its end, stepping it every period, as the Controller's loop does: with
+        a filter, a move that ends done is judged once more in the newest estimate and
+        corrected; after a stall the robot backs off. Returns (status, seconds): the first
+        move's."""
         start = self.now
         refined = self.filter is None
+        stalled = None
         while True:
             v, w, status = move.step(self.odom(), self.now)
             if status == "done" and not refined:
@@ -84,6 +86,12 @@ class LoopbackRobot:
                 follow = refinement(move, self.odom(), move.s)
                 if follow is not None:
                     move, status = follow, "running"
+            if status == "failed" and move.reason == "stalled" and stalled is None:
+                back = backoff(move, self.odom(), move.s)
+                if back is not None:
+                    stalled, move, status = move, back, "running"
+            if stalled is not None and status != "running":
+                status = "failed"
             self.drive(v, w)
             if status != "running":
                 return status, self.now - start
