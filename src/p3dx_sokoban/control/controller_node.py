@@ -306,12 +306,16 @@ class ControllerNode:
                 follow = fresh and refinement(move, in_frame(odom_of(msg), fresh),
                                               self.settings)
                 if follow:
+                    rospy.loginfo("bridge %s: the localiser's newest estimate puts the robot "
+                                  "off its target: correcting" % self.robot)
                     move, frame, status = follow, fresh, "running"
             if status == "failed" and move.reason == "stalled" and stalled is None:
                 # stop pushing: back to the grid point behind, where the sonar sees what
                 # stopped the robot and the localiser has a stop; the report stays stalled
                 back = backoff(move, in_frame(odom_of(msg), frame), self.settings)
                 if back:
+                    rospy.loginfo("bridge %s: stalled; backing off to the grid point behind"
+                                  % self.robot)
                     stalled, move, status = move, back, "running"
             twist = Twist()
             twist.linear.x, twist.angular.z = v, w
