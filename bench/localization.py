@@ -34,7 +34,7 @@ def one_run(problem, profile, seed, parallel):
             "loc_max_m": max((e["max_m"] for e in loc), default=float("nan")),
             "loc_mean_rad": statistics.mean(e["mean_rad"] for e in loc) if loc else float("nan"),
             "loc_max_rad": max((e["max_rad"] for e in loc), default=float("nan")),
-            "mission": float(record.get("MISSIONTIME", "nan")),
+            "mission": float(record.get("MISSIONTIME") or "nan"),
             "replans": int(record.get("REPLANING", 0) or 0)}
 
 
