@@ -8,9 +8,10 @@ pushed on to the next cell, in the direction the robot came from, when a robot e
 cell (a big box moves as a whole). Static facts (IS-GOAL, IS-NONGOAL, MOVE-DIR) come from the
 problem; clear, at, at-goal, big-at and big-at-goal from the model.
 
-The sonar adds what the map does not know: an echo from a floor cell the model holds empty
-makes that cell an obstacle (not clear, so the planner goes around it); a later ray through
-the cell, or a robot in it, removes the obstacle. Echoes from cells within two cells of
+The sonar adds what the map does not know: echoes from a floor cell the model holds empty make
+that cell an obstacle (not clear, so the planner goes around it) once two different readings
+have placed one there (a single noisy echo is no obstacle: a false one can make the problem
+unsolvable); a later ray through the cell, or a robot in it, removes the obstacle. Echoes from cells within two cells of
 another robot are not judged: that robot may be moving, or pushing a box, there.
 """
 import math
@@ -23,6 +24,7 @@ from .sokoban import (SokobanGrid, cell_at, cell_centre, direction_between, loca
                       parse_location, step)
 
 DYNAMIC = ("at", "clear", "at-goal", "big-at", "big-at-goal")
+CONFIRMING_ECHOES = 2       # different readings (robot, sonar, range) that make an obstacle
 HEADING_OF_YAW = ("dir-right", "dir-up", "dir-left", "dir-down")   # yaw 0, 90, 180, 270 deg
 
 
@@ -41,6 +43,7 @@ class GridModel:
     bigs: Dict[str, Tuple[Tuple[int, int], Tuple[int, int]]] = field(default_factory=dict)
     starts: Dict[str, Tuple[float, float]] = field(default_factory=dict)
     obstacles: Set[Tuple[int, int]] = field(default_factory=set)
+    sightings: Dict[Tuple[int, int], Set[tuple]] = field(default_factory=dict)  # cell -> echoes
 
     @classmethod
     def from_grid(cls, grid, cell=0.5):
@@ -82,6 +85,7 @@ class GridModel:
                     self.bigs[big] = tuple(sorted(step(c, direction) for c in cells))
         self.robots[name] = new
         self.obstacles.discard(new)
+        self.sightings.pop(new, None)
 
     def occupied(self):
         cells = set(self.robots.values()) | set(self.stones.values())
@@ -98,13 +102,17 @@ class GridModel:
         own = self.robots[name]
         known = lambda c: c != own and (c not in self.grid.floor or c in occupied)
         new = set()
-        for hit, crossed in echoes(mx, my, yaw, ranges, self.cell, known=known):
+        for hit, crossed, index, r in echoes(mx, my, yaw, ranges, self.cell, known=known):
             self.obstacles -= crossed
+            for c in crossed:
+                self.sightings.pop(c, None)
             if (hit is not None and hit in self.grid.floor and hit not in occupied and
                     all(abs(hit[0] - c[0]) + abs(hit[1] - c[1]) > 2 for c in others)):
-                if hit not in self.obstacles:
+                seen = self.sightings.setdefault(hit, set())
+                seen.add((name, index, round(r, 3)))
+                if len(seen) >= CONFIRMING_ECHOES and hit not in self.obstacles:
                     new.add(hit)
-                self.obstacles.add(hit)
+                    self.obstacles.add(hit)
         return new
 
     def facts(self, problem):

@@ -39,13 +39,14 @@ SAMPLE = 0.05           # m between the points checked along a ray for the cells
 
 def echoes(x, y, yaw, ranges, cell=0.5, poses=P3DX_SONAR_POSES, trusted=TRUSTED_RANGE,
            known=None):
-    """For each usable reading, (cell of the reflector, cells the ray crossed empty), from the
-    robot's pose (x, y, yaw) in the map frame and its sonar ranges (m, in sonar order).
+    """For each usable reading, (cell of the reflector, cells the ray crossed empty, sonar
+    index, range), from the robot's pose (x, y, yaw) in the map frame and its sonar ranges
+    (m, in sonar order).
     known(cell) -> whether something is known to be in that cell: a reading that what is known
     explains gives None for the reflector (the crossed cells are still empty)."""
     out = []
     c, s = math.cos(yaw), math.sin(yaw)
-    for (sx, sy, sth), r in zip(poses, ranges):
+    for index, ((sx, sy, sth), r) in enumerate(zip(poses, ranges)):
         if not (P3DX_SONAR_MIN_RANGE < r <= trusted):
             continue            # nothing within range, or too close to place (min range)
         explained = False
@@ -66,7 +67,7 @@ def echoes(x, y, yaw, ranges, cell=0.5, poses=P3DX_SONAR_POSES, trusted=TRUSTED_
             crossed.add(cell_at(ox + dx * t, oy + dy * t, cell))
             t += SAMPLE
         crossed.discard(hit)
-        out.append((None if explained else hit, crossed))
+        out.append((None if explained else hit, crossed, index, r))
     return out
 
 

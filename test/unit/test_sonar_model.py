@@ -30,7 +30,8 @@ def test_a_ray_crosses_the_cells_before_its_echo():
     # robot at the origin facing +x, the front sonar 3 (10 deg left) echoing at 0.834 m
     r = [6.0] * 16
     r[3] = 0.834
-    ((hit, crossed),) = echoes(0.0, 0.0, 0.0, r)
+    ((hit, crossed, index, _),) = echoes(0.0, 0.0, 0.0, r)
+    assert index == 3
     assert hit == (3, 1) or hit == (3, 0)           # 1.0 m ahead: cell column 3
     assert (1, 1) in crossed and (2, 1) in crossed and hit not in crossed
 
@@ -97,3 +98,19 @@ def test_an_undeclared_wall_is_still_seen_by_a_cone():
                   sonar=SonarModel(half_width=math.radians(12), rays=7,
                                    specular=math.radians(35)))
     assert model.see("player-01", 0.0, 0.0, 0.0, ranges(world, "player-01")) == {(4, 2)}
+
+
+def test_one_echo_is_no_obstacle_two_different_readings_are():
+    # a single noisy echo must not close a cell (a false obstacle can make the problem
+    # unsolvable); the same cell echoed by two different readings is an obstacle
+    problem, world, model = world_and_model("experiment-2.pddl", extra_walls=[(4, 2)])
+    robot = world.robots["player-01"]
+    index, r = next((i, r) for hit, _, i, r in echoes(robot.x, robot.y, robot.th,
+                                                      ranges(world, "player-01"))
+                    if hit == (4, 2))
+    one = [5.0] * 16
+    one[index] = r
+    assert model.see("player-01", 0.0, 0.0, 0.0, one) == set()
+    assert model.see("player-01", 0.0, 0.0, 0.0, one) == set()     # the same reading again
+    one[index] = r + 0.004                                          # the sonar fired again
+    assert model.see("player-01", 0.0, 0.0, 0.0, one) == {(4, 2)}
