@@ -40,6 +40,7 @@ def test_each_profile_brakes_as_it_says(tmp_path, world_file):
         try:
             m = server.world.robots["player-01"].motion
             expected = 0.3 * m.latency + 0.3 ** 2 / (2 * m.trans_decel)
+            expected *= 1.0 - server.world.faults.wheel_slip      # the floor keeps less
             distances[name] = braking_distance(server)
             assert distances[name] == pytest.approx(expected, abs=0.006), name
         finally:

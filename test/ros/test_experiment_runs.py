@@ -106,7 +106,8 @@ def test_a_node_that_fails_at_start_ends_the_run_with_its_error(rosmaster, tmp_p
         run.stop()
     out = run.text()
     assert code == 1, out[-3000:]
-    assert re.search(r"the ROS node p3dx_sim-\d+ died \(exit code 1\)", out), out
+    # a bad parameter: the simulator says which in one line and exits with 2 (no traceback)
+    assert re.search(r"the ROS node p3dx_sim-\d+ died \(exit code 2\)", out), out
     # the node's own last lines carry its error, and PELEA was never started
     tail = out[out.index("--- last lines of p3dx_sim-"):]
     assert "location 'pos-x-y' is not named pos-COLUMN-ROW" in tail, out

@@ -27,7 +27,11 @@ def test_pu003_sensors_in_xml_then_the_high_level_state(run):
     sensors = out.index("[M1] sensors (XPDDL, low level):")
     state = out.index("[M1] high-level state (XPDDL):")
     assert sensors < state
-    assert re.search(r'<robot name="player-01" status="ok" .*x="0\.0', out[sensors:state])
+    # localised: the pose in the map frame, player-01 on its start cell pos-2-2 = (0.5, -0.5)
+    robot = re.search(r'<robot name="player-01" status="ok" frame="map"[^>]* x="([-0-9.e]+)" '
+                      r'y="([-0-9.e]+)"', out[sensors:state])
+    assert robot, out[sensors:state]
+    assert (float(robot.group(1)), float(robot.group(2))) == pytest.approx((0.5, -0.5), abs=0.02)
     assert '<state name="experiment-2" domain="sokoban-twoplayer" level="h">' in out[state:]
     # pretty-printed, one element per line (each prefixed by the launcher with the node name)
     assert re.search(r'<atom predicate="big-at">\s*\[M1\]\s*<term name="big-01"/>\s*\[M1\]\s*'
