@@ -3,6 +3,9 @@
        simulator:   roslaunch p3dx_sokoban robot.launch robot:=player_01 bridge_port:=9001
        real robot:  roslaunch p3dx_sokoban robot.launch robot:=player_01 port:=/dev/ttyUSB0
      robot: the ROS name of the PDDL player (player-01 -> player_01).
+     key_file: the mission key (pelea-keys init DIR; docs/security.md): only an Execution that
+     holds it may drive the robot. Without it the Controller listens on 127.0.0.1 only.
+     bind_address: empty = every interface with a key_file, the loopback without.
      problem: the Sokoban PDDL problem; given, the localizer estimates the robot's pose on its
      map and publishes map -> ROBOT/odom (then leave the robot out of map_frames' static
      frames: rviz.launch localized:=...); empty, the robot runs on odometry alone. -->
@@ -10,7 +13,8 @@
   <arg name="robot" default="player_01"/>
   <arg name="port" default="/tmp/p3dx_sokoban/$(arg robot)"/>
   <arg name="bridge_port" default="9000"/>
-  <arg name="bind_address" default="0.0.0.0"/>
+  <arg name="key_file" default=""/>
+  <arg name="bind_address" default=""/>
   <arg name="use_sonar" default="true"/>
   <arg name="problem" default=""/>
   <arg name="domain" default=""/>
@@ -36,6 +40,7 @@
     <node pkg="p3dx_sokoban" type="controller" name="controller" output="$(arg output)" required="$(arg required)" clear_params="$(arg clear_params)">
       <param name="bridge_port" value="$(arg bridge_port)"/>
       <param name="bind_address" value="$(arg bind_address)"/>
+      <param name="key_file" value="$(arg key_file)"/>
     </node>
     <node if="$(eval problem != '')" pkg="p3dx_sokoban" type="localizer" name="localizer" output="$(arg output)" required="$(arg required)" clear_params="$(arg clear_params)">
       <param name="problem" value="$(arg problem)"/>

@@ -27,6 +27,7 @@ import tempfile
 import threading
 import time
 
+from pelea import keys
 from pelea.pddl import PddlError
 from pelea.pddl.reader import load_problem_and_domain
 from pelea.transport import free_port
@@ -49,9 +50,10 @@ PROCESS_DIED = re.compile(r"process \[([^\]]+)\] has died|\[([^\]]+)\] process h
 def pelea_config(domain_file, problem_file, players, hub_port, bridge_ports, work,
                  planner="lama-first", controller_host="127.0.0.1", hub_host="127.0.0.1",
                  advance_speed=0.3, turn_speed=0.8, debug=False, parallel=False,
-                 battery_min=11.0, homes=None):
+                 battery_min=11.0, homes=None, key_file=None):
     """The configuration.xml for a run (one Execution per player; homes: player -> the
-    home cell where a robot goes when its battery is low, by default its start cell)."""
+    home cell where a robot goes when its battery is low, by default its start cell;
+    key_file: the mission key, for the hub's CURVE and the bridges' authentication)."""
     homes = homes or {}
     executions = "".join(
         '  <node id="%s"><term name="TYPE" value="2"/><term name="IP" value="%s"/>'
@@ -71,7 +73,7 @@ def pelea_config(domain_file, problem_file, players, hub_port, bridge_ports, wor
   <term name="DEBUG" value="{debug}"/>
   <term name="CELL_SIZE" value="0.5"/>
   <term name="ADVANCE_SPEED" value="{advance}"/>
-  <term name="TURN_SPEED" value="{turn}"/>
+  <term name="TURN_SPEED" value="{turn}"/>{key}
   <node id="M1"><term name="TYPE" value="7"/><term name="NETWORK" value="{network}"/>
     <term name="COMPARISON_CLASS" value="standard"/>
     <term name="EXECUTION_MODE" value="{mode}"/>
@@ -86,13 +88,14 @@ def pelea_config(domain_file, problem_file, players, hub_port, bridge_ports, wor
            domain=domain_file, problem=problem_file, work=work, advance=advance_speed,
            turn=turn_speed, network=network, planner=planner, executions=executions,
            debug="true" if debug else "false", mode="parallel" if parallel else "sequential",
-           battery_min=battery_min)
+           battery_min=battery_min,
+           key='\n  <term name="KEY_FILE" value="%s"/>' % key_file if key_file else "")
 
 
 def launch_file(problem_file, domain_file, players, bridge_ports, pty_dir, rviz=False,
-                sim_args=None, localize=True):
+                sim_args=None, localize=True, key_file=None):
     """A roslaunch file with the simulator, one robot stack per player (with its localizer,
-    unless localize is False) and the map frames.
+    unless localize is False; with the mission key key_file) and the map frames.
     Every node is required (one that dies ends the launch), logs to its own file and starts
     with only the parameters given here (not those an earlier run left on the master)."""
     sim_params = "".join('<param name="%s" value="%s"/>' % kv for kv in (sim_args or {}).items())
@@ -101,8 +104,9 @@ def launch_file(problem_file, domain_file, players, bridge_ports, pty_dir, rviz=
         '<arg name="robot" value="{r}"/><arg name="port" value="{pty}/{r}"/>'
         '<arg name="bridge_port" value="{port}"/><arg name="bind_address" value="127.0.0.1"/>'
         '<arg name="output" value="log"/><arg name="required" value="true"/>'
-        '<arg name="clear_params" value="true"/>{loc}</include>\n'.format(
+        '<arg name="clear_params" value="true"/>{key}{loc}</include>\n'.format(
             r=ros_name(p), pty=pty_dir, port=bridge_ports[p],
+            key='<arg name="key_file" value="%s"/>' % key_file if key_file else "",
             loc=('<arg name="problem" value="%s"/><arg name="domain" value="%s"/>'
                  % (problem_file, domain_file)) if localize else "") for p in players)
     return """<launch>
@@ -330,16 +334,20 @@ def main(argv=None):
     work = tempfile.mkdtemp(prefix="p3dx-experiment-")
     bridge_ports = {p: free_port() for p in players}
     hub_port = free_port()
+    # every run has its own mission key, as a mission on real robots does (docs/security.md)
+    key_file = os.path.join(work, keys.FILE_NAME)
+    keys.create(key_file)
     with open(os.path.join(work, "experiment.launch"), "w") as f:
         f.write(launch_file(problem_file, domain_file, players, bridge_ports,
                             os.path.join(work, "pty"), args.rviz, sim_args,
-                            localize=not args.no_localize))
+                            localize=not args.no_localize, key_file=key_file))
     config_path = os.path.join(work, "configuration.xml")
     with open(config_path, "w") as f:
         f.write(pelea_config(domain_file, problem_file, players, hub_port,
                              bridge_ports, work, args.planner, debug=args.debug,
                              parallel=args.parallel, battery_min=args.battery_min,
-                             homes=_key_values(parser, args.home, "--home")))
+                             homes=_key_values(parser, args.home, "--home"),
+                             key_file=key_file))
     print("[experiment] %s: %d robots (%s); work folder %s" % (
         problem.name, len(players), ", ".join(players), work), flush=True)
 

@@ -106,26 +106,33 @@ def run_two_robots(a, b, problem, domain, folder, parallel=False):
     2's serial line reaches B over TCP, as a serial-to-Ethernet adapter would), robot 1's
     stack, the PELEA hub, Decision Support, LowToHigh, the Low-level planner and robot 1's
     Execution; host B its own master, robot 2's stack and Execution, with A's address.
+    Every part holds the mission key: the hub speaks CURVE over the veth link, robot 2's
+    Controller listens on every interface of B and admits only its authenticated Execution.
     Returns {"main": A's pelea-launch (CompletedProcess), "remote": B's PELEA log,
     "truth": the last ground truth (rostopic echo text), "joint_pushes": [start skew s]}."""
+    from pelea import keys
     from p3dx_sokoban.experiment import launch_file, pelea_config
     folder = str(folder)
+    # the mission key, as copied to both PCs (here they share the file system)
+    key_file = os.path.join(folder, keys.FILE_NAME)
+    keys.create(key_file)
     with open(os.path.join(folder, "a.launch"), "w") as f:
         f.write(launch_file(problem, domain, ["player-01"], {"player-01": BRIDGE_1},
                             os.path.join(folder, "pty"),
-                            sim_args={"tcp_base_port": SIM_TCP, "tcp_host": A_IP}))
+                            sim_args={"tcp_base_port": SIM_TCP, "tcp_host": A_IP},
+                            key_file=key_file))
     with open(os.path.join(folder, "b.launch"), "w") as f:
         f.write('<launch><include file="$(find p3dx_sokoban)/launch/robot.launch">'
                 '<arg name="robot" value="player_02"/><arg name="port" value="socket://%s:%d"/>'
-                '<arg name="bridge_port" value="%d"/><arg name="bind_address" '
-                'value="127.0.0.1"/></include></launch>' % (A_IP, SIM_TCP + 1, BRIDGE_2))
+                '<arg name="bridge_port" value="%d"/><arg name="key_file" value="%s"/>'
+                '</include></launch>' % (A_IP, SIM_TCP + 1, BRIDGE_2, key_file))
     # one configuration for both PCs, as in the thesis: the hub at A's address; each
     # Execution's Controller on its own host's loopback
     config = os.path.join(folder, "configuration.xml")
     with open(config, "w") as f:
         f.write(pelea_config(domain, problem, ["player-01", "player-02"], HUB_PORT,
                              {"player-01": BRIDGE_1, "player-02": BRIDGE_2}, folder,
-                             hub_host=A_IP, parallel=parallel))
+                             hub_host=A_IP, parallel=parallel, key_file=key_file))
     a.start("ros", "roslaunch", "-p", "11311", os.path.join(folder, "a.launch"))
     b.start("ros", "roslaunch", "-p", "11311", os.path.join(folder, "b.launch"))
     wait_until(lambda: listening(a, "player_01"), 90, "robot 1's Controller on host A")

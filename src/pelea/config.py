@@ -2,8 +2,9 @@
 
 Only the attributes id, name and value count, element names do not: a leaf directly under the
 root is GENERAL.NAME, a leaf inside a block with an id is ID.NAME. Keys are case-insensitive.
-Paths (DOMAIN, PROBLEM, TEMP_DIR, OUTPUT_DIR, PLANNER_DIR; Config.path_value) are relative
-to the file's folder.
+Paths (DOMAIN, PROBLEM, TEMP_DIR, OUTPUT_DIR, PLANNER_DIR, KEY_FILE; Config.path_value) are
+relative to the file's folder. KEY_FILE names the mission key (pelea/keys.py): with it, only
+nodes holding the key join the hub, and Executions authenticate to their Controllers.
 The Monitoring block's NETWORK gives, per node type 1..8, how many nodes to wait for
 ("1,2,0,0,1,1,1,0": one Decision Support, two Executions, a Low-level planner, a LowToHigh,
 Monitoring itself).
@@ -12,6 +13,7 @@ import os
 from dataclasses import dataclass, field
 from typing import Dict
 
+from . import keys
 from .core import NodeType
 from .xml import XmlError, parse_file
 
@@ -67,6 +69,17 @@ class Config:
     def flag(self, scope, key, default=False):
         value = self.get(scope, key)
         return default if value is None else value.strip().lower() in ("true", "yes", "on", "1")
+
+    def mission_key(self):
+        """The key of GENERAL.KEY_FILE (bytes; docs/security.md), or None without one."""
+        path = self.path_value("GENERAL", "KEY_FILE")
+        if path is None or self.get("GENERAL", "KEY_FILE").strip() == "":
+            return None
+        try:
+            return keys.load(path)
+        except keys.KeyFileError as e:
+            raise ConfigError("%s: GENERAL.KEY_FILE: %s" % (self.where("GENERAL", "KEY_FILE"),
+                                                            e)) from None
 
     @property
     def nodes(self):
@@ -141,6 +154,7 @@ def load(path):
                                                               config.get("GENERAL", "TEMPORAL")))
     for node in config.nodes:
         config.node_type(node)
+    config.mission_key()
     for path_key in ("DOMAIN", "PROBLEM"):
         for item in config.get("GENERAL", path_key).split(","):
             full = os.path.join(os.path.dirname(os.path.abspath(path)), item.strip())

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 from lxml import etree
 
-from . import lowlevel, monitoring, partial_order, xpddl
+from . import keys, lowlevel, monitoring, partial_order, xpddl
 from .bridge import BridgeClient, BridgeError
 from .config import ConfigError
 from .core import (BLOCK, DEADEND, ERROR, OUTCOME_NAMES, SOLVED, Message, Msg, NodeType)
@@ -52,8 +52,9 @@ class ClientNode:
     def __init__(self, config, name):
         self.config = config
         self.name = name
+        self.key = config.mission_key()
         self.client = Client(config.get("GENERAL", "IP"), config.integer("GENERAL", "PORT"),
-                             name, self.node_type)
+                             name, self.node_type, key=self.key)
 
     def log(self, text):
         log(self.name, text)
@@ -207,10 +208,14 @@ class Execution(ClientNode):
         deadline = time.monotonic() + 60
         while True:
             try:
-                self.bridge = BridgeClient(self.host, self.port, self.name)
-                self.log("connected to the Controller at %s:%d" % (self.host, self.port))
+                self.bridge = BridgeClient(self.host, self.port, self.name, key=self.key)
+                self.log("connected to the Controller at %s:%d%s" % (
+                    self.host, self.port, " (authenticated)" if self.key else ""))
                 return self.bridge.initial
             except (OSError, BridgeError) as e:
+                if isinstance(e, BridgeError) and e.code == "auth":
+                    raise RuntimeError("the Controller at %s:%d: %s (a retry cannot mend a "
+                                       "key)" % (self.host, self.port, e.message)) from None
                 if time.monotonic() > deadline:
                     raise RuntimeError("no Controller at %s:%d: %s" % (self.host, self.port, e))
                 time.sleep(0.5)
@@ -306,7 +311,15 @@ class Monitoring:
             self.homes[execution.lower()] = cell
         self.homing = None                   # (robot, voltage, home cell name)
         self.failures = monitoring.FailureMemory(n for n, _ in grid.players)
-        self.hub = Hub(config.get("GENERAL", "IP"), config.integer("GENERAL", "PORT"), name)
+        key = config.mission_key()
+        self.hub = Hub(config.get("GENERAL", "IP"), config.integer("GENERAL", "PORT"), name,
+                       key=key, log=self.log)
+        if key is None:
+            self.log("no KEY_FILE: any process that reaches %s:%s can join the hub "
+                     "(docs/security.md)" % (config.get("GENERAL", "IP"),
+                                             config.get("GENERAL", "PORT")))
+        else:
+            self.log("hub: CURVE, mission key %s" % keys.fingerprint(key))
 
     def log(self, text):
         log(self.name, text)

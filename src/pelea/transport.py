@@ -6,14 +6,23 @@ retrying the connection until the hub is up (start-up order does not matter, als
 machines). Clients never talk to each other. Each client also sends a heartbeat every second
 from a thread of its own, so that a node that dies (or hangs) is noticed by the hub within
 ~dead_after seconds, even while it is busy planning or moving a robot.
+
+With the mission key (GENERAL.KEY_FILE), every connection is ZeroMQ CURVE (encrypted and
+authenticated): the hub's key pair and the one client key pair it admits are derived from the
+mission key, and pyzmq's ZAP authenticator (zmq.auth) refuses every other client before any
+message of it reaches the hub.
 """
+import logging
 import random
 import socket
 import threading
 import time
 
 import zmq
+import zmq.auth.thread
+from zmq.utils import monitor, z85
 
+from . import keys
 from .core import Message, Msg, NodeType
 
 # Ports for our servers are picked below Linux's ephemeral range (32768-60999), where the
@@ -43,18 +52,78 @@ class NodeDied(Exception):
     """A registered node stopped sending heartbeats."""
 
 
+def curve_keys(key):
+    """{"server_public", "server_secret", "client_public", "client_secret"} (Z85 bytes): the
+    hub's CURVE key pair and the clients' one, derived from the mission key."""
+    out = {}
+    for role in ("server", "client"):
+        secret = z85.encode(keys.derive(key, "hub curve %s" % role))
+        out[role + "_secret"], out[role + "_public"] = secret, zmq.curve_public(secret)
+    return out
+
+
+class _MissionClientsOnly:
+    """zmq.auth's credentials provider: admits the mission's client key only."""
+
+    def __init__(self, client_public):
+        self.client_public = client_public
+
+    def callback(self, domain, key):
+        return key == self.client_public
+
+
+REFUSED_EVENTS = {zmq.EVENT_HANDSHAKE_FAILED_AUTH: "its key is not the mission's",
+                  zmq.EVENT_HANDSHAKE_FAILED_PROTOCOL: "it does not speak CURVE (no key)",
+                  zmq.EVENT_HANDSHAKE_FAILED_NO_DETAIL: "the CURVE handshake failed"}
+REFUSAL_LOG_PERIOD = 10.0      # s: a refused client retries every 0.2 s; log a count instead
+
+
 class Hub:
-    def __init__(self, host, port, name="Monitoring", dead_after=DEAD_AFTER):
-        self.context = zmq.Context.instance()
+    def __init__(self, host, port, name="Monitoring", dead_after=DEAD_AFTER, key=None,
+                 log=lambda text: None):
+        self.context = zmq.Context()
         self.socket = self.context.socket(zmq.ROUTER)
         self.socket.setsockopt(zmq.LINGER, 1000)
         self.socket.setsockopt(zmq.ROUTER_HANDOVER, 1)    # a restarted node may register again
+        self.authenticator = self.monitor = None
+        self.log = log
+        self.refused = 0                                  # handshakes refused so far
+        self._refusals_logged = (0, 0.0)                  # (count, time) when last logged
+        self._last_refusal = None
+        if key is not None:
+            curve = curve_keys(key)
+            self.authenticator = zmq.auth.thread.ThreadAuthenticator(
+                self.context, log=logging.getLogger("pelea.hub.auth"))
+            self.authenticator.start()
+            self.authenticator.configure_curve_callback(
+                "*", credentials_provider=_MissionClientsOnly(curve["client_public"]))
+            self.socket.curve_secretkey = curve["server_secret"]
+            self.socket.curve_publickey = curve["server_public"]
+            self.socket.curve_server = True
+            self.monitor = self.socket.get_monitor_socket(sum(REFUSED_EVENTS))
         self.socket.bind("tcp://%s:%d" % (host, port))
         self.name = name
         self.dead_after = dead_after
         self.nodes = {}          # name -> NodeType
         self.last_seen = {}      # name -> monotonic time
         self.inbox = []
+
+    def _note_refusals(self):
+        """Count (and log, at most every REFUSAL_LOG_PERIOD) the clients CURVE refused."""
+        if self.monitor is None:
+            return
+        while self.monitor.poll(0):
+            event = monitor.recv_monitor_message(self.monitor)
+            if event["event"] in REFUSED_EVENTS:
+                self.refused += 1
+                self._last_refusal = REFUSED_EVENTS[event["event"]]
+        logged, when = self._refusals_logged
+        if self.refused > logged and (logged == 0 or
+                                      time.monotonic() - when > REFUSAL_LOG_PERIOD):
+            count = self.refused - logged
+            self.log("hub: refused %d connection%s without the mission key (last: %s)"
+                     % (count, "s" if count > 1 else "", self._last_refusal))
+            self._refusals_logged = (self.refused, time.monotonic())
 
     def _receive_raw(self, timeout):
         if not self.socket.poll(int(timeout * 1000)):
@@ -78,6 +147,7 @@ class Hub:
         return message
 
     def check_alive(self):
+        self._note_refusals()
         now = time.monotonic()
         for name, seen in self.last_seen.items():
             if name in self.nodes and now - seen > self.dead_after:
@@ -143,15 +213,22 @@ class Hub:
             self.send(name, message)
 
     def close(self):
+        if self.monitor is not None:
+            self.socket.disable_monitor()
+            self.monitor.close()
         self.socket.close()
+        if self.authenticator is not None:
+            self.authenticator.stop()
+        self.context.term()
 
 
 class Client:
-    def __init__(self, host, port, name, node_type):
+    def __init__(self, host, port, name, node_type, key=None):
         self.context = zmq.Context.instance()
         self.name = name
         self.node_type = NodeType(node_type)
         self.address = "tcp://%s:%d" % (host, port)
+        self.curve = curve_keys(key) if key is not None else None
         self.socket = self._dealer(name)
         self._stop = threading.Event()
         self._beat = threading.Thread(target=self._heartbeat, daemon=True)
@@ -162,6 +239,10 @@ class Client:
         s.setsockopt(zmq.IDENTITY, identity.encode())
         s.setsockopt(zmq.LINGER, 1000)
         s.setsockopt(zmq.RECONNECT_IVL, 200)
+        if self.curve is not None:
+            s.curve_serverkey = self.curve["server_public"]
+            s.curve_publickey = self.curve["client_public"]
+            s.curve_secretkey = self.curve["client_secret"]
         s.connect(self.address)
         return s
 

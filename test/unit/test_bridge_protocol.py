@@ -40,7 +40,8 @@ def test_half_a_frame_expires():
 
 
 @pytest.mark.parametrize("message,code,words", [
-    ({"type": "hello", "version": 2}, "version", "version 2"),
+    ({"type": "hello", "version": 2}, "bad_request", "'hello' after the handshake"),
+    ({"type": "auth", "nonce": "00"}, "bad_request", "'auth' after the handshake"),
     ({"type": "jump", "id": 1}, "unknown_type", "'jump' is not a request"),
     ({"type": "advance", "distance": 0.5, "speed": 0.2}, "bad_request", "integer 'id'"),
     ({"type": "advance", "id": 1, "distance": -0.5, "speed": 0.2}, "bad_request", "distance"),
@@ -58,8 +59,7 @@ def test_request_validation(message, code, words):
 
 
 def test_valid_requests_pass():
-    for m in ({"type": "hello", "version": 1, "client": "E"},
-              {"type": "advance", "id": 4, "distance": 0.5, "speed": 0.3},
+    for m in ({"type": "advance", "id": 4, "distance": 0.5, "speed": 0.3},
               {"type": "turn", "id": 5, "direction": "left", "speed": 0.8},
               {"type": "stand_still", "id": 6}, {"type": "finish", "id": 7}):
         assert bridge.check_request(m) is m

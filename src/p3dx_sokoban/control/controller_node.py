@@ -1,6 +1,8 @@
 """The Controller node: the bridge server of one robot (docs/bridge-protocol.md).
 
 It accepts one Execution at a time over TCP (~bridge_port, default 9000, on ~bind_address),
+and only one that proves it holds the mission key (~key_file; docs/security.md): without a
+key the Controller listens on the loopback only. It then
 enables the motors if they are off, reports the sensors, then serves advance / turn /
 stand_still / finish requests, running each move (p3dx_sokoban.control.moves) against the
 `sensors` topic and publishing the movement on `move` at ~control_rate. Where tf has map ->
@@ -23,7 +25,7 @@ import tf2_ros
 from geometry_msgs.msg import Twist
 from std_msgs.msg import String
 
-from pelea import bridge
+from pelea import bridge, keys
 from p3dx_sokoban.localization import yaw_of
 from p3dx_sokoban.control.moves import (Advance, MoveSettings, Odom, Turn, backoff, front_range,
                                         in_frame, refinement)
@@ -58,11 +60,11 @@ class SessionEnded(Exception):
 class Session:
     """One Execution's connection."""
 
-    def __init__(self, node, sock, address):
+    def __init__(self, node, sock, address, max_line=bridge.MAX_LINE):
         self.node = node
         self.sock = sock
         self.address = address
-        self.reader = bridge.LineReader()
+        self.reader = bridge.LineReader(max_line)
         self.pending = []
         self.client = None
         self.taken_over = False
@@ -90,12 +92,12 @@ class Session:
             raise bridge.BridgeError("incomplete", "half a message and then %.0f s of silence"
                                      % bridge.PARTIAL_TIMEOUT)
 
-    def next_message(self, idle_timeout):
+    def next_message(self, idle_timeout, code="idle"):
         deadline = time.monotonic() + idle_timeout
         while not self.pending:
             if time.monotonic() > deadline:
-                raise bridge.BridgeError("idle", "no message for %.0f s" % idle_timeout)
-            self.poll(0.1)
+                raise bridge.BridgeError(code, "no message for %.1f s" % idle_timeout)
+            self.poll(min(0.1, max(0.0, deadline - time.monotonic())))
         return self.pending.pop(0)
 
 
@@ -103,7 +105,10 @@ class ControllerNode:
     def __init__(self):
         p = lambda name, default: rospy.get_param("~" + name, default)
         self.port = int(p("bridge_port", 9000))
-        self.bind = p("bind_address", "0.0.0.0")
+        key_file = str(p("key_file", ""))
+        self.key = keys.load(key_file) if key_file else None
+        self.bind = bridge.listen_address(self.key is not None, str(p("bind_address", "")))
+        self.handshake_slots = threading.BoundedSemaphore(bridge.MAX_PENDING_HANDSHAKES)
         self.control_rate = float(p("control_rate", 50.0))
         self.idle_timeout = float(p("idle_timeout", 600.0))
         self.motor_timeout = float(p("motor_timeout", 5.0))
@@ -175,7 +180,12 @@ class ControllerNode:
     def serve_forever(self):
         listener = socket.create_server((self.bind, self.port), reuse_port=False)
         listener.settimeout(0.5)
-        self.state("listening on %s:%d" % (self.bind, self.port))
+        if self.key is None:
+            self.state("listening on %s:%d (no key_file: local Executions only)"
+                       % (self.bind, self.port))
+        else:
+            self.state("listening on %s:%d (mission key %s)"
+                       % (self.bind, self.port, keys.fingerprint(self.key)))
         while not rospy.is_shutdown():
             try:
                 sock, address = listener.accept()
@@ -185,15 +195,66 @@ class ControllerNode:
             threading.Thread(target=self.handle, args=(sock, address), daemon=True).start()
         listener.close()
 
+    def handshake(self, sock, address):
+        """The hello exchange (bridge.ServerHandshake) within HANDSHAKE_TIMEOUT and with short
+        lines; the Session, or None when it failed (logged with the peer's address and
+        answered with an error). A stranger's failure neither stops the robot nor touches
+        the connected Execution: nothing of it is kept."""
+        session = Session(self, sock, address, max_line=bridge.HANDSHAKE_MAX_LINE)
+        shake = bridge.ServerHandshake(self.key, self.robot)
+        deadline = time.monotonic() + bridge.HANDSHAKE_TIMEOUT
+        try:
+            while not shake.done:
+                remaining = deadline - time.monotonic()
+                if remaining <= 0:
+                    raise bridge.BridgeError("handshake_timeout", "no verified hello within "
+                                             "%.0f s" % bridge.HANDSHAKE_TIMEOUT)
+                session.send(shake.receive(session.next_message(remaining,
+                                                                "handshake_timeout")))
+        except bridge.BridgeError as e:
+            rospy.logwarn("bridge %s: refused %s:%d (client %r): %s"
+                          % (self.robot, address[0], address[1], shake.client, e))
+            try:
+                session.send({"type": "error", "code": e.code, "message": e.message})
+            except SessionEnded:
+                pass
+            with self.lock:
+                idle = self.session is None
+            if idle:
+                self.state("error %s" % e.code)
+            return None
+        except SessionEnded as e:
+            rospy.logwarn("bridge %s: %s:%d left during the handshake: %s"
+                          % (self.robot, address[0], address[1], e))
+            return None
+        session.client = shake.client
+        session.reader.max_line = bridge.MAX_LINE
+        return session
+
     def handle(self, sock, address):
-        session = Session(self, sock, address)
+        try:
+            if not self.handshake_slots.acquire(blocking=False):
+                rospy.logwarn("bridge %s: %d handshakes pending: closed the connection from "
+                              "%s:%d" % (self.robot, bridge.MAX_PENDING_HANDSHAKES, *address[:2]))
+                return
+            try:
+                session = self.handshake(sock, address)
+            finally:
+                self.handshake_slots.release()
+            if session is not None:
+                self.run_session(session)
+        finally:
+            try:
+                sock.close()
+            except OSError:
+                pass
+
+    def run_session(self, session):
+        """An authenticated Execution: take the robot (or take over its own earlier
+        connection), report, serve."""
+        address = session.address
         failed = False
         try:
-            hello = bridge.check_request(session.next_message(self.idle_timeout))
-            if hello["type"] != "hello":
-                raise bridge.BridgeError("no_hello", "the first message must be a hello, got "
-                                         "'%s'" % hello["type"])
-            session.client = hello.get("client", "")
             with self.lock:
                 current = self.session
                 if current is not None and current.client != session.client:
@@ -207,33 +268,31 @@ class ControllerNode:
                     except OSError:
                         pass
                 self.session = session
-            session.send({"type": "hello", "version": bridge.VERSION,
-                          "server": "p3dx_sokoban controller", "robot": self.robot})
             self.state("connected %s from %s:%d" % (session.client, address[0], address[1]))
             session.send(self.start_report())
             self.serve(session)
         except bridge.BridgeError as e:
-            self.stop_robot()
-            rospy.logwarn("bridge %s: %s from %s: stopping the robot and closing" %
-                          (self.robot, e, address[0]))
+            with self.lock:
+                mine = self.session is session
+            if mine:
+                self.stop_robot()
+            rospy.logwarn("bridge %s: %s from %s: %sclosing" % (
+                self.robot, e, address[0], "stopping the robot and " if mine else ""))
             try:
                 session.send({"type": "error", "code": e.code, "message": e.message})
             except SessionEnded:
                 pass
             failed = True
-            self.state("error %s" % e.code)
+            if mine:
+                self.state("error %s" % e.code)
         except SessionEnded as e:
             self.stop_robot()
             rospy.logwarn("bridge %s: %s: robot stopped" % (self.robot, e))
         finally:
-            try:
-                sock.close()
-            except OSError:
-                pass
             with self.lock:
                 if self.session is session:
                     self.session = None
-            if session.client is not None and not session.taken_over and not failed:
+            if not session.taken_over and not failed:
                 self.state("closed")
 
     def start_report(self):
@@ -262,8 +321,6 @@ class ControllerNode:
         while not rospy.is_shutdown():
             request = bridge.check_request(session.next_message(self.idle_timeout))
             kind = request["type"]
-            if kind == "hello":
-                raise bridge.BridgeError("bad_request", "a second hello")
             if kind in ("stand_still", "finish"):
                 self.stop_robot()
                 session.send(self.report(request["id"], self.fresh_sensors(wait=1.0), None))
@@ -333,4 +390,9 @@ class ControllerNode:
 
 def main():
     rospy.init_node("controller")
-    ControllerNode().serve_forever()
+    try:
+        node = ControllerNode()
+    except ValueError as e:            # keys.KeyFileError too
+        rospy.logfatal("controller: %s" % e)
+        raise SystemExit(2)
+    node.serve_forever()
