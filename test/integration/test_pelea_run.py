@@ -20,8 +20,9 @@ def terms(values):
 
 
 def write_config(tmp_path, problem, players, extra=None, planner="lama-first", network=None,
-                 monitoring=None):
-    """extra: {player: {term: value}} for Execution blocks; monitoring: terms for M1's."""
+                 monitoring=None, general=None):
+    """extra: {player: {term: value}} for Execution blocks; monitoring: terms for M1's;
+    general: more GENERAL terms."""
     port = free_port()
     extra = extra or {}
     network = network or "1,%d,0,0,1,1,1,0" % len(players)
@@ -41,9 +42,9 @@ def write_config(tmp_path, problem, players, extra=None, planner="lama-first", n
     text = ('<configuration>\n  <term name="IP" value="127.0.0.1"/>\n  <term name="PORT" '
             'value="%d"/>\n  <term name="DOMAIN" value="%s"/>\n  <term name="PROBLEM" '
             'value="%s"/>\n  <term name="TEMP_DIR" value="%s"/>\n  <term name="OUTPUT_DIR" '
-            'value="%s"/>\n  %s\n</configuration>\n'
+            'value="%s"/>\n  %s\n  %s\n</configuration>\n'
             % (port, os.path.join(DOMAINS, _domain_of(problem_path)), problem_path,
-               tmp_path / "tmp", tmp_path / "out", "\n  ".join(blocks)))
+               tmp_path / "tmp", tmp_path / "out", terms(general or {}), "\n  ".join(blocks)))
     path = tmp_path / "configuration.xml"
     path.write_text(text)
     return str(path)
@@ -83,6 +84,48 @@ def test_a_full_run_reaches_the_goals(tmp_path, problem, players):
     for name in players + ["DS1", "LLP", "L2H"]:
         assert "[%s] START" % name in out and "[%s] STOP" % name in out
     assert re.search(r"low level: .*player-01 advance.*player-02 advance", out)   # push-big
+
+
+def test_with_the_mission_key_strangers_cannot_join_and_the_run_is_undisturbed(tmp_path):
+    import zmq
+    from pelea import keys
+    from pelea.config import load
+    from pelea.core import Msg, NodeType
+    from pelea.transport import Client
+    key_file = str(tmp_path / keys.FILE_NAME)
+    keys.create(key_file)
+    config = write_config(tmp_path, "experiment-2.pddl", ["PLAYER-01", "PLAYER-02"],
+                          general={"KEY_FILE": key_file})
+    hub = load(config)
+    address = (hub.get("GENERAL", "IP"), hub.integer("GENERAL", "PORT"))
+    proc = launch(config)
+    # strangers that know the address, as an Execution of the run and as a node of its own:
+    # one without a key, one with another key; they register and offer a plan, again and again
+    strangers = [Client(*address, "PLAYER-01", NodeType.EXECUTION),
+                 Client(*address, "DS9", NodeType.DECISION_SUPPORT, key=os.urandom(32))]
+    lines = []
+    try:
+        for line in proc.stdout:
+            lines.append(line)
+            for stranger in strangers:
+                for kind, content in ((Msg.REGISTER, None), (Msg.GETPLANINFO_RES, "<plan/>")):
+                    try:                 # never connected: its queue fills, and then it waits
+                        stranger.socket.send_multipart(
+                            stranger.message(kind, content).encode(), zmq.NOBLOCK)
+                    except zmq.Again:
+                        pass
+        proc.wait(60)
+    finally:
+        for stranger in strangers:
+            stranger.close()
+    out = "".join(lines)
+    assert proc.returncode == 0, out[-3000:]
+    assert "[M1] hub: CURVE, mission key %s" % keys.fingerprint(keys.load(key_file)) in out
+    assert re.search(r"\[M1\] hub: refused \d+ connections? without the mission key", out)
+    assert "DS9" not in out and "[M1] result: SOLVED" in out
+    r = results(tmp_path)
+    assert r["RESULT"] == "1" and r["REPLANING"] == "0"
+    assert keys.load(key_file).hex() not in out                 # never printed
 
 
 def test_an_injected_mismatch_triggers_a_replan_and_the_goals_are_still_reached(tmp_path):

@@ -25,14 +25,15 @@ def stack(launch, tmp_path, world_file, listen):
     return start_stack(launch, tmp_path, world_file(OPEN), listen)
 
 
-def start_stack(launch, tmp_path, problem, listen, sim_args=()):
-    """Simulator on problem's floor and one whole robot stack; returns its topics, its
-    bridge port and the robot stack's launch."""
+def start_stack(launch, tmp_path, problem, listen, sim_args=(), stack_args=()):
+    """Simulator on problem's floor and one whole robot stack (robot.launch with stack_args
+    too); returns its topics, its bridge port and the robot stack's launch."""
     from p3dx_sokoban.msg import GroundTruth
     port = free_port()
     launch("simulator.launch", "problem:=" + problem, "pty_dir:=%s/pty" % tmp_path, *sim_args)
     stack_launch = launch("robot.launch", "robot:=player_01",
-                          "port:=%s/pty/player_01" % tmp_path, "bridge_port:=%d" % port)
+                          "port:=%s/pty/player_01" % tmp_path, "bridge_port:=%d" % port,
+                          *stack_args)
     topics = {"truth": listen("/sim/ground_truth", GroundTruth),
               "truth_odom": listen("/player_01/ground_truth", Odometry),
               "state": listen("/player_01/bridge_state", String)}

@@ -5,11 +5,12 @@ stack and robot 2's Execution, configured with A's address. Experiment 2 (the bi
 solved in the simulator's ground truth, both joint pushes starting the two robots together."""
 import os
 import re
+import sys
 
 import pytest
 
 from support import DOMAINS
-from p3dx_sokoban.two_hosts import BRIDGE_2, Host, namespaces, run_two_robots
+from p3dx_sokoban.two_hosts import A_IP, BRIDGE_2, HUB_PORT, Host, namespaces, run_two_robots
 
 
 @pytest.fixture
@@ -23,8 +24,22 @@ def hosts(tmp_path):
             a.stop()
 
 
+STRANGER = """
+import time
+from pelea.core import Msg, NodeType
+from pelea.transport import Client
+stranger = Client("%s", %d, "PLAYER-02", NodeType.EXECUTION)     # no key
+for _ in range(300):
+    stranger.register()
+    time.sleep(0.2)
+stranger.close()
+"""
+
+
 def test_robot_2_on_a_second_host(hosts, tmp_path):
     a, b = hosts
+    # a process on host B without the mission key tries to join A's hub as robot 2's Execution
+    b.start("stranger", sys.executable, "-c", STRANGER % (A_IP, HUB_PORT))
     run = run_two_robots(a, b, os.path.join(DOMAINS, "experiment-2.pddl"),
                          os.path.join(DOMAINS, "sokoban-twoplayer.pddl"), tmp_path,
                          parallel=True)
@@ -33,7 +48,13 @@ def test_robot_2_on_a_second_host(hosts, tmp_path):
     assert "[M1] registered PLAYER-02 (EXECUTION)" in main.stdout
     assert "[M1] result: SOLVED" in main.stdout
     remote_log = run["remote"]
-    assert "[PLAYER-02] connected to the Controller at 127.0.0.1:%d" % BRIDGE_2 in remote_log
+    assert ("[PLAYER-02] connected to the Controller at 127.0.0.1:%d (authenticated)" % BRIDGE_2
+            in remote_log)
+    # the hub spoke CURVE over the veth link and admitted only the mission's nodes
+    assert "[M1] hub: CURVE, mission key" in main.stdout
+    assert re.search(r"\[M1\] hub: refused \d+ connections? without the mission key",
+                     main.stdout)
+    assert main.stdout.count("[M1] registered PLAYER-02") == 1
     assert "[PLAYER-02] STOP" in remote_log and "player-02 advance" in remote_log
     big = re.search(r'name: "big-01"\n(?:.*\n)*?\s+columns: \[(.*)\]\n\s+rows: \[(.*)\]',
                     run["truth"])
