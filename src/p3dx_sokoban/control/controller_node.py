@@ -181,7 +181,8 @@ class ControllerNode:
         listener = socket.create_server((self.bind, self.port), reuse_port=False)
         listener.settimeout(0.5)
         if self.key is None:
-            self.state("listening on %s:%d (no key_file: local Executions only)"
+            self.state("listening on %s:%d (no key_file: local Executions only; for remote "
+                       "ones give key_file:=FILE, made by pelea-keys init DIR)"
                        % (self.bind, self.port))
         else:
             self.state("listening on %s:%d (mission key %s)"
