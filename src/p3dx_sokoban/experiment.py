@@ -33,7 +33,8 @@ from pelea.pddl.reader import load_problem_and_domain
 from pelea.transport import free_port
 from pelea.sokoban import GridError, SokobanGrid, cell_centre, location_name, parse_location
 from p3dx_sokoban.names import ros_name
-from p3dx_sokoban.localization import yaw_of
+from p3dx_sokoban import run_plots
+from p3dx_sokoban.localization import compose, inverse, yaw_of
 from p3dx_sokoban.sim.profiles import DEFAULT_PROFILE, PROFILES, profile as sim_profile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -125,6 +126,18 @@ def launch_file(problem_file, domain_file, players, bridge_ports, pty_dir, rviz=
 """.format(problem=problem_file, domain=domain_file, pty=pty_dir, sim=sim_params,
            robots=robots, rviz="true" if rviz else "false",
            localized=" ".join(ros_name(p) for p in players) if localize else "")
+
+
+def write_pictures(work, problem, grid, tracks, events):
+    """trajectories.png and timeline.png in the work folder, and events.json (Monitoring's
+    lines with their times, from which p3dx-report can draw the timeline again)."""
+    with open(os.path.join(work, "events.json"), "w") as f:
+        json.dump(events, f)
+    trajectories = run_plots.plot_trajectories(os.path.join(work, "trajectories.png"), grid,
+                                               cell_centre, tracks, problem.name)
+    timeline = run_plots.plot_timeline(os.path.join(work, "timeline.png"),
+                                       run_plots.timeline(events), problem.name)
+    return [trajectories.path, timeline]
 
 
 def died_process(line):
@@ -548,20 +561,37 @@ def _run(args, problem, grid, players, work, config_path, env, watch, pelea, tim
     states = {}
     lock = threading.Lock()
 
+    tracks = run_plots.Tracks()
+    odom_origin = {}                 # robot -> map pose of its odometry's origin
+
     def on_truth(msg):
         with lock:
             for o in list(msg.robots) + list(msg.boxes):
                 truth[o.name] = list(zip(o.columns, o.rows))
                 poses[o.name] = (o.pose.x, o.pose.y)
+            for o in msg.robots:
+                true_pose, odometry = (o.pose.x, o.pose.y, o.pose.theta), (
+                    o.odometry.x, o.odometry.y, o.odometry.theta)
+                origin = odom_origin.setdefault(o.name, compose(true_pose, inverse(odometry)))
+                tracks.add_robot(o.name, "truth", o.pose.x, o.pose.y)
+                tracks.add_robot(o.name, "odometry", *compose(origin, odometry)[:2])
+            for o in msg.boxes:
+                tracks.add_box(o.name, o.kind, o.pose.x, o.pose.y)
 
     rospy.Subscriber("/sim/ground_truth", GroundTruth, on_truth)
     pose_errors = PoseErrors()
+
+    def on_estimate(player, msg):
+        pose_errors.add_estimate(player, *_stamped_pose(msg.header, msg.pose.pose))
+        with lock:
+            tracks.add_robot(player, "estimate", msg.pose.pose.position.x,
+                             msg.pose.pose.position.y)
+
     for p in players:
         rospy.Subscriber("/%s/ground_truth" % ros_name(p), Odometry, lambda m, p=p: (
             pose_errors.add_truth(p, *_stamped_pose(m.header, m.pose.pose))))
         rospy.Subscriber("/%s/map_pose" % ros_name(p), PoseWithCovarianceStamped,
-                         lambda m, p=p: pose_errors.add_estimate(
-                             p, *_stamped_pose(m.header, m.pose.pose)))
+                         lambda m, p=p: on_estimate(p, m))
     joint_pushes = []
     rospy.Subscriber("/sim/joint_pushes", JointPush, lambda m: joint_pushes.append(
         {"box": m.box, "robots": list(m.robots), "start_skew": m.start_skew}))
@@ -584,8 +614,10 @@ def _run(args, problem, grid, players, work, config_path, env, watch, pelea, tim
         _kill_group(pelea[0], signal.SIGTERM, 3)
     summary_lines = []
     battery_stop = None
+    events = []                      # (seconds since the start, line): for the timeline
     with open(os.path.join(work, "pelea.log"), "w") as log:
         for line in pelea[0].stdout:
+            events.append((round(time.monotonic() - started, 3), line.rstrip("\n")))
             sys.stdout.write(line)
             sys.stdout.flush()
             log.write(line)
@@ -628,6 +660,10 @@ def _run(args, problem, grid, players, work, config_path, env, watch, pelea, tim
                   robot, 1000 * e["mean_m"], 1000 * e["max_m"], math.degrees(e["mean_rad"]),
                   math.degrees(e["max_rad"]), e["samples"]))
     print("  bridges: %s" % ", ".join("%s %s" % (p, states.get(p)) for p in players))
+    with lock:
+        track_data = tracks.as_dict()
+    pictures = write_pictures(work, problem, grid, track_data, events)
+    print("  pictures: %s" % ", ".join(pictures))
     print("  wall time %.1f s; results %s" % (time.monotonic() - started,
                                              ", ".join(results) or "none"))
     reason = None
@@ -647,6 +683,7 @@ def _run(args, problem, grid, players, work, config_path, env, watch, pelea, tim
         reason = "not every Controller closed its socket (RF-016): %s" % states
     summary = {"problem": problem.name, "pelea": summary_lines, "joint_pushes": joint_pushes,
                "battery_stop": battery_stop, "results": results, "localization": localization,
+               "pictures": pictures,
                "objects": [{"kind": k, "name": n, "cells": c, "ok": g, "position_error": e}
                            for k, n, c, _, g, e in rows]}
     return summary, battery_stop, reason
