@@ -31,6 +31,8 @@
   <exec_depend>python3-zmq</exec_depend>
   <exec_depend>rosbag</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-rospkg</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
   <!-- not in rosdep: the Fast Downward planner (PyPI up-fast-downward), which tools/setup.sh
        installs into the venv; only the planning side (Decision Support) needs it -->
 

@@ -67,20 +67,19 @@ def stop_launches(launches):
         p.wait(30)
 
 
-def run_experiment(problem, *options):
+def run_experiment(problem, *options, record=True):
     """p3dx-experiment PROBLEM OPTIONS... -> (its JSON summary or None, the results record's
-    fields {tag: text} or {}, its exit code)."""
+    fields {tag: text} or {}, its exit code). Recorded (--record) unless record is False:
+    each benchmark run leaves its bag and pictures in its work folder."""
     import json
-    from lxml import etree
+    from pelea.monitoring import read_results
     summary = os.path.join(tempfile.mkdtemp(prefix="bench-run-"), "summary.json")
-    run = subprocess.run(["p3dx-experiment", problem, "--summary", summary] + list(options),
+    run = subprocess.run(["p3dx-experiment", problem, "--summary", summary] + list(options)
+                         + (["--record"] if record else []),
                          stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
     if not os.path.exists(summary):
         return None, {}, run.returncode
     with open(summary) as f:
         s = json.load(f)
-    record = {}
-    if s["results"]:
-        e = etree.parse(s["results"][0]).getroot().find("EXPERIMENT")
-        record = {child.tag: child.text for child in e}
+    record = read_results(s["results"][0]) if s["results"] else {}
     return s, record, run.returncode

@@ -1,5 +1,6 @@
-<!-- rviz on a Sokoban problem: map_frames puts the floor on /map and each robot's odom frame
-     at its start cell; rviz shows every robot's odometry and the simulator's ground truth.
+<!-- rviz on a Sokoban problem: map_frames puts the floor on /map (and a legend on
+     /map_legend) and each robot's odom frame at its start cell; rviz shows every robot's
+     odometry and the simulator's ground truth, each robot and box labelled.
        roslaunch p3dx_sokoban rviz.launch problem:=$(rospack find p3dx_sokoban)/domains/experiment-2.pddl -->
 <launch>
   <arg name="problem" default="$(find p3dx_sokoban)/domains/experiment-2.pddl"/>
@@ -17,6 +18,8 @@
     <param name="domain" value="$(arg domain)"/>
     <param name="localized" value="$(arg localized)"/>
   </node>
-  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
-        args="-d $(find p3dx_sokoban)/rviz/p3dx_sokoban.rviz"/>
+  <!-- rviz with the package's view (rviz/p3dx_sokoban.rviz) fitted to the problem: only its
+       robots' displays, the camera on its map -->
+  <node if="$(arg rviz)" pkg="p3dx_sokoban" type="rviz_view" name="rviz"
+        args="--problem=$(arg problem) --domain=$(arg domain)"/>
 </launch>

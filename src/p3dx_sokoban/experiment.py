@@ -33,7 +33,7 @@ from pelea.pddl.reader import load_problem_and_domain
 from pelea.transport import free_port
 from pelea.sokoban import GridError, SokobanGrid, cell_centre, location_name, parse_location
 from p3dx_sokoban.names import ros_name
-from p3dx_sokoban import run_plots
+from p3dx_sokoban import recording, run_plots
 from p3dx_sokoban.localization import compose, inverse, yaw_of
 from p3dx_sokoban.sim.profiles import DEFAULT_PROFILE, PROFILES, profile as sim_profile
 
@@ -129,10 +129,13 @@ def launch_file(problem_file, domain_file, players, bridge_ports, pty_dir, rviz=
 
 
 def write_pictures(work, problem, grid, tracks, events):
-    """trajectories.png and timeline.png in the work folder, and events.json (Monitoring's
-    lines with their times, from which p3dx-report can draw the timeline again)."""
+    """trajectories.png and timeline.png in the work folder, with what they are drawn from:
+    tracks.json (the paths, map frame) and events.json (Monitoring's lines with their
+    times)."""
     with open(os.path.join(work, "events.json"), "w") as f:
         json.dump(events, f)
+    with open(os.path.join(work, "tracks.json"), "w") as f:
+        json.dump(tracks, f)
     trajectories = run_plots.plot_trajectories(os.path.join(work, "trajectories.png"), grid,
                                                cell_centre, tracks, problem.name)
     timeline = run_plots.plot_timeline(os.path.join(work, "timeline.png"),
@@ -317,6 +320,9 @@ def main(argv=None):
     parser.add_argument("--no-localize", action="store_true",
                         help="run the robots on odometry alone (no localizer on the map)")
     parser.add_argument("--summary", help="also write the summary as JSON to this file")
+    parser.add_argument("--record", action="store_true",
+                        help="a bag of the run in its work folder (run.bag; p3dx-replay plays "
+                        "it back)")
     parser.add_argument("--parallel", action="store_true",
                         help="run non-conflicting actions of different robots at once")
     parser.add_argument("--battery-min", type=float, default=11.0, metavar="V",
@@ -368,6 +374,7 @@ def main(argv=None):
     signal.signal(signal.SIGTERM, _interrupt)
     env, own_master = _ros_environment(work)
     pelea = []                                  # the PELEA launcher, once started
+    recorder = []                               # rosbag record, once started (--record)
 
     def stop_pelea():
         for proc in pelea:
@@ -386,7 +393,7 @@ def main(argv=None):
     reason, battery_stop, summary = None, None, None
     try:
         summary, battery_stop, reason = _run(args, problem, grid, players, work, config_path,
-                                             env, watch, pelea, timed_out, started)
+                                             env, watch, pelea, timed_out, started, recorder)
     except KeyboardInterrupt:
         reason = "interrupted"
         print("[experiment] interrupted: stopping PELEA and the ROS side", flush=True)
@@ -400,14 +407,17 @@ def main(argv=None):
     finally:
         timer.cancel()
         stop_pelea()
+        for proc in recorder:
+            recording.stop(proc)
         watch.stopping = True
         # a ROS side that already lost a node is not waited for long
         _kill_group(roslaunch, signal.SIGINT, 3 if watch.died else 30)
         if not own_master:
             _clear_run_parameters(env["ROS_MASTER_URI"], players)
     wall = time.monotonic() - started
-    if args.summary:
-        with open(args.summary, "w") as f:
+    # the summary as JSON: always in the work folder (p3dx-report reads it), and where asked
+    for path in filter(None, (os.path.join(work, "summary.json"), args.summary)):
+        with open(path, "w") as f:
             json.dump(dict(summary or {"problem": problem.name, "pelea": [], "results": [],
                                        "objects": [], "battery_stop": None},
                            solved=reason is None, reason=reason, wall_seconds=wall,
@@ -541,7 +551,7 @@ def _check_ros_side(watch):
 
 
 def _run(args, problem, grid, players, work, config_path, env, watch, pelea, timed_out,
-         started):
+         started, recorder):
     """The run itself, once roslaunch is started: returns (summary dict, battery stop, reason
     or None). Raises RosSideDied when a ROS node died."""
     import rosgraph
@@ -557,6 +567,8 @@ def _run(args, problem, grid, players, work, config_path, env, watch, pelea, tim
             raise RosSideDied("the ROS master did not start (see %s/ros.log)" % work)
         time.sleep(0.2)
     rospy.init_node("experiment", anonymous=True, disable_signals=True)
+    if args.record:
+        recorder.append(recording.start(work, players, env))
     truth, poses = {}, {}
     states = {}
     lock = threading.Lock()
@@ -664,6 +676,13 @@ def _run(args, problem, grid, players, work, config_path, env, watch, pelea, tim
         track_data = tracks.as_dict()
     pictures = write_pictures(work, problem, grid, track_data, events)
     print("  pictures: %s" % ", ".join(pictures))
+    bag = None
+    if recorder:
+        recording.stop(recorder.pop())
+        bag = os.path.join(work, recording.BAG)
+        print("  bag: %s (%s; play it back: p3dx-replay %s)" % (
+            bag, "%.1f MB" % (os.path.getsize(bag) / 1e6) if os.path.exists(bag)
+            else "NOT WRITTEN, see rosbag.log", work))
     print("  wall time %.1f s; results %s" % (time.monotonic() - started,
                                              ", ".join(results) or "none"))
     reason = None
@@ -683,7 +702,7 @@ def _run(args, problem, grid, players, work, config_path, env, watch, pelea, tim
         reason = "not every Controller closed its socket (RF-016): %s" % states
     summary = {"problem": problem.name, "pelea": summary_lines, "joint_pushes": joint_pushes,
                "battery_stop": battery_stop, "results": results, "localization": localization,
-               "pictures": pictures,
+               "pictures": pictures, "bag": bag,
                "objects": [{"kind": k, "name": n, "cells": c, "ok": g, "position_error": e}
                            for k, n, c, _, g, e in rows]}
     return summary, battery_stop, reason

@@ -1,6 +1,7 @@
 """map_frames node: the problem's floor on /map (nav_msgs/OccupancyGrid, latched) and a static
 tf map -> ROBOT/odom at each robot's start cell, so rviz shows every robot's odometry in one
-frame. Works the same with the simulator and with real robots (~problem: the PDDL problem).
+frame, and the view's legend on /map_legend (latched text markers). Works the same with the
+simulator and with real robots (~problem: the PDDL problem).
 Robots listed in ~localized (their localizer publishes map -> ROBOT/odom) get no static one."""
 import math
 
@@ -9,9 +10,24 @@ import tf2_ros
 from geometry_msgs.msg import TransformStamped
 from nav_msgs.msg import OccupancyGrid
 
-from p3dx_sokoban.map_view import occupancy, odom_origins
+from visualization_msgs.msg import Marker, MarkerArray
+
+from p3dx_sokoban.map_view import legend_lines, occupancy, odom_origins
 from p3dx_sokoban.names import ros_name
 from p3dx_sokoban.sim.build import load_grid
+
+
+def legend_markers(grid, size, stamp):
+    """The legend (map_view.LEGEND) as text markers right of the map."""
+    out = MarkerArray()
+    for i, (x, y, text) in enumerate(legend_lines(grid, size)):
+        m = Marker(type=Marker.TEXT_VIEW_FACING, action=Marker.ADD, ns="legend", id=i, text=text)
+        m.header.stamp, m.header.frame_id = stamp, "map"
+        m.pose.position.x, m.pose.position.y, m.pose.orientation.w = x, y, 1.0
+        m.scale.z = 0.16
+        m.color.r = m.color.g = m.color.b = m.color.a = 1.0
+        out.markers.append(m)
+    return out
 
 
 def main():
@@ -33,6 +49,8 @@ def main():
     msg.data = data
     pub = rospy.Publisher("/map", OccupancyGrid, queue_size=1, latch=True)
     pub.publish(msg)
+    legend_pub = rospy.Publisher("/map_legend", MarkerArray, queue_size=1, latch=True)
+    legend_pub.publish(legend_markers(grid, size, stamp))
     localized = {ros_name(n) for n in str(rospy.get_param("~localized", "")).replace(",", " ").split()}
     transforms = []
     for name, (x, y, yaw) in odom_origins(grid, size).items():

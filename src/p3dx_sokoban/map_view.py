@@ -1,6 +1,8 @@
-"""The map for rviz, pure: the Sokoban floor as an occupancy grid, and where each robot's odom
-frame sits in the map frame (its start cell's centre, facing +x, as LowToHigh assumes)."""
+"""The map for rviz, pure: the Sokoban floor as an occupancy grid, where each robot's odom
+frame sits in the map frame (its start cell's centre, facing +x, as LowToHigh assumes), the
+legend, and the rviz configuration that fits one run."""
 from pelea.sokoban import cell_centre
+from p3dx_sokoban.names import ros_name
 
 WALL, FLOOR, GOAL = 100, 0, 30       # occupancy values (rviz shows goals light grey)
 
@@ -28,3 +30,40 @@ def occupancy(grid, size=0.5):
 def odom_origins(grid, size=0.5):
     """{player: (x, y, yaw)} of each robot's odom frame in the map frame."""
     return {name: cell_centre(cell, size) + (0.0,) for name, cell in grid.players}
+
+
+# What the colours of the view mean (map_frames publishes it beside the map, /map_legend).
+LEGEND = ("robot: red cylinder (true pose), axes: odometry / estimate",
+          "stone, big box: orange cube; green when on its goal",
+          "goal cell: light grey floor; wall: black")
+
+
+def legend_lines(grid, size=0.5):
+    """[(x, y, text)] of the legend, right of the map, top down."""
+    x = grid.columns * size + 0.3
+    return [(x, -i * 0.35, text) for i, text in enumerate(LEGEND)]
+
+
+def view_config(base, players, grid, size=0.5, window=(1000, 700)):
+    """The rviz configuration of one run (a dict, rviz's YAML), from the package's: only the
+    displays of the run's robots (a display named after a robot the run does not have is
+    left out), and the top-down camera centred on the map, scaled so that the map and its
+    legend fill a window of about window pixels."""
+    from copy import deepcopy
+    config = deepcopy(base)
+    robots = {ros_name(p) for p in players}
+    manager = config["Visualization Manager"]
+    manager["Displays"] = [d for d in manager["Displays"]
+                           if not (_robot_of(d.get("Name", "")) - robots)]
+    width_m = grid.columns * size + 3.0           # the map, and the legend to its right
+    height_m = grid.rows * size + 0.5
+    view = manager["Views"]["Current"]
+    view["X"] = (grid.columns * size + 3.0) / 2 - size / 2
+    view["Y"] = -(grid.rows - 1) * size / 2
+    view["Scale"] = round(min(window[0] / width_m, window[1] / height_m), 1)
+    return config
+
+
+def _robot_of(display_name):
+    """The robots (ROS names) a display's name is about: 'player_01 odometry' -> {player_01}."""
+    return {w for w in display_name.replace("/", " ").split() if w.startswith("player_")}

@@ -104,6 +104,15 @@ def _figure(width_in, height_in):
 
 
 ROBOT_COLOURS = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown"]
+WAIT_GREY = 0.93                 # a lane's background: the robot waits
+BAR_ALPHA = 0.55                 # an action's bar, over the lane
+
+
+def bar_rgb(colour):
+    """The RGB an action's bar of this colour has in timeline.png (over the lane's grey)."""
+    import matplotlib.colors
+    return tuple(BAR_ALPHA * c + (1 - BAR_ALPHA) * WAIT_GREY
+                 for c in matplotlib.colors.to_rgb(colour))
 BOX_COLOUR = {"stone": "saddlebrown", "big": "dimgray"}
 
 
@@ -189,14 +198,14 @@ def plot_timeline(path, line, title="", bound=None):
     lanes = {r: i for i, r in enumerate(robots)}
     end = (line.end or max((a.end or a.start for a in line.actions), default=t0)) - t0
     for i, r in enumerate(robots):
-        ax.broken_barh([(0, end)], (i - 0.4, 0.8), facecolors="0.93")      # waiting
+        ax.broken_barh([(0, end)], (i - 0.4, 0.8), facecolors=str(WAIT_GREY))    # waiting
     for a in line.actions:
         stop = (a.end if a.end is not None else a.start) - t0
         for r in a.robots:
             i = lanes[r]
             colour = ROBOT_COLOURS[i % len(ROBOT_COLOURS)]
             ax.broken_barh([(a.start - t0, max(stop - (a.start - t0), 0.05))], (i - 0.3, 0.6),
-                           facecolors=colour, alpha=0.55,
+                           facecolors=colour, alpha=BAR_ALPHA,
                            edgecolors="red" if a.ok is False else colour,
                            linewidth=2 if a.ok is False else 0.5)
             ax.text((a.start - t0 + stop) / 2, i + 0.05, "%d %s" % (a.index, _short(a.text)),

@@ -92,6 +92,12 @@ class RunRecord:
         return etree.tostring(root, pretty_print=True, xml_declaration=True, encoding="UTF-8")
 
 
+def read_results(path):
+    """{tag: text} of a results file's experiment (RunRecord.to_xml)."""
+    e = etree.parse(str(path)).getroot().find("EXPERIMENT")
+    return {child.tag: child.text for child in e if isinstance(child.tag, str)}
+
+
 # --- failed actions: never a third time the same way -----------------------------------------
 
 @dataclass

@@ -1,5 +1,6 @@
-"""rviz with the package's config, under Xvfb: it loads and subscribes to every robot's
-odometry, the ground truth and the map; map_frames places each odom frame at its start cell."""
+"""rviz with the package's view fitted to the problem, under Xvfb: it loads and subscribes to
+the run's robots' odometry (and no other robot's), the ground truth, the map and its legend;
+map_frames places each odom frame at its start cell and publishes the legend."""
 import os
 import subprocess
 
@@ -39,8 +40,10 @@ def test_rviz_view_of_every_robot(ros_node, launch, display):
     problem = os.path.join(DOMAINS, "experiment-2.pddl")
     launch("rviz.launch", "problem:=" + problem)
     expected = {"/player_01/pose", "/player_02/pose", "/player_01/ground_truth",
-                "/player_02/ground_truth", "/sim/markers", "/map"}
+                "/player_02/ground_truth", "/sim/markers", "/map", "/map_legend"}
     wait_until(lambda: expected <= subscriptions("/rviz"), 60, "rviz's subscriptions")
+    # the view fits the run: experiment 2 has two robots, so nothing of a third
+    assert not any(t.startswith("/player_03") for t in subscriptions("/rviz"))
     buffer = tf2_ros.Buffer()
     tf2_ros.TransformListener(buffer)
     t = buffer.lookup_transform("map", "player_02/odom", ros_node.Time(0), ros_node.Duration(10))

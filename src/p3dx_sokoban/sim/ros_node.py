@@ -106,7 +106,8 @@ def joint_push_message(push):
 
 
 def markers_message(world, stamp):
-    """Robots (cylinders) and boxes (cubes; green when on their goal) for rviz."""
+    """Robots (cylinders) and boxes (cubes; green when on their goal) for rviz, each labelled
+    with its name (a text marker above it)."""
     out = MarkerArray()
     cells = world.box_cells()
     items = [(n, "robot", r.x, r.y, r.th) for n, r in world.robots.items()]
@@ -132,6 +133,14 @@ def markers_message(world, stamp):
             m.color.r, m.color.g, m.color.b = (0.1, 0.7, 0.1) if on_goal else (0.7, 0.5, 0.1)
         m.color.a = 0.9
         out.markers.append(m)
+        label = Marker(type=Marker.TEXT_VIEW_FACING, action=Marker.ADD, ns="labels", id=i,
+                       text=name)
+        label.header = m.header
+        label.pose.position.x, label.pose.position.y = x, y
+        label.pose.position.z, label.pose.orientation.w = 0.55, 1.0
+        label.scale.z = 0.15
+        label.color.r = label.color.g = label.color.b = label.color.a = 1.0
+        out.markers.append(label)
     return out
 
 

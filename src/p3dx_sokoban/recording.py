@@ -1,0 +1,96 @@
+"""A bag of a run, and playing it back (docs/experiments.md, "Looking at a run afterwards").
+
+`p3dx-experiment --record` runs `rosbag record` beside the run: every robot's pose (odometry),
+its true pose, its localised pose, its sensors, cmd_vel and Motion's move, its bridge state,
+the simulator's ground truth and markers, the joint pushes, the map and tf. The bag is the
+work folder's run.bag.
+
+    p3dx-replay WORKDIR [--rate 2] [--no-rviz]
+
+plays it back on the ROS master of ROS_MASTER_URI (roslaunch starts one if none runs), with
+simulated time from the bag (/clock, use_sim_time) and the rviz view; the launch ends when
+the bag does.
+"""
+import argparse
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+from xml.sax.saxutils import quoteattr
+
+from pelea.config import ConfigError, load
+from p3dx_sokoban.names import ros_name
+
+BAG = "run.bag"
+GLOBAL_TOPICS = ("/sim/ground_truth", "/sim/markers", "/sim/joint_pushes", "/map",
+                 "/map_legend", "/tf", "/tf_static")
+ROBOT_TOPICS = ("pose", "ground_truth", "map_pose", "sensors", "cmd_vel", "move",
+                "bridge_state", "localization")
+
+
+def topics(players):
+    return list(GLOBAL_TOPICS) + ["/%s/%s" % (ros_name(p), t) for p in players
+                                  for t in ROBOT_TOPICS]
+
+
+def start(work, players, env):
+    """rosbag record of the run's topics into WORK/run.bag (its output in WORK/rosbag.log)."""
+    log = open(os.path.join(work, "rosbag.log"), "w")
+    return subprocess.Popen(["rosbag", "record", "--output-name", os.path.join(work, BAG)]
+                            + topics(players), env=env, stdin=subprocess.DEVNULL, stdout=log,
+                            stderr=subprocess.STDOUT, start_new_session=True)
+
+
+def stop(proc, timeout=30):
+    """Ctrl-C to rosbag record, which then closes the bag (run.bag.active -> run.bag)."""
+    if proc.poll() is None:
+        os.killpg(proc.pid, signal.SIGINT)
+        try:
+            proc.wait(timeout)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait(5)
+
+
+def replay_launch(bag, rate, rviz, problem, domain):
+    """The launch file of a replay: the bag on /clock, and the rviz view of its problem."""
+    return """<launch>
+  <param name="use_sim_time" value="true"/>
+  <node pkg="rosbag" type="play" name="replay" required="true" output="screen"
+        args={play}/>
+  <node if="{rviz}" pkg="p3dx_sokoban" type="rviz_view" name="rviz" args={view}/>
+</launch>
+""".format(play=quoteattr("--clock --rate %g %s" % (rate, bag)),
+           rviz="true" if rviz else "false",
+           view=quoteattr("--problem=%s --domain=%s" % (problem, domain)))
+
+
+def replay_main(argv=None):
+    parser = argparse.ArgumentParser(prog="p3dx-replay",
+                                     description="play a run's bag back, with the rviz view")
+    parser.add_argument("work", help="the run's work folder (p3dx-experiment --record)")
+    parser.add_argument("--rate", type=float, default=1.0, help="playback speed (1: as run)")
+    parser.add_argument("--no-rviz", action="store_true", help="publish only, no rviz")
+    args = parser.parse_args(argv)
+    bag = os.path.join(os.path.abspath(args.work), BAG)
+    if not os.path.isfile(bag):
+        parser.exit(2, "p3dx-replay: %s has no %s (record the run with p3dx-experiment "
+                       "--record)\n" % (args.work, BAG))
+    if not args.rate > 0:
+        parser.exit(2, "p3dx-replay: --rate must be above 0\n")
+    try:
+        config = load(os.path.join(os.path.abspath(args.work), "configuration.xml"))
+    except ConfigError as e:
+        parser.exit(2, "p3dx-replay: %s\n" % e)
+    folder = tempfile.mkdtemp(prefix="p3dx-replay-")
+    launch = os.path.join(folder, "replay.launch")
+    with open(launch, "w") as f:
+        f.write(replay_launch(bag, args.rate, not args.no_rviz,
+                              config.path_value("GENERAL", "PROBLEM"),
+                              config.path_value("GENERAL", "DOMAIN")))
+    return subprocess.call(["roslaunch", launch])
+
+
+if __name__ == "__main__":
+    sys.exit(replay_main())
