@@ -197,6 +197,8 @@ def plot_timeline(path, line, title="", bound=None):
     t0 = line.start or 0.0
     lanes = {r: i for i, r in enumerate(robots)}
     end = (line.end or max((a.end or a.start for a in line.actions), default=t0)) - t0
+    # a character of the labels (6 pt, about 4 px) in seconds of the axis (about 1040 px)
+    seconds_per_char = 4.0 / 1040 * max(end, 1.0) * 1.02
     for i, r in enumerate(robots):
         ax.broken_barh([(0, end)], (i - 0.4, 0.8), facecolors=str(WAIT_GREY))    # waiting
     for a in line.actions:
@@ -208,8 +210,11 @@ def plot_timeline(path, line, title="", bound=None):
                            facecolors=colour, alpha=BAR_ALPHA,
                            edgecolors="red" if a.ok is False else colour,
                            linewidth=2 if a.ok is False else 0.5)
-            ax.text((a.start - t0 + stop) / 2, i + 0.05, "%d %s" % (a.index, _short(a.text)),
-                    ha="center", va="center", fontsize=6, clip_on=True)
+            label = "%d %s" % (a.index, _short(a.text))
+            if len(label) * seconds_per_char > stop - (a.start - t0):
+                label = str(a.index)                # a short bar: its number only
+            ax.text((a.start - t0 + stop) / 2, i + 0.05, label, ha="center", va="center",
+                    fontsize=6, clip_on=True)
             for seconds, robot, kind in a.moves:
                 if robot == r:
                     ax.plot([seconds - t0] * 2, [i - 0.3, i - 0.12], color="black", lw=0.8)
