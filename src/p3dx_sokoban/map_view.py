@@ -32,34 +32,39 @@ def odom_origins(grid, size=0.5):
     return {name: cell_centre(cell, size) + (0.0,) for name, cell in grid.players}
 
 
-# What the colours of the view mean (map_frames publishes it beside the map, /map_legend).
-LEGEND = ("robot: red cylinder (true pose), axes: odometry / estimate",
-          "stone, big box: orange cube; green when on its goal",
-          "goal cell: light grey floor; wall: black")
+# What the colours of the view mean (map_frames publishes it under the map, /map_legend).
+LEGEND = ("robot: red cylinder (its true pose); axes: its odometry and its estimate",
+          "stone, big box: orange cube, green when on its goal",
+          "floor: light grey; goal cell: darker grey; wall: black")
+LEGEND_LINE = 0.3          # m between the legend's lines
 
 
 def legend_lines(grid, size=0.5):
-    """[(x, y, text)] of the legend, right of the map, top down."""
-    x = grid.columns * size + 0.3
-    return [(x, -i * 0.35, text) for i, text in enumerate(LEGEND)]
+    """[(x, y, text)] of the legend: centred under the map, top down (a text marker is
+    centred on its position)."""
+    x = (grid.columns - 1) * size / 2
+    top = -(grid.rows - 0.5) * size - 0.3
+    return [(x, top - i * LEGEND_LINE, text) for i, text in enumerate(LEGEND)]
 
 
-def view_config(base, players, grid, size=0.5, window=(1000, 700)):
+def view_config(base, players, grid, size=0.5, window=(880, 680)):
     """The rviz configuration of one run (a dict, rviz's YAML), from the package's: only the
     displays of the run's robots (a display named after a robot the run does not have is
-    left out), and the top-down camera centred on the map, scaled so that the map and its
-    legend fill a window of about window pixels."""
+    left out), and the top-down camera centred on the map and its legend, scaled so that
+    both fill about window pixels (rviz's 3D view in its default window)."""
     from copy import deepcopy
     config = deepcopy(base)
     robots = {ros_name(p) for p in players}
     manager = config["Visualization Manager"]
     manager["Displays"] = [d for d in manager["Displays"]
                            if not (_robot_of(d.get("Name", "")) - robots)]
-    width_m = grid.columns * size + 3.0           # the map, and the legend to its right
-    height_m = grid.rows * size + 0.5
+    legend_bottom = legend_lines(grid, size)[-1][1] - 0.2
+    width_m = max(grid.columns * size, 6.0) + 0.5          # the legend's lines are ~6 m
+    top = size / 2 + 0.25
+    height_m = top - legend_bottom
     view = manager["Views"]["Current"]
-    view["X"] = (grid.columns * size + 3.0) / 2 - size / 2
-    view["Y"] = -(grid.rows - 1) * size / 2
+    view["X"] = (grid.columns - 1) * size / 2
+    view["Y"] = (top + legend_bottom) / 2
     view["Scale"] = round(min(window[0] / width_m, window[1] / height_m), 1)
     return config
 

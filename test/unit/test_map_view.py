@@ -33,21 +33,25 @@ def test_the_view_has_the_runs_robots_only():
 
 def test_the_camera_is_on_the_map_and_it_fills_the_window():
     grid = read_map(TWO_ROBOTS)                    # 10 x 4 cells: x 0..4.5 m, y 0..-1.5 m
-    view = view_config(base(), ["player-01"], grid, window=(1000, 700))[
+    view = view_config(base(), ["player-01"], grid, window=(880, 680))[
         "Visualization Manager"]["Views"]["Current"]
     assert view["Class"] == "rviz/TopDownOrtho"
-    assert 0.0 < view["X"] < 4.5 + 3.0 and -1.5 <= view["Y"] <= 0.0
-    # the map and its legend (3 m beside it) across 1000 pixels
-    assert view["Scale"] == round(1000 / (10 * 0.5 + 3.0), 1)
+    assert view["X"] == 4.5 / 2                    # centred on the map's columns
+    legend_bottom = legend_lines(grid)[-1][1]
+    assert legend_bottom < view["Y"] < 0.0         # between the map's top and its legend
+    # the whole of it within the window: half the window either side of the centre
+    half_width_m, half_height_m = 880 / 2 / view["Scale"], 680 / 2 / view["Scale"]
+    assert view["X"] - half_width_m <= -0.25 and view["X"] + half_width_m >= 4.75
+    assert view["Y"] + half_height_m >= 0.25 and view["Y"] - half_height_m <= legend_bottom
     bigger = read_map("\n".join(["#" * 30] + ["#" + " " * 28 + "#"] * 20 + ["#" * 30]))
     smaller_scale = view_config(base(), [], bigger)["Visualization Manager"]["Views"][
         "Current"]["Scale"]
     assert smaller_scale < view["Scale"]
 
 
-def test_the_legend_sits_right_of_the_map():
+def test_the_legend_sits_under_the_map():
     grid = read_map(TWO_ROBOTS)
     lines = legend_lines(grid)
-    assert len(lines) == 3 and all(x > 10 * 0.5 for x, _, _ in lines)
+    assert len(lines) == 3 and all(y < -1.5 - 0.25 for _, y, _ in lines)
     assert [y for _, y, _ in lines] == sorted((y for _, y, _ in lines), reverse=True)
     assert any("goal" in text for _, _, text in lines)
