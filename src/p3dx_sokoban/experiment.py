@@ -649,6 +649,8 @@ def _run(args, problem, grid, players, work, config_path, env, watch, pelea, tim
         time.sleep(0.1)
     time.sleep(0.5)                                  # one more ground-truth message
     _check_ros_side(watch)
+    for proc in recorder:
+        recording.interrupt(proc)        # the run is over: the bag closes while we judge it
     with lock:
         final, final_poses = dict(truth), dict(poses)
     rows, ok = judge(problem, grid, final, final_poses)

@@ -1,15 +1,14 @@
 """A bag of a run, and playing it back (docs/experiments.md, "Looking at a run afterwards").
 
-`p3dx-experiment --record` runs `rosbag record` beside the run: every robot's pose (odometry),
-its true pose, its localised pose, its sensors, cmd_vel and Motion's move, its bridge state,
-the simulator's ground truth and markers, the joint pushes, the map and tf. The bag is the
-work folder's run.bag.
+`p3dx-experiment --record` runs rosbag's recorder beside the run: every robot's pose
+(odometry), its localised pose, its sensors, cmd_vel, its bridge state, the simulator's
+ground truth, the joint pushes, the map and tf. The bag is the work folder's run.bag.
 
     p3dx-replay WORKDIR [--rate 2] [--no-rviz]
 
 plays it back on the ROS master of ROS_MASTER_URI (roslaunch starts one if none runs), with
-simulated time from the bag (/clock, use_sim_time) and the rviz view; the launch ends when
-the bag does.
+simulated time from the bag (/clock, use_sim_time), the markers drawn from its ground truth
+(truth_markers) and the rviz view; the launch ends when the bag does.
 """
 import argparse
 import os
@@ -23,10 +22,12 @@ from pelea.config import ConfigError, load
 from p3dx_sokoban.names import ros_name
 
 BAG = "run.bag"
-GLOBAL_TOPICS = ("/sim/ground_truth", "/sim/markers", "/sim/joint_pushes", "/map",
-                 "/map_legend", "/tf", "/tf_static")
-ROBOT_TOPICS = ("pose", "ground_truth", "map_pose", "sensors", "cmd_vel", "move",
-                "bridge_state", "localization")
+GLOBAL_TOPICS = ("/sim/ground_truth", "/sim/joint_pushes", "/map", "/map_legend", "/tf",
+                 "/tf_static")
+# The bag's cost is per message, so nothing that another recorded topic holds: not Motion's
+# input `move` (cmd_vel is what reached the driver), nor ROBOT/ground_truth and /sim/markers
+# (/sim/ground_truth holds every true pose, and a replay draws the markers from it).
+ROBOT_TOPICS = ("pose", "map_pose", "sensors", "cmd_vel", "bridge_state", "localization")
 
 
 def topics(players):
@@ -35,17 +36,27 @@ def topics(players):
 
 
 def start(work, players, env):
-    """rosbag record of the run's topics into WORK/run.bag (its output in WORK/rosbag.log)."""
+    """rosbag's recorder on the run's topics into WORK/run.bag (its output in
+    WORK/rosbag.log). The C++ recorder itself (rosrun rosbag record), not the `rosbag`
+    command, which is a Python process in front of it: half a second of CPU less."""
     log = open(os.path.join(work, "rosbag.log"), "w")
-    return subprocess.Popen(["rosbag", "record", "--output-name", os.path.join(work, BAG)]
-                            + topics(players), env=env, stdin=subprocess.DEVNULL, stdout=log,
-                            stderr=subprocess.STDOUT, start_new_session=True)
+    return subprocess.Popen(["rosrun", "rosbag", "record", "--output-name",
+                             os.path.join(work, BAG)] + topics(players), env=env,
+                            stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
+                            start_new_session=True)
+
+
+def interrupt(proc):
+    """Ctrl-C to the recorder, which then closes the bag (run.bag.active -> run.bag) while
+    the caller goes on; stop() waits for it."""
+    if proc.poll() is None:
+        os.killpg(proc.pid, signal.SIGINT)
 
 
 def stop(proc, timeout=30):
-    """Ctrl-C to rosbag record, which then closes the bag (run.bag.active -> run.bag)."""
+    """Ctrl-C to the recorder (unless interrupt() sent it) and wait until the bag is closed."""
     if proc.poll() is None:
-        os.killpg(proc.pid, signal.SIGINT)
+        interrupt(proc)
         try:
             proc.wait(timeout)
         except subprocess.TimeoutExpired:
@@ -59,10 +70,14 @@ def replay_launch(bag, rate, rviz, problem, domain):
   <param name="use_sim_time" value="true"/>
   <node pkg="rosbag" type="play" name="replay" required="true" output="screen"
         args={play}/>
+  <node pkg="p3dx_sokoban" type="truth_markers" name="truth_markers">
+    <param name="problem" value={problem}/><param name="domain" value={domain}/>
+  </node>
   <node if="{rviz}" pkg="p3dx_sokoban" type="rviz_view" name="rviz" args={view}/>
 </launch>
 """.format(play=quoteattr("--clock --rate %g %s" % (rate, bag)),
-           rviz="true" if rviz else "false",
+           rviz="true" if rviz else "false", problem=quoteattr(problem),
+           domain=quoteattr(domain),
            view=quoteattr("--problem=%s --domain=%s" % (problem, domain)))
 
 

@@ -71,6 +71,11 @@ def test_p3dx_replay_publishes_the_run_again(recorded, tmp_path):
         clock = subprocess.run(["rostopic", "echo", "-n", "1", "/clock"], env=env,
                                capture_output=True, text=True, timeout=30)
         assert "secs:" in clock.stdout                          # simulated time from the bag
+        # the simulator's markers, drawn again from the replayed ground truth, labelled
+        markers = subprocess.run(["rostopic", "echo", "-n", "1", "/sim/markers"], env=env,
+                                 capture_output=True, text=True, timeout=30)
+        for name in ("player-01", "player-02", "big-01"):
+            assert 'text: "%s"' % name in markers.stdout, markers.stdout[-2000:]
         assert replay.wait(120) == 0                            # it ends when the bag does
     finally:
         if replay.poll() is None:

@@ -10,10 +10,10 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from p3dx_sokoban.msg import GroundTruth, JointPush, SimObject
 from p3dx_sokoban.names import ros_name
-from p3dx_sokoban.sim.build import SimConfig, build
+from p3dx_sokoban.sim.build import SimConfig, build, load_grid
 from p3dx_sokoban.sim.server import DEFAULT_PTY_DIR, SerialFaults
 from pelea.sokoban import cell_at
-from p3dx_sokoban.sim.world import Faults
+from p3dx_sokoban.sim.world import STONE_HALF, Faults
 
 
 def _list(value):
@@ -105,43 +105,59 @@ def joint_push_message(push):
     return msg
 
 
-def markers_message(world, stamp):
-    """Robots (cylinders) and boxes (cubes; green when on their goal) for rviz, each labelled
-    with its name (a text marker above it)."""
+def markers_message(truth, goals, cell=0.5):
+    """The ground truth (a GroundTruth message) for rviz: robots (cylinders) and boxes (cubes
+    over their cells; green when on their goal), each labelled with its name (a text marker
+    above it). A view of the truth only, so that a replay draws the same from the bag."""
     out = MarkerArray()
-    cells = world.box_cells()
-    items = [(n, "robot", r.x, r.y, r.th) for n, r in world.robots.items()]
-    items += [(n, b.kind, b.x, b.y, 0.0) for n, b in world.boxes.items()]
-    for i, (name, kind, x, y, th) in enumerate(items):
+    objects = list(truth.robots) + list(truth.boxes)
+    for i, o in enumerate(objects):
         m = Marker()
-        m.header.stamp, m.header.frame_id = stamp, "map"
+        m.header.stamp, m.header.frame_id = truth.header.stamp, "map"
         m.ns, m.id, m.action = "sim", i, Marker.ADD
-        m.pose.position.x, m.pose.position.y = x, y
+        m.pose.position.x, m.pose.position.y = o.pose.x, o.pose.y
+        th = o.pose.theta
         m.pose.orientation.z, m.pose.orientation.w = math.sin(th / 2), math.cos(th / 2)
-        if kind == "robot":
+        if o.kind == "robot":
             m.type = Marker.CYLINDER
             m.scale.x = m.scale.y = 0.44
             m.scale.z = 0.25
             m.pose.position.z = 0.125
             m.color.r, m.color.g, m.color.b = 0.8, 0.1, 0.1
         else:
-            box = world.boxes[name]
             m.type = Marker.CUBE
-            m.scale.x, m.scale.y, m.scale.z = 2 * box.half_x, 2 * box.half_y, 0.3
+            # a big box is two cells long, along the axis its cells share a row or column
+            # on (a box on its way covers one cell more)
+            long_x = o.kind == "big" and len(set(o.rows)) == 1
+            long_y = o.kind == "big" and not long_x
+            m.scale.x = 2 * STONE_HALF + (cell if long_x else 0.0)
+            m.scale.y = 2 * STONE_HALF + (cell if long_y else 0.0)
+            m.scale.z = 0.3
             m.pose.position.z = 0.15
-            on_goal = all(c in world.grid.goals for c in cells[name])
+            on_goal = all(c in goals for c in zip(o.columns, o.rows))
             m.color.r, m.color.g, m.color.b = (0.1, 0.7, 0.1) if on_goal else (0.7, 0.5, 0.1)
         m.color.a = 0.9
         out.markers.append(m)
         label = Marker(type=Marker.TEXT_VIEW_FACING, action=Marker.ADD, ns="labels", id=i,
-                       text=name)
+                       text=o.name)
         label.header = m.header
-        label.pose.position.x, label.pose.position.y = x, y
+        label.pose.position.x, label.pose.position.y = o.pose.x, o.pose.y
         label.pose.position.z, label.pose.orientation.w = 0.55, 1.0
         label.scale.z = 0.15
         label.color.r = label.color.g = label.color.b = label.color.a = 1.0
         out.markers.append(label)
     return out
+
+
+def truth_markers_main():
+    """The truth_markers node (p3dx-replay): /sim/markers from a replayed /sim/ground_truth,
+    the goals from ~problem."""
+    rospy.init_node("truth_markers")
+    grid = load_grid(rospy.get_param("~problem"), rospy.get_param("~domain", "") or None)
+    pub = rospy.Publisher("/sim/markers", MarkerArray, queue_size=2)
+    rospy.Subscriber("/sim/ground_truth", GroundTruth,
+                     lambda truth: pub.publish(markers_message(truth, grid.goals)))
+    rospy.spin()
 
 
 def main():
@@ -173,8 +189,9 @@ def main():
             return
         next_publish[0] = world.time + period
         stamp = rospy.Time.now()
-        truth_pub.publish(ground_truth_message(world, stamp))
-        marker_pub.publish(markers_message(world, stamp))
+        truth = ground_truth_message(world, stamp)
+        truth_pub.publish(truth)
+        marker_pub.publish(markers_message(truth, world.grid.goals, world.cell))
         for name, r in world.robots.items():
             odom = Odometry()
             odom.header.stamp = stamp
