@@ -21,6 +21,7 @@ from std_msgs.msg import String
 from pelea.sokoban import cell_centre
 from p3dx_sokoban.localization import LocalizerSettings, PoseFilter, yaw_of
 from p3dx_sokoban.msg import SensorsData
+from p3dx_sokoban.node_main import required_param
 from p3dx_sokoban.names import pddl_name, ros_name
 from p3dx_sokoban.sim.build import load_grid
 
@@ -37,10 +38,7 @@ def settings_from_params():
 
 def main():
     rospy.init_node("localizer")
-    problem = rospy.get_param("~problem", "")
-    if not problem:
-        rospy.logfatal("~problem is not set: give the Sokoban PDDL problem whose map to use")
-        raise SystemExit(2)
+    problem = required_param("problem", "the Sokoban PDDL problem whose map to use")
     robot = pddl_name(rospy.get_param("~robot", "") or rospy.get_namespace().strip("/"))
     cell = float(rospy.get_param("~cell_size", 0.5))
     grid = load_grid(problem, rospy.get_param("~domain", "") or None)

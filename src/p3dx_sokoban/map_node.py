@@ -13,6 +13,7 @@ from nav_msgs.msg import OccupancyGrid
 from visualization_msgs.msg import Marker, MarkerArray
 
 from p3dx_sokoban.map_view import legend_lines, occupancy, odom_origins
+from p3dx_sokoban.node_main import required_param
 from p3dx_sokoban.names import ros_name
 from p3dx_sokoban.sim.build import load_grid
 
@@ -32,10 +33,7 @@ def legend_markers(grid, size, stamp):
 
 def main():
     rospy.init_node("map_frames")
-    problem = rospy.get_param("~problem", "")
-    if not problem:
-        rospy.logfatal("~problem is not set: give the Sokoban PDDL problem")
-        raise SystemExit(2)
+    problem = required_param("problem", "the Sokoban PDDL problem")
     size = float(rospy.get_param("~cell_size", 0.5))
     grid = load_grid(problem, rospy.get_param("~domain", "") or None)
     stamp = rospy.Time.now()

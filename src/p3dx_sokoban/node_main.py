@@ -21,3 +21,14 @@ def run(module, function="main"):
         sys.stdout.write(traceback.format_exc())
         sys.stdout.flush()
         sys.exit(1)
+
+
+def required_param(name, what):
+    """A private parameter a node cannot start without: its value, or a one-line fatal error
+    saying what to give and exit status 2 (after rospy.init_node)."""
+    import rospy
+    value = rospy.get_param("~" + name, "")
+    if not value:
+        rospy.logfatal("~%s is not set: give %s" % (name, what))
+        raise SystemExit(2)
+    return value

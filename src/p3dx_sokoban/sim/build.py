@@ -71,3 +71,42 @@ def build(config: SimConfig, log=print):
                                              ", tcp %s:%d" % (config.tcp_host, tcp) if tcp else ""))
     log("robot profile %s: %s" % (robot_profile.name, robot_profile.description))
     return SimServer(world, robots, ports, serial_faults=config.serial_faults, log=log)
+
+
+# --- the simulator's list parameters (sim/ros_node.py), pure -----------------------------
+
+def param_list(value):
+    """A list parameter: "a,b c" or a list -> [a, b, c]."""
+    if isinstance(value, str):
+        return [v.strip() for v in value.replace(" ", ",").split(",") if v.strip()]
+    return list(value or [])
+
+
+def box_offsets(text):
+    """'stone-01:0.05:0,big-01:0:-0.03' -> {box: (dx, dy)} (m); a malformed entry is a
+    ValueError that names it."""
+    out = {}
+    for entry in param_list(text):
+        parts = entry.split(":")
+        try:
+            name, dx, dy = parts[0], float(parts[1]), float(parts[2])
+            if len(parts) != 3:
+                raise ValueError
+        except (ValueError, IndexError):
+            raise ValueError("~box_offsets: '%s' is not BOX:DX:DY (metres), e.g. "
+                             "stone-01:0.05:0" % entry) from None
+        out[name] = (dx, dy)
+    return out
+
+
+def stuck_boxes(text):
+    """'stone-01,big-01:3' -> {box: pushes it refuses} (1 unless :COUNT is given)."""
+    out = {}
+    for entry in param_list(text):
+        name, _, count = entry.partition(":")
+        try:
+            out[name] = int(count) if count else 1
+        except ValueError:
+            raise ValueError("~stuck_boxes: '%s' is not BOX or BOX:COUNT, e.g. stone-01:3"
+                             % entry) from None
+    return out

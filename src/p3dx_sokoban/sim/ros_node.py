@@ -10,46 +10,12 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from p3dx_sokoban.msg import GroundTruth, JointPush, SimObject
 from p3dx_sokoban.names import ros_name
-from p3dx_sokoban.sim.build import SimConfig, build, load_grid
+from p3dx_sokoban.node_main import required_param
+from p3dx_sokoban.sim.build import (SimConfig, box_offsets, build, load_grid, param_list,
+                                    stuck_boxes)
 from p3dx_sokoban.sim.server import DEFAULT_PTY_DIR, SerialFaults
 from pelea.sokoban import cell_at
 from p3dx_sokoban.sim.world import STONE_HALF, Faults
-
-
-def _list(value):
-    if isinstance(value, str):
-        return [v.strip() for v in value.replace(" ", ",").split(",") if v.strip()]
-    return list(value or [])
-
-
-def box_offsets(text):
-    """'stone-01:0.05:0,big-01:0:-0.03' -> {box: (dx, dy)} (m); a malformed entry is a
-    ValueError that names it."""
-    out = {}
-    for entry in _list(text):
-        parts = entry.split(":")
-        try:
-            name, dx, dy = parts[0], float(parts[1]), float(parts[2])
-            if len(parts) != 3:
-                raise ValueError
-        except (ValueError, IndexError):
-            raise ValueError("~box_offsets: '%s' is not BOX:DX:DY (metres), e.g. "
-                             "stone-01:0.05:0" % entry) from None
-        out[name] = (dx, dy)
-    return out
-
-
-def stuck_boxes(text):
-    """'stone-01,big-01:3' -> {box: pushes it refuses} (1 unless :COUNT is given)."""
-    out = {}
-    for entry in _list(text):
-        name, _, count = entry.partition(":")
-        try:
-            out[name] = int(count) if count else 1
-        except ValueError:
-            raise ValueError("~stuck_boxes: '%s' is not BOX or BOX:COUNT, e.g. stone-01:3"
-                             % entry) from None
-    return out
 
 
 def config_from_params():
@@ -57,7 +23,7 @@ def config_from_params():
     stuck = stuck_boxes(p("stuck_boxes", ""))
     return SimConfig(
         problem=p("problem", ""), domain=p("domain", "") or None,
-        robots=_list(p("robots", "")), pty_dir=p("pty_dir", DEFAULT_PTY_DIR),
+        robots=param_list(p("robots", "")), pty_dir=p("pty_dir", DEFAULT_PTY_DIR),
         tcp_base_port=int(p("tcp_base_port", 0)), tcp_host=p("tcp_host", "127.0.0.1"),
         motors_start_enabled=bool(p("motors_start_enabled", False)),
         watchdog=float(p("watchdog", 2.0)), battery=float(p("battery", 13.0)),
@@ -67,8 +33,9 @@ def config_from_params():
                             float(p("wheel_slip", 0.0)), stuck, int(p("seed", 1)),
                             box_offsets(p("box_offsets", ""))),
         serial_faults=SerialFaults(float(p("serial_corrupt", 0.0)), float(p("serial_drop", 0.0)),
-                                   int(p("seed", 1)) + 1, tuple(_list(p("malformed_packets", "")))),
-        extra_walls=_list(p("extra_walls", "")), profile=p("profile", "ideal"))
+                                   int(p("seed", 1)) + 1,
+                                   tuple(param_list(p("malformed_packets", "")))),
+        extra_walls=param_list(p("extra_walls", "")), profile=p("profile", "ideal"))
 
 
 def _pose2d(target, x, y, th):
@@ -153,7 +120,8 @@ def truth_markers_main():
     """The truth_markers node (p3dx-replay): /sim/markers from a replayed /sim/ground_truth,
     the goals from ~problem."""
     rospy.init_node("truth_markers")
-    grid = load_grid(rospy.get_param("~problem"), rospy.get_param("~domain", "") or None)
+    grid = load_grid(required_param("problem", "the Sokoban PDDL problem of the bag's run"),
+                     rospy.get_param("~domain", "") or None)
     pub = rospy.Publisher("/sim/markers", MarkerArray, queue_size=2)
     rospy.Subscriber("/sim/ground_truth", GroundTruth,
                      lambda truth: pub.publish(markers_message(truth, grid.goals)))
