@@ -18,17 +18,21 @@ from p3dx_sokoban.names import ros_name
 from p3dx_sokoban.sim.build import load_grid
 
 
+def text_marker(ns, marker_id, text, x, y, stamp, z=0.0, height=0.15):
+    """White text in the map frame, facing the camera (rviz centres it on x, y)."""
+    m = Marker(type=Marker.TEXT_VIEW_FACING, action=Marker.ADD, ns=ns, id=marker_id, text=text)
+    m.header.stamp, m.header.frame_id = stamp, "map"
+    m.pose.position.x, m.pose.position.y, m.pose.position.z = x, y, z
+    m.pose.orientation.w = 1.0
+    m.scale.z = height
+    m.color.r = m.color.g = m.color.b = m.color.a = 1.0
+    return m
+
+
 def legend_markers(grid, size, stamp):
-    """The legend (map_view.LEGEND) as text markers right of the map."""
-    out = MarkerArray()
-    for i, (x, y, text) in enumerate(legend_lines(grid, size)):
-        m = Marker(type=Marker.TEXT_VIEW_FACING, action=Marker.ADD, ns="legend", id=i, text=text)
-        m.header.stamp, m.header.frame_id = stamp, "map"
-        m.pose.position.x, m.pose.position.y, m.pose.orientation.w = x, y, 1.0
-        m.scale.z = 0.16
-        m.color.r = m.color.g = m.color.b = m.color.a = 1.0
-        out.markers.append(m)
-    return out
+    """The legend (map_view.LEGEND) as text markers under the map."""
+    return MarkerArray(markers=[text_marker("legend", i, text, x, y, stamp, height=0.16)
+                                for i, (x, y, text) in enumerate(legend_lines(grid, size))])
 
 
 def main():

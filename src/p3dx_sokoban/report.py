@@ -24,16 +24,17 @@ def run_row(work):
                          "folder?" % (work, e)) from None
     record = read_results(summary["results"][0]) if summary.get("results") else {}
 
-    def worst(kind):
+    def worst(robots):
+        """The largest final error of the robots (robots=True) or of the boxes."""
         errors = [o["position_error"] for o in summary.get("objects", [])
-                  if (o["kind"] == "robot") == (kind == "robot") and o["position_error"] is not None]
+                  if (o["kind"] == "robot") is robots and o["position_error"] is not None]
         return max(errors) if errors else None
 
     return {"work": work, "problem": summary.get("problem", "?"), "solved": summary.get("solved"),
             "reason": summary.get("reason"), "mission": _number(record.get("MISSIONTIME")),
             "bound": _number(record.get("MISSIONBOUND")),
             "replans": record.get("REPLANING", "?"), "actions": record.get("EXECUTEDACTIONS", "?"),
-            "box_error": worst("box"), "robot_error": worst("robot"),
+            "box_error": worst(robots=False), "robot_error": worst(robots=True),
             "pictures": [p for p in ("trajectories.png", "timeline.png")
                          if os.path.exists(os.path.join(work, p))]}
 

@@ -9,6 +9,7 @@ from nav_msgs.msg import Odometry
 from visualization_msgs.msg import Marker, MarkerArray
 
 from p3dx_sokoban.msg import GroundTruth, JointPush, SimObject
+from p3dx_sokoban.map_node import text_marker
 from p3dx_sokoban.names import ros_name
 from p3dx_sokoban.node_main import required_param
 from p3dx_sokoban.sim.build import (SimConfig, box_offsets, build, load_grid, param_list,
@@ -105,15 +106,10 @@ def markers_message(truth, goals, cell=0.5):
             m.color.r, m.color.g, m.color.b = (0.1, 0.7, 0.1) if on_goal else (0.7, 0.5, 0.1)
         m.color.a = 0.9
         out.markers.append(m)
-        label = Marker(type=Marker.TEXT_VIEW_FACING, action=Marker.ADD, ns="labels", id=i,
-                       text=o.name)
-        label.header = m.header
-        label.pose.position.x, label.pose.position.y = o.pose.x, o.pose.y
-        label.pose.position.z, label.pose.orientation.w = 0.55, 1.0
-        label.scale.z = 0.15
-        label.color.r = label.color.g = label.color.b = label.color.a = 1.0
-        out.markers.append(label)
+        out.markers.append(text_marker("labels", i, o.name, o.pose.x, o.pose.y,
+                                       truth.header.stamp, z=0.55, height=0.15))
     return out
+
 
 
 def truth_markers_main():
