@@ -34,7 +34,7 @@ from pelea.transport import free_port
 from pelea.sokoban import GridError, SokobanGrid, cell_centre, location_name, parse_location
 from p3dx_sokoban.names import ros_name
 from p3dx_sokoban import recording, run_plots
-from p3dx_sokoban.localization import compose, inverse, yaw_of
+from p3dx_sokoban.localization import compose, map_to_odom, yaw_of
 from p3dx_sokoban.sim.profiles import DEFAULT_PROFILE, PROFILES, profile as sim_profile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -584,7 +584,7 @@ def _run(args, problem, grid, players, work, config_path, env, watch, pelea, tim
             for o in msg.robots:
                 true_pose, odometry = (o.pose.x, o.pose.y, o.pose.theta), (
                     o.odometry.x, o.odometry.y, o.odometry.theta)
-                origin = odom_origin.setdefault(o.name, compose(true_pose, inverse(odometry)))
+                origin = odom_origin.setdefault(o.name, map_to_odom(true_pose, odometry))
                 tracks.add_robot(o.name, "truth", o.pose.x, o.pose.y)
                 tracks.add_robot(o.name, "odometry", *compose(origin, odometry)[:2])
             for o in msg.boxes:

@@ -96,6 +96,13 @@ def inverse(a: Pose) -> Pose:
     return -c * a[0] - s * a[1], s * a[0] - c * a[1], wrap(-a[2])
 
 
+def map_to_odom(estimate: Pose, odom: Pose) -> Pose:
+    """The transform map -> odom that puts the odometry pose `odom` on the map pose
+    `estimate` of the same instant (REP 105: a localiser publishes this, so odom itself
+    stays continuous)."""
+    return compose(estimate, inverse(odom))
+
+
 def _mat_mul(a, b):
     return [[sum(a[i][k] * b[k][j] for k in range(len(b))) for j in range(len(b[0]))]
             for i in range(len(a))]
@@ -292,6 +299,5 @@ class PoseFilter:
 
     # --- results ----------------------------------------------------------------------------
     def map_to_odom(self) -> Pose:
-        """The transform map -> odom that puts the latest odometry on the estimate (REP 105:
-        the localiser publishes this, so odom itself stays continuous)."""
-        return compose(tuple(self.pose), inverse(self.last_odom or (0.0, 0.0, 0.0)))
+        """The transform map -> odom that puts the latest odometry on the estimate."""
+        return map_to_odom(tuple(self.pose), self.last_odom or (0.0, 0.0, 0.0))

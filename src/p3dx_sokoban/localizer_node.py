@@ -15,10 +15,11 @@ import math
 
 import rospy
 import tf2_ros
-from geometry_msgs.msg import PoseWithCovarianceStamped, TransformStamped
+from geometry_msgs.msg import PoseWithCovarianceStamped
 from std_msgs.msg import String
 
 from pelea.sokoban import cell_centre
+from p3dx_sokoban.frames import transform_message
 from p3dx_sokoban.localization import LocalizerSettings, PoseFilter, yaw_of
 from p3dx_sokoban.msg import SensorsData
 from p3dx_sokoban.node_main import required_param
@@ -61,12 +62,8 @@ def main():
         stamp = o.header.stamp
         pose_filter.update(odom, o.twist.twist.linear.x, o.twist.twist.angular.z,
                            stamp.to_sec(), list(msg.sonar.ranges))
-        x, y, yaw = pose_filter.map_to_odom()
-        t = TransformStamped()
-        t.header.stamp, t.header.frame_id, t.child_frame_id = stamp, "map", odom_frame
-        t.transform.translation.x, t.transform.translation.y = x, y
-        t.transform.rotation.z, t.transform.rotation.w = math.sin(yaw / 2), math.cos(yaw / 2)
-        broadcaster.sendTransform(t)
+        broadcaster.sendTransform(transform_message(stamp, "map", odom_frame,
+                                                    pose_filter.map_to_odom()))
         pose = PoseWithCovarianceStamped()
         pose.header.stamp, pose.header.frame_id = stamp, "map"
         px, py, pyaw = pose_filter.pose

@@ -3,15 +3,14 @@ tf map -> ROBOT/odom at each robot's start cell, so rviz shows every robot's odo
 frame, and the view's legend on /map_legend (latched text markers). Works the same with the
 simulator and with real robots (~problem: the PDDL problem).
 Robots listed in ~localized (their localizer publishes map -> ROBOT/odom) get no static one."""
-import math
 
 import rospy
 import tf2_ros
-from geometry_msgs.msg import TransformStamped
 from nav_msgs.msg import OccupancyGrid
 
 from visualization_msgs.msg import Marker, MarkerArray
 
+from p3dx_sokoban.frames import transform_message
 from p3dx_sokoban.map_view import legend_lines, occupancy, odom_origins
 from p3dx_sokoban.node_main import required_param
 from p3dx_sokoban.names import ros_name
@@ -58,12 +57,8 @@ def main():
     for name, (x, y, yaw) in odom_origins(grid, size).items():
         if ros_name(name) in localized:
             continue
-        t = TransformStamped()
-        t.header.stamp, t.header.frame_id = stamp, "map"
-        t.child_frame_id = "%s/odom" % ros_name(name)
-        t.transform.translation.x, t.transform.translation.y = x, y
-        t.transform.rotation.z, t.transform.rotation.w = math.sin(yaw / 2), math.cos(yaw / 2)
-        transforms.append(t)
+        transforms.append(transform_message(stamp, "map", "%s/odom" % ros_name(name),
+                                            (x, y, yaw)))
     if transforms:
         tf2_ros.StaticTransformBroadcaster().sendTransform(transforms)
     rospy.loginfo("map %dx%d cells; odom frames of %s" % (width, height,

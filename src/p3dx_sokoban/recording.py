@@ -2,13 +2,15 @@
 
 `p3dx-experiment --record` runs rosbag's recorder beside the run: every robot's pose
 (odometry), its localised pose, its sensors, cmd_vel, its bridge state, the simulator's
-ground truth, the joint pushes, the map and tf. The bag is the work folder's run.bag.
+ground truth, the joint pushes, the map and the static tf. The bag is the work folder's
+run.bag.
 
     p3dx-replay WORKDIR [--rate 2] [--no-rviz]
 
 plays it back on the ROS master of ROS_MASTER_URI (roslaunch starts one if none runs), with
-simulated time from the bag (/clock, use_sim_time), the markers drawn from its ground truth
-(truth_markers) and the rviz view; the launch ends when the bag does.
+simulated time from the bag (/clock, use_sim_time), tf rebuilt from its odometry and map poses (replay_frames), the
+markers drawn from its ground truth (truth_markers) and the rviz view; the launch ends when
+the bag does.
 """
 import argparse
 import os
@@ -19,14 +21,17 @@ import tempfile
 from xml.sax.saxutils import quoteattr
 
 from pelea.config import ConfigError, load
+from pelea.pddl import PddlError
+from pelea.sokoban import GridError
 from p3dx_sokoban.names import ros_name
+from p3dx_sokoban.sim.build import load_grid
 
 BAG = "run.bag"
-GLOBAL_TOPICS = ("/sim/ground_truth", "/sim/joint_pushes", "/map", "/map_legend", "/tf",
-                 "/tf_static")
+GLOBAL_TOPICS = ("/sim/ground_truth", "/sim/joint_pushes", "/map", "/map_legend", "/tf_static")
 # The bag's cost is per message, so nothing that another recorded topic holds: not Motion's
 # input `move` (cmd_vel is what reached the driver), nor ROBOT/ground_truth and /sim/markers
-# (/sim/ground_truth holds every true pose, and a replay draws the markers from it).
+# (/sim/ground_truth holds every true pose, and a replay draws the markers from it), nor /tf
+# (pose and map_pose hold every transform on it, and a replay rebuilds it: frames.py).
 ROBOT_TOPICS = ("pose", "map_pose", "sensors", "cmd_vel", "bridge_state", "localization")
 
 
@@ -35,12 +40,23 @@ def topics(players):
                                   for t in ROBOT_TOPICS]
 
 
+def recorder():
+    """The path of rosbag's C++ recorder. Started directly: the `rosbag` command is a Python
+    process in front of it, and `rosrun` looks it up with two more (catkin_find); together
+    they cost a run about as much CPU as the recorder itself."""
+    import roslib.packages
+    found = roslib.packages.find_node("rosbag", "record")
+    if not found:
+        raise RuntimeError("rosbag's recorder is not installed (apt install ros-rosbag: "
+                           "tools/setup.sh)")
+    return found[0]
+
+
 def start(work, players, env):
     """rosbag's recorder on the run's topics into WORK/run.bag (its output in
-    WORK/rosbag.log). The C++ recorder itself (rosrun rosbag record), not the `rosbag`
-    command, which is a Python process in front of it: half a second of CPU less."""
+    WORK/rosbag.log)."""
     log = open(os.path.join(work, "rosbag.log"), "w")
-    return subprocess.Popen(["rosrun", "rosbag", "record", "--output-name",
+    return subprocess.Popen([recorder(), "--output-name",
                              os.path.join(work, BAG)] + topics(players), env=env,
                             stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
                             start_new_session=True)
@@ -64,12 +80,16 @@ def stop(proc, timeout=30):
             proc.wait(5)
 
 
-def replay_launch(bag, rate, rviz, problem, domain):
-    """The launch file of a replay: the bag on /clock, and the rviz view of its problem."""
+def replay_launch(bag, rate, rviz, problem, domain, players):
+    """The launch file of a replay: the bag on /clock, its tf, and the rviz view of its
+    problem."""
     return """<launch>
   <param name="use_sim_time" value="true"/>
   <node pkg="rosbag" type="play" name="replay" required="true" output="screen"
         args={play}/>
+  <node pkg="p3dx_sokoban" type="replay_frames" name="replay_frames">
+    <param name="robots" value={robots}/>
+  </node>
   <node pkg="p3dx_sokoban" type="truth_markers" name="truth_markers">
     <param name="problem" value={problem}/><param name="domain" value={domain}/>
   </node>
@@ -78,7 +98,8 @@ def replay_launch(bag, rate, rviz, problem, domain):
 """.format(play=quoteattr("--clock --rate %g %s" % (rate, bag)),
            rviz="true" if rviz else "false", problem=quoteattr(problem),
            domain=quoteattr(domain),
-           view=quoteattr("--problem=%s --domain=%s" % (problem, domain)))
+           view=quoteattr("--problem=%s --domain=%s" % (problem, domain)),
+           robots=quoteattr(" ".join(ros_name(p) for p in players)))
 
 
 def replay_main(argv=None):
@@ -98,12 +119,15 @@ def replay_main(argv=None):
         config = load(os.path.join(os.path.abspath(args.work), "configuration.xml"))
     except ConfigError as e:
         parser.exit(2, "p3dx-replay: %s\n" % e)
+    problem, domain = (config.path_value("GENERAL", k) for k in ("PROBLEM", "DOMAIN"))
+    try:
+        players = [name for name, _ in load_grid(problem, domain).players]
+    except (OSError, PddlError, GridError) as e:
+        parser.exit(2, "p3dx-replay: the run's problem %s: %s\n" % (problem, e))
     folder = tempfile.mkdtemp(prefix="p3dx-replay-")
     launch = os.path.join(folder, "replay.launch")
     with open(launch, "w") as f:
-        f.write(replay_launch(bag, args.rate, not args.no_rviz,
-                              config.path_value("GENERAL", "PROBLEM"),
-                              config.path_value("GENERAL", "DOMAIN")))
+        f.write(replay_launch(bag, args.rate, not args.no_rviz, problem, domain, players))
     return subprocess.call(["roslaunch", launch])
 
 

@@ -40,9 +40,10 @@ def test_the_bag_holds_every_listed_topic_over_the_run(recorded):
         poses = [t.to_sec() for _, _, t in bag.read_messages(topics=["/player_01/pose"])]
     # every topic, those published once or twice too (the latched map; experiment 2's two
     # joint pushes), but /tf_static: in a localised run every map -> ROBOT/odom is the
-    # localizer's, on /tf
+    # localizer's, on /tf, which a replay rebuilds
     expected = set(recording.topics(["player-01", "player-02"])) - {"/tf_static"}
     assert expected <= set(info), sorted(expected - set(info))
+    assert "/tf" not in info
     assert info["/sim/joint_pushes"].message_count == 2
     assert info["/player_01/sensors"].message_count > 100
     # the bag spans the run (the wall time less the start-up before the master is up)
@@ -68,6 +69,12 @@ def test_p3dx_replay_publishes_the_run_again(recorded, tmp_path):
                               timeout=60)
         values = [float(v) for v in echo.stdout.split() if v != "---"]
         assert echo.returncode == 0 and len(values) == 3, echo.stdout + echo.stderr
+        # tf, rebuilt from the odometry and the map poses (the bag has no /tf)
+        tf = subprocess.run(["rostopic", "echo", "-n", "40", "/tf"], env=env,
+                            capture_output=True, text=True, timeout=60)
+        for child in ("player_01/odom", "player_01/base_link", "player_02/odom",
+                      "player_02/base_link"):
+            assert 'child_frame_id: "%s"' % child in tf.stdout, tf.stdout[-2000:]
         clock = subprocess.run(["rostopic", "echo", "-n", "1", "/clock"], env=env,
                                capture_output=True, text=True, timeout=30)
         assert "secs:" in clock.stdout                          # simulated time from the bag
