@@ -3,7 +3,8 @@
 turn with and without --record, and the CPU time of each whole run (every process of it:
 p3dx-experiment's children, the simulator, the robot stacks, PELEA, and rosbag record when
 recording), from the kernel's accounting of reaped children. Prints the CPU seconds per run
-(mean), mission times, the bag's size, and recording's share.
+(mean), mission times, the bag's size, recording's share, and the recorder's own CPU (exact:
+p3dx-experiment's summary has the kernel's figure for that process).
 
   source env.bash && python bench/recording.py [--runs 3] [--parallel] [PROBLEM]
 """
@@ -39,6 +40,7 @@ def main():
                 "cpu": cpu, "solved": bool(summary and summary["solved"]),
                 "mission": float(results.get("MISSIONTIME") or "nan"),
                 "wall": summary["wall_seconds"] if summary else float("nan"),
+                "recorder": (summary or {}).get("recorder_cpu_seconds") or 0.0,
                 "bag_mb": os.path.getsize(bag) / 1e6 if bag and os.path.exists(bag) else 0.0})
     print("== %s, %s, %d runs each (CPU: every process of the run, user + system)"
           % (os.path.basename(args.problem), "parallel" if args.parallel else "sequential",
@@ -55,9 +57,16 @@ def main():
     recorded = statistics.mean(r["cpu"] for r in figures[True])
     # per second of run: a recorded run that happens to last longer is not charged for it
     per_second = {k: statistics.mean(r["cpu"] / r["wall"] for r in v) for k, v in figures.items()}
-    print("recording adds %.1f %% CPU per run (%.1f %% per second of run)"
-          % (100 * (recorded - plain) / plain,
-             100 * (per_second[True] - per_second[False]) / per_second[False]))
+    spread = statistics.stdev(r["cpu"] for r in figures[False]) if args.runs > 1 else 0.0
+    print("recording adds %.1f %% CPU per run (%.1f %% per second of run); runs not recorded "
+          "vary by %.1f s (stdev)" % (100 * (recorded - plain) / plain,
+                                      100 * (per_second[True] - per_second[False])
+                                      / per_second[False], spread))
+    # the recorder's own CPU is exact (the kernel's figure for that one process); the rest of
+    # the difference, the publishers' extra connection to it, is within the runs' spread
+    own = statistics.mean(r["recorder"] for r in figures[True])
+    print("the recorder itself: %.2f s CPU per run, %.1f %% of a run not recorded"
+          % (own, 100 * own / plain))
 
 
 if __name__ == "__main__":

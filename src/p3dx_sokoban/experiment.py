@@ -678,9 +678,9 @@ def _run(args, problem, grid, players, work, config_path, env, watch, pelea, tim
         track_data = tracks.as_dict()
     pictures = write_pictures(work, problem, grid, track_data, events)
     print("  pictures: %s" % ", ".join(pictures))
-    bag = None
+    bag = recorder_cpu = None
     if recorder:
-        recording.stop(recorder.pop())
+        recorder_cpu = recording.stop(recorder.pop())
         bag = os.path.join(work, recording.BAG)
         print("  bag: %s (%s; play it back: p3dx-replay %s)" % (
             bag, "%.1f MB" % (os.path.getsize(bag) / 1e6) if os.path.exists(bag)
@@ -704,7 +704,7 @@ def _run(args, problem, grid, players, work, config_path, env, watch, pelea, tim
         reason = "not every Controller closed its socket (RF-016): %s" % states
     summary = {"problem": problem.name, "pelea": summary_lines, "joint_pushes": joint_pushes,
                "battery_stop": battery_stop, "results": results, "localization": localization,
-               "pictures": pictures, "bag": bag,
+               "pictures": pictures, "bag": bag, "recorder_cpu_seconds": recorder_cpu,
                "objects": [{"kind": k, "name": n, "cells": c, "ok": g, "position_error": e}
                            for k, n, c, _, g, e in rows]}
     return summary, battery_stop, reason

@@ -13,11 +13,13 @@ markers drawn from its ground truth (truth_markers) and the rviz view; the launc
 the bag does.
 """
 import argparse
+import math
 import os
 import signal
 import subprocess
 import sys
 import tempfile
+import time
 from xml.sax.saxutils import quoteattr
 
 from pelea.config import ConfigError, load
@@ -64,20 +66,34 @@ def start(work, players, env):
 
 def interrupt(proc):
     """Ctrl-C to the recorder, which then closes the bag (run.bag.active -> run.bag) while
-    the caller goes on; stop() waits for it."""
-    if proc.poll() is None:
-        os.killpg(proc.pid, signal.SIGINT)
+    the caller goes on; stop() waits for it. (Not proc.poll(): that would reap the recorder
+    and lose its CPU figure.)"""
+    if proc.returncode is None:
+        try:
+            os.killpg(proc.pid, signal.SIGINT)
+        except ProcessLookupError:
+            pass
 
 
 def stop(proc, timeout=30):
-    """Ctrl-C to the recorder (unless interrupt() sent it) and wait until the bag is closed."""
-    if proc.poll() is None:
-        interrupt(proc)
+    """Ctrl-C to the recorder (unless interrupt() sent it) and wait until the bag is closed.
+    Returns the recorder's own CPU seconds (user + system, from the kernel when it is
+    reaped), or None if it was reaped before."""
+    interrupt(proc)
+    deadline = time.monotonic() + timeout
+    while proc.returncode is None:
         try:
-            proc.wait(timeout)
-        except subprocess.TimeoutExpired:
+            pid, status, usage = os.wait4(proc.pid, os.WNOHANG)
+        except ChildProcessError:               # reaped elsewhere (Popen.poll)
+            return None
+        if pid:
+            proc.returncode = os.waitstatus_to_exitcode(status)
+            return usage.ru_utime + usage.ru_stime
+        if time.monotonic() > deadline:
             os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait(5)
+            deadline = math.inf
+        time.sleep(0.05)
+    return None
 
 
 def replay_launch(bag, rate, rviz, problem, domain, players):

@@ -46,6 +46,7 @@ def test_the_bag_holds_every_listed_topic_over_the_run(recorded):
     assert "/tf" not in info
     assert info["/sim/joint_pushes"].message_count == 2
     assert info["/player_01/sensors"].message_count > 100
+    assert recorded["recorder_cpu_seconds"] > 0                 # the kernel's figure
     # the bag spans the run (the wall time less the start-up before the master is up)
     assert duration > 0.8 * (recorded["wall_seconds"] - 15), (duration, recorded["wall_seconds"])
     assert max(poses) - min(poses) > 0.8 * (recorded["wall_seconds"] - 15)
