@@ -30,6 +30,7 @@
   <exec_depend>python3-lxml</exec_depend>
   <exec_depend>python3-zmq</exec_depend>
   <exec_depend>rosbag</exec_depend>
+  <exec_depend>roslib</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-rospkg</exec_depend>
   <exec_depend>python3-yaml</exec_depend>

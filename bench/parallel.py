@@ -3,11 +3,12 @@
 one action at a time against the plan's partial order (each action started as soon as the
 actions it must follow have finished), for experiments 2 and 3 and the three-robot map.
 
-Two times per run, from Monitoring's results file: MISSIONTIME, from START (every PELEA node
-up) to the goals reached, and TOTALTIME, from Monitoring's start (the nodes' start-up too) to
-the end. The ratio is parallel / sequential, of the means over --runs runs.
+Three times per run, from Monitoring's results file: MISSIONTIME, from START (every PELEA
+node up) to the goals reached, TOTALTIME, from Monitoring's start (the nodes' start-up too) to
+the end, and MISSIONBOUND, the executed schedule's physical limit (pelea/bound.py). The ratio
+is parallel / sequential, of the means over --runs runs; "x bound" is mission / bound.
 
-  source env.bash && python bench/parallel.py [--runs 3] [PROBLEM ...]
+  source env.bash && python bench/parallel.py [--runs 3] [--sim-profile P] [PROBLEM ...]
 """
 import argparse
 import os
@@ -16,20 +17,23 @@ import statistics
 from common import ROOT, run_experiment
 
 
-def mission(problem, parallel):
-    """(solved, mission s, total s, low-level moves) of one run."""
-    s, record, _ = run_experiment(problem, *(["--parallel"] if parallel else []))
+def mission(problem, parallel, options):
+    """(solved, mission s, total s, low-level moves, bound s) of one run."""
+    s, record, _ = run_experiment(problem, *(["--parallel"] if parallel else []), *options)
     if not record:
-        return False, float("nan"), float("nan"), "?"
-    return (s["solved"], float(record["MISSIONTIME"]), float(record["TOTALTIME"]),
-            record["LOWLEVELMOVES"])
+        return False, float("nan"), float("nan"), "?", float("nan")
+    return (s["solved"], float(record["MISSIONTIME"] or "nan"),
+            float(record["TOTALTIME"] or "nan"), record["LOWLEVELMOVES"],
+            float(record.get("MISSIONBOUND") or "nan"))
 
 
 def describe(runs):
     solved = sum(r[0] for r in runs)
-    return ("mission %5.1f s, total %5.1f s (%d/%d solved, %s moves)"
-            % (statistics.mean(r[1] for r in runs), statistics.mean(r[2] for r in runs),
-               solved, len(runs), "/".join(sorted({r[3] for r in runs}))))
+    mission, bound = (statistics.mean(r[k] for r in runs) for k in (1, 4))
+    return ("mission %5.1f s, total %5.1f s, bound %5.1f s, x%.2f bound (%d/%d solved, %s moves)"
+            % (mission, statistics.mean(r[2] for r in runs), bound,
+               statistics.mean(r[1] / r[4] for r in runs), solved, len(runs),
+               "/".join(sorted({r[3] for r in runs}))))
 
 
 def main():
@@ -38,12 +42,14 @@ def main():
         os.path.join(ROOT, "domains", p) for p in ("experiment-2.pddl", "experiment-3.pddl",
                                                    "three-robots.pddl")])
     parser.add_argument("--runs", type=int, default=3, help="runs per problem and mode")
+    parser.add_argument("--sim-profile", help="the simulator's robot profile (default: ideal)")
     args = parser.parse_args()
-    print("== mission time on the simulator: sequential vs parallel (means of %d runs)"
-          % args.runs)
+    options = ["--sim-profile", args.sim_profile] if args.sim_profile else []
+    print("== mission time on the simulator (%s profile): sequential vs parallel (means of %d "
+          "runs)" % (args.sim_profile or "ideal", args.runs))
     for problem in args.problems:
-        seq = [mission(problem, False) for _ in range(args.runs)]
-        par = [mission(problem, True) for _ in range(args.runs)]
+        seq = [mission(problem, False, options) for _ in range(args.runs)]
+        par = [mission(problem, True, options) for _ in range(args.runs)]
         ratio = lambda k: statistics.mean(r[k] for r in par) / statistics.mean(r[k] for r in seq)
         print("  %s\n    sequential: %s\n    parallel:   %s\n    ratio parallel/sequential: "
               "mission %.2f, total %.2f" % (os.path.basename(problem)[:-5], describe(seq),

@@ -27,7 +27,7 @@ APT_PACKAGES=(
   libstd-msgs-dev libgeometry-msgs-dev libnav-msgs-dev libsensor-msgs-dev
   python3-std-msgs python3-geometry-msgs python3-nav-msgs python3-sensor-msgs python3-tf2-ros
   python3-pytest python3-venv python3-serial python3-lxml python3-zmq
-  python3-rosbag python3-matplotlib  # run records: bags, trajectory and timeline plots
+  python3-rosbag python3-roslib python3-matplotlib  # run records: bags, plots
   python3-rospkg python3-yaml        # the rviz view fitted to a problem
   python3-visualization-msgs ros-visualization-msgs libvisualization-msgs-dev
   rviz xvfb

@@ -28,6 +28,7 @@ import threading
 import time
 
 from pelea import keys
+from pelea.monitoring import read_results
 from pelea.pddl import PddlError
 from pelea.pddl.reader import load_problem_and_domain
 from pelea.transport import free_port
@@ -128,10 +129,10 @@ def launch_file(problem_file, domain_file, players, bridge_ports, pty_dir, rviz=
            localized=" ".join(ros_name(p) for p in players) if localize else "")
 
 
-def write_pictures(work, problem, grid, tracks, events):
+def write_pictures(work, problem, grid, tracks, events, bound=None):
     """trajectories.png and timeline.png in the work folder, with what they are drawn from:
     tracks.json (the paths, map frame) and events.json (Monitoring's lines with their
-    times)."""
+    times); the timeline marks the schedule's physical limit (bound, s) where there is one."""
     with open(os.path.join(work, "events.json"), "w") as f:
         json.dump(events, f)
     with open(os.path.join(work, "tracks.json"), "w") as f:
@@ -139,7 +140,7 @@ def write_pictures(work, problem, grid, tracks, events):
     trajectories = run_plots.plot_trajectories(os.path.join(work, "trajectories.png"), grid,
                                                cell_centre, tracks, problem.name)
     timeline = run_plots.plot_timeline(os.path.join(work, "timeline.png"),
-                                       run_plots.timeline(events), problem.name)
+                                       run_plots.timeline(events), problem.name, bound)
     return [trajectories.path, timeline]
 
 
@@ -660,6 +661,12 @@ def _run(args, problem, grid, players, work, config_path, env, watch, pelea, tim
     results_dir = os.path.join(work, "results")
     results = [os.path.join(results_dir, r) for r in sorted(os.listdir(results_dir))] \
         if os.path.isdir(results_dir) else []
+    record = read_results(results[-1]) if results else {}
+    mission, bound = (float(record[k]) if record.get(k) else None
+                      for k in ("MISSIONTIME", "MISSIONBOUND"))
+    if mission is not None and bound:
+        print("  mission time %.1f s; the schedule's physical limit %.1f s; ratio %.2f"
+              % (mission, bound, mission / bound))
     for kind, name, cells, target, good, error in rows:
         print("  %-5s %-10s %-22s %-5s %-16s %s" % (
             kind, name, _cells(cells), target, "ok" if good else "NOT ON ITS GOAL",
@@ -676,7 +683,7 @@ def _run(args, problem, grid, players, work, config_path, env, watch, pelea, tim
     print("  bridges: %s" % ", ".join("%s %s" % (p, states.get(p)) for p in players))
     with lock:
         track_data = tracks.as_dict()
-    pictures = write_pictures(work, problem, grid, track_data, events)
+    pictures = write_pictures(work, problem, grid, track_data, events, bound)
     print("  pictures: %s" % ", ".join(pictures))
     bag = recorder_cpu = None
     if recorder:
@@ -705,6 +712,7 @@ def _run(args, problem, grid, players, work, config_path, env, watch, pelea, tim
     summary = {"problem": problem.name, "pelea": summary_lines, "joint_pushes": joint_pushes,
                "battery_stop": battery_stop, "results": results, "localization": localization,
                "pictures": pictures, "bag": bag, "recorder_cpu_seconds": recorder_cpu,
+               "mission_seconds": mission, "bound_seconds": bound,
                "objects": [{"kind": k, "name": n, "cells": c, "ok": g, "position_error": e}
                            for k, n, c, _, g, e in rows]}
     return summary, battery_stop, reason

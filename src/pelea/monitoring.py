@@ -61,6 +61,7 @@ class RunRecord:
     # the mission proper: from START (every node up) to the goals (or the home cell) reached
     mission_started: Optional[float] = None
     mission_ended: Optional[float] = None
+    mission_bound: Optional[float] = None     # s: the executed schedule's physical limit
 
     def to_xml(self):
         root = etree.Element("EXPERIMENTS")
@@ -78,7 +79,9 @@ class RunRecord:
                    if self.planning_episodes else ""),
                   ("TOTALTIME", "%.3f" % total),
                   ("MISSIONTIME", "%.3f" % (self.mission_ended - self.mission_started)
-                   if self.mission_started and self.mission_ended else "")]
+                   if self.mission_started and self.mission_ended else ""),
+                  ("MISSIONBOUND", "%.3f" % self.mission_bound
+                   if self.mission_bound is not None else "")]
         for key, value in values:
             etree.SubElement(e, key).text = str(value)
         episodes = etree.SubElement(e, "EPISODES")

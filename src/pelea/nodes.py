@@ -6,14 +6,16 @@ LowToHigh -> Decision Support's plan -> per step: Low-level planner -> Execution
 -> comparison with the expected state -> next step, or a replan from the observed state.
 """
 import dataclasses
+import math
 import os
 import tempfile
 import time
 from dataclasses import dataclass, field
+from typing import Dict
 
 from lxml import etree
 
-from . import keys, lowlevel, monitoring, partial_order, xpddl
+from . import bound, keys, lowlevel, monitoring, partial_order, xpddl
 from .bridge import BridgeClient, BridgeError
 from .config import ConfigError
 from .core import (BLOCK, DEADEND, ERROR, OUTCOME_NAMES, SOLVED, Message, Msg, NodeType)
@@ -311,6 +313,9 @@ class Monitoring:
             self.homes[execution.lower()] = cell
         self.homing = None                   # (robot, voltage, home cell name)
         self.failures = monitoring.FailureMemory(n for n, _ in grid.players)
+        # the physical limit of what is executed, from each robot's reported limits
+        self.bound = bound.BoundTracker()
+        self.limits: Dict[str, bound.Limits] = {}
         key = config.mission_key()
         self.hub = Hub(config.get("GENERAL", "IP"), config.integer("GENERAL", "PORT"), name,
                        key=key, log=self.log)
@@ -360,6 +365,10 @@ class Monitoring:
 
     # --- the steps of a run ---------------------------------------------------------------------
     def translate(self, reports):
+        for robot, report in reports.items():
+            sensors = report.get("sensors") or {}
+            if any(f in sensors for f in bound.LIMIT_FIELDS):
+                self.limits[robot.lower()] = bound.Limits.from_sensors(sensors)
         reply = self.ask_one(NodeType.LOW_TO_HIGH, Msg.TRANSLATELTH,
                              xpddl.document(xpddl.low_state_to_xml(reports)), Msg.TRANSLATELTH_RES)
         items = xpddl.read(reply.content)
@@ -400,6 +409,7 @@ class Monitoring:
             schedule = partial_order.Schedule.partial(self.domain, self.problem, steps)
         else:
             schedule = partial_order.Schedule.sequential(steps)
+        self.bound.new_episode(schedule.before)
         levels = schedule.levels()
         self.log("plan (%d actions%s, %.2f s):" % (
             len(steps), ", %d parallel steps" % len(levels) if self.parallel else "", seconds))
@@ -436,6 +446,7 @@ class Monitoring:
         self.log("    low level: %s (action %d)" % (", ".join(describe_low(a) for a in group),
                                                      job.index + 1))
         self.record.low_level_moves += len(group)
+        self.bound.dispatched(job.index, group, self.limits)
         if self.parallel:
             targets = self.execution_names({a["robot"].lower() for a in group})
         else:
@@ -472,9 +483,15 @@ class Monitoring:
             self.record.message = str(e)
             outcome = BLOCK if isinstance(e, TimeoutError) else ERROR
         self.record.result = outcome
+        self.record.mission_bound = self.bound.seconds()
         self.log("result: %s; %d actions (%d pushes), %d low-level moves, %d replans"
                  % (OUTCOME_NAMES[outcome], self.record.executed_actions, self.record.pushes,
                     self.record.low_level_moves, max(0, len(self.record.planning_episodes) - 1)))
+        if self.record.mission_ended:
+            mission = self.record.mission_ended - self.record.mission_started
+            self.log("mission time %.1f s; its physical limit %.1f s (x%.2f)" % (
+                mission, self.record.mission_bound, mission / self.record.mission_bound
+                if self.record.mission_bound else math.inf))
         self.write_results()
         self.hub.broadcast(Message(int(Msg.STOP), self.name, int(NodeType.MONITORING)))
         time.sleep(0.5)                       # let STOP leave before the socket closes

@@ -10,6 +10,7 @@ from typing import Dict, List, Sequence
 
 from lxml import etree
 
+from .bound import LIMIT_FIELDS
 from .pddl.model import (Action, Atom, Domain, Function, Increase, Literal, Metric, Predicate,
                          Problem, TypedName)
 from .pddl.plan import Step
@@ -326,7 +327,8 @@ def state_from_xml(el):
 
 # --- low-level state: robot sensor reports --------------------------------------------------
 
-SENSOR_FIELDS = ("x", "y", "yaw", "linear", "angular", "battery", "stamp")
+# the robot's acceleration limits too (bound.LIMIT_FIELDS), where its Controller reports them
+SENSOR_FIELDS = ("x", "y", "yaw", "linear", "angular", "battery", "stamp") + LIMIT_FIELDS
 
 
 def low_state_to_xml(reports: Dict[str, dict]):

@@ -1,5 +1,6 @@
 """All five PELEA node types as separate processes over the real transport (pelea-launch),
 with stand-in Executions that do the low-level moves exactly (test/pelea_stand_in.py)."""
+import math
 import os
 import re
 import signal
@@ -84,6 +85,16 @@ def test_a_full_run_reaches_the_goals(tmp_path, problem, players):
     for name in players + ["DS1", "LLP", "L2H"]:
         assert "[%s] START" % name in out and "[%s] STOP" % name in out
     assert re.search(r"low level: .*player-01 advance.*player-02 advance", out)   # push-big
+    # the physical limit of this sequential run: every low-level group one after another,
+    # a group of advances 0.5 m at 0.3 m/s (1 s of ramps at 0.3 m/s^2 besides 1.67 s at
+    # speed), of turns 90 deg at 0.8 rad/s (ramps at 100 deg/s^2), the stand-ins reporting no
+    # limits of their own (ARCOS's defaults). (The stand-ins move at once, so this run's
+    # mission is shorter than its bound; test_recording compares the two on the simulator.)
+    groups = re.findall(r"low level: (.*) \(action \d+\)", out)
+    advance, turn = 0.5 / 0.3 + 0.3 / 0.3, (math.pi / 2) / 0.8 + 0.8 / math.radians(100)
+    expected = sum(advance if " advance " in g else turn for g in groups)
+    assert len(groups) > int(r["EXECUTEDACTIONS"])
+    assert float(r["MISSIONBOUND"]) == pytest.approx(expected, abs=0.002)
 
 
 def test_with_the_mission_key_strangers_cannot_join_and_the_run_is_undisturbed(tmp_path):

@@ -47,6 +47,17 @@ def test_the_bag_holds_every_listed_topic_over_the_run(recorded):
     assert info["/sim/joint_pushes"].message_count == 2
     assert info["/player_01/sensors"].message_count > 100
     assert recorded["recorder_cpu_seconds"] > 0                 # the kernel's figure
+
+
+def test_the_run_is_slower_than_its_physical_limit(recorded):
+    from pelea.monitoring import read_results
+    record = read_results(recorded["results"][-1])
+    mission, bound = recorded["mission_seconds"], recorded["bound_seconds"]
+    assert (mission, bound) == (float(record["MISSIONTIME"]), float(record["MISSIONBOUND"]))
+    # experiment 2: at least its two joint pushes, each at least an advance's 2.67 s
+    assert 2 * 2.6 < bound < mission, (bound, mission)
+    assert "the schedule's physical limit %.1f s; ratio %.2f" % (
+        bound, mission / bound) in recorded["stdout"]
     # the bag spans the run (the wall time less the start-up before the master is up)
     assert duration > 0.8 * (recorded["wall_seconds"] - 15), (duration, recorded["wall_seconds"])
     assert max(poses) - min(poses) > 0.8 * (recorded["wall_seconds"] - 15)
@@ -111,6 +122,9 @@ def test_both_pictures_show_the_run(recorded):
         # a lane of action bars per robot
         count, shape = pixels_of(timeline, bar_rgb(colour))
         assert shape[1] == 1200 and count > 5000, (colour, count, shape)
+    # the physical limit's line across the lanes
+    count, _ = pixels_of(timeline, matplotlib.colors.to_rgb("green"))
+    assert count > 100, count
 
 
 def test_p3dx_report_makes_one_page(recorded, tmp_path):

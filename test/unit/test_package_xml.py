@@ -13,7 +13,7 @@ ROSDEP_KEYS = {
     "std_msgs": "std_msgs", "geometry_msgs": "geometry_msgs", "nav_msgs": "nav_msgs",
     "sensor_msgs": "sensor_msgs", "visualization_msgs": "visualization_msgs",
     "serial": "python3-serial", "lxml": "python3-lxml", "zmq": "python3-zmq",
-    "rosbag": "rosbag", "matplotlib": "python3-matplotlib", "rospkg": "python3-rospkg",
+    "rosbag": "rosbag", "roslib": "roslib", "matplotlib": "python3-matplotlib", "rospkg": "python3-rospkg",
     "yaml": "python3-yaml",
 }
 OWN = {"p3dx_sokoban", "pelea"}

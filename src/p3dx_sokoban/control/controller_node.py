@@ -116,10 +116,11 @@ class ControllerNode:
         defaults = MoveSettings()
         self.settings = MoveSettings(**{k: float(p(k, v)) if isinstance(v, float) else int(p(k, v))
                                         for k, v in vars(defaults).items()})
-        # the robot's own decelerations (its CONFIG packet, which the driver publishes) are
-        # used for the stop prediction, unless the launch sets them
-        self.braking_from_launch = {k for k in ("braking_decel", "rot_braking_decel")
-                                    if rospy.has_param("~" + k)}
+        # the robot's own accelerations and decelerations (its CONFIG packet, which the
+        # driver publishes) are used for the stop prediction and reported, unless the launch
+        # sets them
+        self.limits_from_launch = {k for k in ("braking_decel", "rot_braking_decel", "accel",
+                                                "rot_accel") if rospy.has_param("~" + k)}
         self.robot = rospy.get_namespace().strip("/") or "robot"
         self.lock = threading.Lock()
         self.latest = None
@@ -145,14 +146,17 @@ class ControllerNode:
         return (t.transform.translation.x, t.transform.translation.y, yaw_of(t.transform.rotation))
 
     def on_robot_config(self, msg):
-        reported = {"braking_decel": msg.trans_decel, "rot_braking_decel": msg.rot_decel}
+        reported = {"braking_decel": msg.trans_decel, "rot_braking_decel": msg.rot_decel,
+                    "accel": msg.trans_accel, "rot_accel": msg.rot_accel}
         changes = {k: v for k, v in reported.items()
-                   if v > 0 and k not in self.braking_from_launch}
+                   if v > 0 and k not in self.limits_from_launch}
         if changes:
             self.settings = dataclasses.replace(self.settings, **changes)
             rospy.loginfo("bridge %s: braking as the robot's CONFIG says: %.2f m/s^2, "
-                          "%.0f deg/s^2" % (self.robot, self.settings.braking_decel,
-                                            math.degrees(self.settings.rot_braking_decel)))
+                          "%.0f deg/s^2 (accelerating at %.2f m/s^2, %.0f deg/s^2)" % (
+                              self.robot, self.settings.braking_decel,
+                              math.degrees(self.settings.rot_braking_decel),
+                              self.settings.accel, math.degrees(self.settings.rot_accel)))
 
     def on_sensors(self, msg):
         with self.lock:
@@ -314,9 +318,14 @@ class ControllerNode:
         return self.report(None, msg, None)
 
     def report(self, request_id, msg, reason, seconds=0.0):
+        sensors = {}
+        if msg is not None:
+            settings = self.settings
+            sensors = dict(sensors_dict(msg, self.map_to_odom(msg)), accel=settings.accel,
+                           decel=settings.braking_decel, rot_accel=settings.rot_accel,
+                           rot_decel=settings.rot_braking_decel)
         return {"type": "sensors", "id": request_id, "status": "failed" if reason else "ok",
-                "reason": reason, "move_seconds": round(seconds, 3),
-                "sensors": sensors_dict(msg, self.map_to_odom(msg)) if msg is not None else {}}
+                "reason": reason, "move_seconds": round(seconds, 3), "sensors": sensors}
 
     def serve(self, session):
         while not rospy.is_shutdown():

@@ -38,6 +38,8 @@ class MoveSettings:
     braking_lag: float = 0.06                 # s from deciding to stop to the brakes acting
     rot_braking_decel: float = math.radians(100)
     rot_braking_lag: float = 0.06
+    accel: float = 0.3                        # m/s^2 and rad/s^2: the robot's accelerations
+    rot_accel: float = math.radians(100)      # (reported to Monitoring for the bound)
     position_tolerance: float = 0.005         # m: closer than this needs no correction
     yaw_tolerance: float = math.radians(0.4)
     creep_speed: float = 0.04                 # m/s for corrections
