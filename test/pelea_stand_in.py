@@ -40,7 +40,8 @@ class GridExecution(ClientNode):
                 if action["robot"].lower() != self.robot:
                     continue
                 if action["kind"] == "turn":
-                    self.yaw += math.pi / 2 if action["direction"] == "left" else -math.pi / 2
+                    sign = 1 if action["direction"] == "left" else -1
+                    self.yaw += sign * action.get("quarters", 1) * math.pi / 2
                     self.yaw = math.atan2(math.sin(self.yaw), math.cos(self.yaw))
                 elif action["kind"] == "advance":
                     self.advances += 1

@@ -52,8 +52,8 @@ def move_time(action: Mapping, limits: Limits):
     if kind == "advance":
         return motion_time(action["distance"], action["speed"], limits.accel, limits.decel)
     if kind == "turn":
-        return motion_time(action.get("angle", math.pi / 2), action["speed"], limits.rot_accel,
-                           limits.rot_decel)
+        return motion_time(action.get("quarters", 1) * math.pi / 2, action["speed"],
+                           limits.rot_accel, limits.rot_decel)
     return 0.0                                      # finish, stand still
 
 

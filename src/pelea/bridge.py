@@ -125,6 +125,9 @@ def check_request(message):
         raise BridgeError("bad_request", "'advance': 'clear_ahead' must be true or false")
     if kind == "turn" and message.get("direction") not in ("left", "right"):
         raise BridgeError("bad_request", "'turn' needs 'direction' \"left\" or \"right\"")
+    quarters = message.get("quarters", 1)
+    if kind == "turn" and (isinstance(quarters, bool) or quarters not in (1, 2)):
+        raise BridgeError("bad_request", "'turn': 'quarters' must be 1 or 2 (right angles)")
     return message
 
 
@@ -351,8 +354,11 @@ class BridgeClient:
             return self.request("advance", distance=distance, speed=speed, clear_ahead=True)
         return self.request("advance", distance=distance, speed=speed)
 
-    def turn(self, direction, speed):
-        return self.request("turn", direction=direction, speed=speed)
+    def turn(self, direction, speed, quarters=1):
+        """quarters: 1 (90 degrees) or 2 (a half turn in one piece)."""
+        if quarters == 1:
+            return self.request("turn", direction=direction, speed=speed)
+        return self.request("turn", direction=direction, speed=speed, quarters=quarters)
 
     def stand_still(self):
         return self.request("stand_still")

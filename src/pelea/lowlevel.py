@@ -1,12 +1,13 @@
 """The Low-level planner, pure: one high-level action -> the robots' low-level moves
-(thesis 3.2.2.2). A robot first makes the 90 degree turns it needs from its heading to the
-action's direction, then advances one cell. push-big moves both robots: each turns on its
+(thesis 3.2.2.2). A robot first turns from its heading to the action's direction (90 degrees,
+or a half turn in one piece: the thesis made it two 90 degree turns that each stop), then
+advances one cell. push-big moves both robots: each turns on its
 own, then both advance together (one group, dispatched at once). After the plan, every robot
 gets "finish".
 
 A low-level action is a dict: robot, kind ("turn", "advance", "finish"), direction
-("left"/"right") or distance (m), speed, and for an advance into a cell that should be empty
-(a move) clear_ahead. A plan is a list of groups: the actions of a
+("left"/"right") and quarters (1 or 2 right angles) or distance (m), speed, and for an advance
+into a cell that should be empty (a move) clear_ahead. A plan is a list of groups: the actions of a
 group are done at the same time, the groups one after another.
 """
 from dataclasses import dataclass
@@ -22,10 +23,11 @@ class Speeds:
     cell: float = 0.5             # m
 
 
-def turns(heading, direction):
-    """The turns ('left'/'right') that take a robot from heading to direction."""
+def turn(heading, direction):
+    """The turn (direction 'left'/'right', quarters) that takes a robot from heading to
+    direction, or None."""
     delta = (ORDER.index(direction) - ORDER.index(heading)) % 4
-    return {0: [], 1: ["left"], 2: ["left", "left"], 3: ["right"]}[delta]
+    return {0: None, 1: ("left", 1), 2: ("left", 2), 3: ("right", 1)}[delta]
 
 
 def actors(step):
@@ -40,13 +42,11 @@ def expand(step, headings: Dict[str, str], speeds=None) -> List[List[dict]]:
     """The groups for one high-level action; headings (robot -> direction) are updated."""
     speeds = speeds or Speeds()
     moving = actors(step)
-    # each robot's turns are its own groups (turns of two robots go together, one by one)
-    turn_lists = {robot: turns(headings[robot], direction) for robot, direction in moving}
-    groups = []
-    for i in range(max(len(t) for t in turn_lists.values())):
-        group = [{"robot": robot, "kind": "turn", "direction": t[i], "speed": speeds.turn}
-                 for robot, t in turn_lists.items() if i < len(t)]
-        groups.append(group)
+    # the robots' turns go together, in one group before the advance
+    turning = [(robot, turn(headings[robot], direction)) for robot, direction in moving]
+    turn_group = [{"robot": robot, "kind": "turn", "direction": t[0], "quarters": t[1],
+                   "speed": speeds.turn} for robot, t in turning if t]
+    groups = [turn_group] if turn_group else []
     # a move goes into an empty cell (the Controller stops if its sonar sees otherwise); a
     # push has its box ahead
     advance = {"kind": "advance", "distance": speeds.cell, "speed": speeds.advance}

@@ -34,9 +34,11 @@ def log(name, text):
 
 
 def describe_low(action):
-    """'player-01 turn left', 'player-02 advance 0.50 m'."""
+    """'player-01 turn left', 'player-01 turn left 180', 'player-02 advance 0.50 m'."""
     detail = action.get("direction") or ("%.2f m" % action["distance"]
                                          if "distance" in action else "")
+    if action.get("quarters", 1) != 1:
+        detail += " %d" % (90 * action["quarters"])
     return " ".join(filter(None, (action["robot"], action["kind"], detail)))
 
 
@@ -229,7 +231,8 @@ class Execution(ClientNode):
             return self.bridge.advance(action["distance"], action["speed"],
                                        action.get("clear_ahead", False))
         if kind == "turn":
-            return self.bridge.turn(action["direction"], action["speed"])
+            return self.bridge.turn(action["direction"], action["speed"],
+                                    action.get("quarters", 1))
         if kind == "finish":
             return self.bridge.finish()
         raise ValueError("unknown low-level action %r" % kind)

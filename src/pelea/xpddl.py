@@ -410,14 +410,15 @@ def plan_attributes(el) -> Dict[str, str]:
 
 def low_actions_to_xml(groups):
     """groups: lists of low-level actions done together, each a dict
-    {'robot', 'kind' (turn/advance/stand_still/finish), 'direction', 'distance', 'speed',
+    {'robot', 'kind' (turn/advance/stand_still/finish), 'direction', 'quarters' (of a turn:
+    1 or 2 right angles), 'distance', 'speed',
     'clear_ahead' (an advance into a cell that should be empty)}."""
     el = etree.Element("action-plan", level="l", num_actions=str(sum(len(g) for g in groups)))
     for t, group in enumerate(groups):
         for action in group:
             _sub(el, "action", name=action["kind"], robot=action["robot"], start_time=t,
-                 direction=action.get("direction"), distance=action.get("distance"),
-                 speed=action.get("speed"),
+                 direction=action.get("direction"), quarters=action.get("quarters"),
+                 distance=action.get("distance"), speed=action.get("speed"),
                  clear_ahead="true" if action.get("clear_ahead") else None)
     return el
 
@@ -432,6 +433,8 @@ def low_actions_from_xml(el):
         for f in ("distance", "speed"):
             if _a(a, f) is not None:
                 action[f] = float(_a(a, f))
+        if _a(a, "quarters") is not None:
+            action["quarters"] = int(_a(a, "quarters"))
         if _a(a, "clear_ahead") == "true":
             action["clear_ahead"] = True
         groups.setdefault(int(_a(a, "start_time", "0")), []).append(action)

@@ -56,6 +56,9 @@ def test_moves_of_the_low_level_planner():
     assert advance == pytest.approx(motion_time(0.5, 0.3, 0.3, 0.3))
     assert groups_time(groups, {}) == pytest.approx(turn + advance)
     assert move_time({"robot": "player-01", "kind": "finish"}, limits) == 0.0
+    half = lowlevel.expand(step, {"player-01": "dir-left"}, lowlevel.Speeds())[0][0]
+    assert half["quarters"] == 2 and move_time(half, limits) == pytest.approx(
+        motion_time(math.pi, 0.8, limits.rot_accel, limits.rot_decel))
 
 
 def test_a_group_lasts_as_long_as_its_slowest_robot():

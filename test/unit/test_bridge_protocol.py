@@ -51,6 +51,10 @@ def test_half_a_frame_expires():
      "bad_request", "clear_ahead"),
     ({"type": "turn", "id": 1, "direction": "up", "speed": 0.5}, "bad_request", "direction"),
     ({"type": "turn", "id": True, "direction": "left", "speed": 0.5}, "bad_request", "'id'"),
+    ({"type": "turn", "id": 1, "direction": "left", "speed": 0.5, "quarters": 3},
+     "bad_request", "quarters"),
+    ({"type": "turn", "id": 1, "direction": "left", "speed": 0.5, "quarters": True},
+     "bad_request", "quarters"),
 ])
 def test_request_validation(message, code, words):
     with pytest.raises(bridge.BridgeError) as info:
@@ -61,6 +65,7 @@ def test_request_validation(message, code, words):
 def test_valid_requests_pass():
     for m in ({"type": "advance", "id": 4, "distance": 0.5, "speed": 0.3},
               {"type": "turn", "id": 5, "direction": "left", "speed": 0.8},
+              {"type": "turn", "id": 5, "direction": "right", "speed": 0.8, "quarters": 2},
               {"type": "stand_still", "id": 6}, {"type": "finish", "id": 7}):
         assert bridge.check_request(m) is m
 

@@ -147,6 +147,27 @@ def test_a_finished_move_is_corrected_when_a_fresher_estimate_puts_it_off_target
     assert again.direction == 1.0                      # the short way: left, 1.5 degrees
 
 
+@pytest.mark.parametrize("direction, start_deg", [("left", 0.0), ("right", 0.0),
+                                                   ("left", 178.0), ("right", -91.5)])
+def test_a_half_turn_in_one_piece_ends_on_the_grid(direction, start_deg):
+    robot = LoopbackRobot(read_map(OPEN))
+    robot.frame = (0.0, 0.0, math.radians(start_deg))       # the odometry starts at it
+    start = robot.odom()
+    move = Turn(start, direction, 0.8, quarters=2)
+    status, seconds = robot.perform(move)
+    robot.run(0.3)
+    end = robot.odom().yaw
+    target = snap_angle(math.radians(start_deg)) + math.pi
+    assert status == "done", move.reason
+    assert abs(math.atan2(math.sin(end - target), math.cos(end - target))) <= math.radians(0.4)
+    assert move.direction == (1.0 if direction == "left" else -1.0)   # the way it was told
+    # without stopping half way: faster than two quarter turns, by a stop and a start
+    other = LoopbackRobot(read_map(OPEN))
+    other.frame = robot.frame
+    quarters = sum(other.perform(Turn(other.odom(), direction, 0.8))[1] for _ in range(2))
+    assert seconds < quarters - 0.5, (seconds, quarters)
+
+
 def test_a_correcting_turn_ends_on_the_nearest_right_angle():
     robot = LoopbackRobot(read_map(OPEN))
     robot.frame = (0.0, 0.0, math.radians(-2.0))      # the estimate: 2 degrees right of +x

@@ -27,13 +27,14 @@ def experiment_3():
 def test_every_heading_and_direction(heading, direction):
     headings = {"player-01": heading}
     groups = lowlevel.expand(Step("move", ("player-01", "a", "b", direction)), headings)
-    turns = [g[0]["direction"] for g in groups[:-1]]
+    turns = [g[0] for g in groups[:-1]]
     yaw = lowlevel.ORDER.index(heading)
     for t in turns:
-        yaw += 1 if t == "left" else -1
-    assert lowlevel.ORDER[yaw % 4] == direction          # the turns face the direction
-    assert len(turns) == {0: 0, 1: 1, 2: 2, 3: 1}[(lowlevel.ORDER.index(direction) -
-                                                   lowlevel.ORDER.index(heading)) % 4]
+        yaw += (1 if t["direction"] == "left" else -1) * t["quarters"]
+    assert lowlevel.ORDER[yaw % 4] == direction          # the turn faces the direction
+    # at most one turn, a half turn in one piece
+    assert [t["quarters"] for t in turns] == {0: [], 1: [1], 2: [2], 3: [1]}[
+        (lowlevel.ORDER.index(direction) - lowlevel.ORDER.index(heading)) % 4]
     assert groups[-1] == [{"robot": "player-01", "kind": "advance", "distance": 0.5,
                            "speed": 0.3, "clear_ahead": True}]     # a move: into a free cell
     assert headings["player-01"] == direction
@@ -46,13 +47,18 @@ def test_push_big_turns_each_robot_then_one_simultaneous_advance():
                                      "dir-right"))
     groups = lowlevel.expand(step, headings, lowlevel.Speeds(0.2, 0.5, 0.5))
     assert groups[0] == [{"robot": "player-01", "kind": "turn", "direction": "right",
-                          "speed": 0.5},
+                          "quarters": 1, "speed": 0.5},
                          {"robot": "player-02", "kind": "turn", "direction": "left",
-                          "speed": 0.5}]
+                          "quarters": 1, "speed": 0.5}]
     assert [a["robot"] for a in groups[-1]] == ["player-01", "player-02"]
     assert all(a["kind"] == "advance" for a in groups[-1]) and len(groups) == 2
     assert not any(a.get("clear_ahead") for a in groups[-1])      # the big box is ahead
     assert headings == {"player-01": "dir-down", "player-02": "dir-down"}
+    # one robot turns about, the other a quarter: both in the one turn group
+    headings = {"player-01": "dir-up", "player-02": "dir-left"}
+    groups = lowlevel.expand(step, headings)
+    assert [(a["robot"], a["direction"], a["quarters"]) for a in groups[0]] == [
+        ("player-01", "left", 2), ("player-02", "left", 1)] and len(groups) == 2
     assert lowlevel.finish(["player-01", "player-02"]) == [[
         {"robot": "player-01", "kind": "finish"}, {"robot": "player-02", "kind": "finish"}]]
 

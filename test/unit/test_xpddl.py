@@ -63,7 +63,9 @@ def test_plans_action_plans_and_low_level_documents():
     el = xpddl.item(xpddl.document(xpddl.plans_to_xml("sokoban-twoplayer", steps, time="0.3")),
                     "plans")
     assert xpddl.plans_from_xml(el) == steps and xpddl.plan_attributes(el)["time"] == "0.3"
-    low = [[{"robot": "player-01", "kind": "turn", "direction": "left", "speed": 0.8}],
+    low = [[{"robot": "player-01", "kind": "turn", "direction": "left", "speed": 0.8},
+            {"robot": "player-02", "kind": "turn", "direction": "right", "quarters": 2,
+             "speed": 0.8}],
            [{"robot": "player-01", "kind": "advance", "distance": 0.5, "speed": 0.3,
              "clear_ahead": True},
             {"robot": "player-02", "kind": "advance", "distance": 0.5, "speed": 0.3}]]

@@ -353,7 +353,7 @@ class ControllerNode:
                            self.settings, request.get("clear_ahead", False))
         else:
             move = Turn(in_frame(odom_of(msg), frame), request["direction"], request["speed"],
-                        self.settings)
+                        self.settings, request.get("quarters", 1))
         period = 1.0 / self.control_rate
         status = "running"
         refined = False

@@ -259,19 +259,28 @@ class Advance(_Move):
 
 
 class Turn(_Move):
-    def __init__(self, start: Odom, direction, speed, settings=None):
-        """direction: left, right, or None: to the nearest right angle (a correction)."""
+    def __init__(self, start: Odom, direction, speed, settings=None, quarters=1):
+        """direction: left, right, or None: to the nearest right angle (a correction);
+        quarters: 1 (90 degrees) or 2 (a half turn in one piece)."""
         settings = settings or MoveSettings()
-        super().__init__(settings, start, (math.pi / 2) / speed + speed / settings.rot_braking_decel)
+        angle = quarters * math.pi / 2
+        super().__init__(settings, start, angle / speed + speed / settings.rot_braking_decel)
         sign = {"left": 1.0, "right": -1.0, None: 0.0}[direction]
-        self.target = wrap(snap_angle(start.yaw) + sign * math.pi / 2)
-        self.direction = sign or (1.0 if self.error(start) >= 0 else -1.0)
+        self.target = wrap(snap_angle(start.yaw) + sign * angle)
+        # the yaw turned so far, unwrapped: a half turn's error starts at +-pi, where the
+        # wrapped difference would jump sides
+        self.yaw = start.yaw
+        self.to_go = wrap(snap_angle(start.yaw) - start.yaw) + sign * angle
+        self.direction = sign or (1.0 if self.to_go >= 0 else -1.0)
         self.speed = speed
         self.creep = min(settings.creep_rot_speed, speed)
         self.tolerance = settings.yaw_tolerance
 
     def error(self, odom):
-        return wrap(self.target - odom.yaw)
+        """The angle still to turn, rad: counted from the start (odometry's yaw is wrapped)."""
+        self.to_go -= wrap(odom.yaw - self.yaw)
+        self.yaw = odom.yaw
+        return self.to_go
 
     def stop_distance(self, speed):
         s = self.s
