@@ -7,7 +7,7 @@ import re
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional, Tuple
 
-ACTION_START = re.compile(r"^\[M1\] action (\d+) of \d+: (.*)$")
+ACTION_START = re.compile(r"^\[M1\] action (\d+) of \d+: (.*?)(?: \(in one run with action (\d+)\))?$")
 LOW_LEVEL = re.compile(r"^\[M1\]\s+low level: (.*) \(action (\d+)\)$")
 ACTION_DONE = re.compile(r"^\[M1\]\s+action (\d+) done")
 ACTION_FAILED = re.compile(r"^\[M1\]\s+action (\d+): the world is not as expected")
@@ -43,12 +43,20 @@ class Timeline:
 def timeline(events):
     """A Timeline from [(seconds, line)]: Monitoring's lines with the time each arrived."""
     actions: Dict[int, Action] = {}
+    in_run: Dict[int, int] = {}         # an action done in one advance with an earlier one
     replans, end = [], None
     for seconds, line in events:
         line = line.rstrip("\n")
         m = ACTION_START.match(line)
+        if m and m.group(3) and int(m.group(3)) in actions:
+            # one bar for the run: the first action's, labelled with every action of it
+            first = actions[int(m.group(3))]
+            first.text += " " + m.group(2)
+            in_run[int(m.group(1))] = first.index
+            continue
         if m:
             index = int(m.group(1))
+            in_run.pop(index, None)          # a new plan's action of that number
             actions[index] = Action(index, m.group(2), sorted(set(PLAYER.findall(m.group(2)))),
                                     seconds)
             continue
@@ -59,6 +67,8 @@ def timeline(events):
             action.robots = sorted(set(action.robots) | {robot for _, robot, _ in action.moves})
             continue
         m = ACTION_DONE.match(line) or ACTION_FAILED.match(line)
+        if m and int(m.group(1)) in in_run:
+            continue                         # the run's first action says when it ended
         if m and int(m.group(1)) in actions:
             action = actions[int(m.group(1))]
             action.end, action.ok = seconds, ACTION_DONE.match(line) is not None

@@ -89,8 +89,13 @@ class BoundTracker:
         self.finished_episodes = self.seconds()
         self.durations, self.before = {}, before
 
-    def dispatched(self, index, group: List[Mapping], limits_of: Mapping[str, Limits]):
-        self.durations[index] = self.durations.get(index, 0.0) + groups_time([group], limits_of)
+    def dispatched(self, indices: List[int], group: List[Mapping],
+                   limits_of: Mapping[str, Limits]):
+        """A group of the actions `indices` (one, or a robot's run done in one advance): its
+        time counts for the last of them, which the run's successors follow."""
+        for i in indices:
+            self.durations.setdefault(i, 0.0)
+        self.durations[indices[-1]] += groups_time([group], limits_of)
 
     def seconds(self):
         return self.finished_episodes + critical_path(self.durations, self.before)

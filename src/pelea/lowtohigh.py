@@ -69,20 +69,26 @@ class GridModel:
         return cell_at(*self.in_map(name, x, y, frame), self.cell)
 
     def observe(self, name, x, y, yaw, frame=None):
-        """Move robot name to where its report says; push what it entered."""
+        """Move robot name to where its report says; push what it entered. A straight run of
+        several cells (one advance across them) pushes cell by cell."""
         new = self.robot_cell(name, x, y, frame)
         old = self.robots[name]
         self.headings[name] = heading_of(yaw)
         if new == old:
             return
-        if abs(new[0] - old[0]) + abs(new[1] - old[1]) == 1:
-            direction = direction_between(old, new)
-            for stone, c in self.stones.items():
-                if c == new:
-                    self.stones[stone] = step(c, direction)
-            for big, cells in self.bigs.items():
-                if new in cells:
-                    self.bigs[big] = tuple(sorted(step(c, direction) for c in cells))
+        cells = abs(new[0] - old[0]) + abs(new[1] - old[1])
+        if new[0] == old[0] or new[1] == old[1]:
+            unit = ((new[0] - old[0]) // cells, (new[1] - old[1]) // cells)
+            direction = direction_between((0, 0), unit)
+            entered = old
+            for _ in range(cells):
+                entered = step(entered, direction)
+                for stone, c in self.stones.items():
+                    if c == entered:
+                        self.stones[stone] = step(c, direction)
+                for big, pair in self.bigs.items():
+                    if entered in pair:
+                        self.bigs[big] = tuple(sorted(step(c, direction) for c in pair))
         self.robots[name] = new
         self.obstacles.discard(new)
         self.sightings.pop(new, None)

@@ -20,9 +20,8 @@ from .bridge import BridgeClient, BridgeError
 from .config import ConfigError
 from .core import (BLOCK, DEADEND, ERROR, OUTCOME_NAMES, SOLVED, Message, Msg, NodeType)
 from .lowtohigh import GridModel
-from .pddl import (Atom, Literal, PlanError, Step, domain_to_pddl, ground, problem_to_pddl,
+from .pddl import (Atom, Literal, PlanError, domain_to_pddl, ground, problem_to_pddl,
                    replay)
-from .pddl.plan import GroundAction
 from .pddl.reader import load_problem_and_domain
 from .planners import PlannerError, planner
 from .sokoban import GridError, SokobanGrid, location_name, parse_location
@@ -188,6 +187,10 @@ class LowLevelPlannerNode(ClientNode):
         headings = xpddl.headings_from_xml(items["headings"])
         if "finish" in items:
             groups = lowlevel.finish(sorted(headings))
+        elif xpddl.action_plan_is_run(items["action-plan"]):
+            # a robot's run (Monitoring checked that each action continues the one before)
+            groups = lowlevel.expand_run(xpddl.action_plan_from_xml(items["action-plan"]),
+                                         headings, self.speeds)
         else:
             # the actions of one step are different robots' and start together
             groups = lowlevel.merge([lowlevel.expand(step, headings, self.speeds)
@@ -261,16 +264,55 @@ class Execution(ClientNode):
         return self.report(report)
 
 
+RUN_NOTE = " (in one run with action %d)"
+
+
+def failed_action(job, state, observed):
+    """Of a job that did not go as expected from state: its first action whose added facts
+    are not all in the observed state (the robot got no further)."""
+    for action in job.actions:
+        after = action.apply(state)
+        if not (set(after) - set(state)) <= set(observed):
+            return action
+        state = after
+    return job.actions[-1]
+
+
 @dataclass
 class Job:
-    """One high-level action under way: its low-level groups, sent one after another."""
-    index: int
-    step: Step
-    action: GroundAction        # the step grounded: its preconditions and effects
+    """One high-level action under way, or a robot's run of them done in one advance
+    (Schedule.run_from): its low-level groups, sent one after another."""
+    indices: list               # the schedule's actions, in order
+    steps: list
+    actions: list               # the steps grounded: their preconditions and effects
     groups: list
     cursor: int = 0
     waiting: set = field(default_factory=set)       # Executions whose report is due
     reports: dict = field(default_factory=dict)
+
+    @property
+    def index(self):
+        return self.indices[0]
+
+    @property
+    def names(self):
+        """'action 4' or 'actions 4-6' (numbered from 1, as the log does)."""
+        first, last = self.indices[0] + 1, self.indices[-1] + 1
+        return "action %d" % first if first == last else "actions %d-%d" % (first, last)
+
+    def applicable(self, state):
+        """The facts the run needs and that do not hold, in order, from state ([]: it can
+        run)."""
+        for action in self.actions:
+            if not action.applicable(state):
+                return action.unsatisfied(state)
+            state = action.apply(state)
+        return []
+
+    def expected(self, state):
+        for action in self.actions:
+            state = action.apply(state)
+        return state
 
 
 class Monitoring:
@@ -290,6 +332,12 @@ class Monitoring:
                               % (config.where(name, "EXECUTION_MODE"), name, mode))
         self.parallel = mode == "parallel"
         self.max_replans = config.integer(name, "MAX_REPLANS", 10)
+        # a robot's consecutive actions in one direction go as one advance of up to this many
+        # cells (1: cell by cell, as the thesis did)
+        self.max_run = config.integer(name, "MAX_RUN", 4)
+        if self.max_run < 1:
+            raise ConfigError("%s: %s.MAX_RUN = %d: it must be 1 or more" % (
+                config.where(name, "MAX_RUN"), name, self.max_run))
         self.reply_timeout = config.number(name, "REPLY_TIMEOUT", 300.0)
         self.output = config.path_value("GENERAL", "OUTPUT_DIR")
         self.record = monitoring.RunRecord(config.get("GENERAL", "NAME", self.problem.name),
@@ -429,14 +477,20 @@ class Monitoring:
         return [names[r] for r in sorted(robots)]
 
     def start_job(self, schedule, j):
-        step = schedule.steps[j]
-        schedule.start(j)
-        self.log("action %d of %d: %s" % (j + 1, len(schedule.steps), step))
-        request = xpddl.document(xpddl.action_plan_to_xml([step], self.domain, self.problem),
+        """Action j, with the actions that go straight on from it (a run, done in one
+        advance), to the Low-level planner and its first group to the robots."""
+        run = schedule.run_from(j, lowlevel.continues, self.max_run)
+        steps = [schedule.steps[i] for i in run]
+        for i, step in zip(run, steps):
+            schedule.start(i)
+            self.log("action %d of %d: %s%s" % (i + 1, len(schedule.steps), step,
+                                                "" if i == j else RUN_NOTE % (j + 1)))
+        request = xpddl.document(xpddl.action_plan_to_xml(steps, self.domain, self.problem,
+                                                          run=len(run) > 1),
                                  xpddl.headings_to_xml(self.headings))
         reply = self.ask_one(NodeType.LOW_LEVEL_PLANNER, Msg.TRANSLATEHTL, request,
                              Msg.TRANSLATEHTL_RES)
-        job = Job(j, step, ground(self.domain, self.problem, step),
+        job = Job(run, steps, [ground(self.domain, self.problem, s) for s in steps],
                   xpddl.low_actions_from_xml(xpddl.item(reply.content, "action-plan")))
         self.send_group(job)
         return job
@@ -449,7 +503,7 @@ class Monitoring:
         self.log("    low level: %s (action %d)" % (", ".join(describe_low(a) for a in group),
                                                      job.index + 1))
         self.record.low_level_moves += len(group)
-        self.bound.dispatched(job.index, group, self.limits)
+        self.bound.dispatched(job.indices, group, self.limits)
         if self.parallel:
             targets = self.execution_names({a["robot"].lower() for a in group})
         else:
@@ -547,25 +601,26 @@ class Monitoring:
             self.check_batteries(job.reports)
             failed = ["%s %s" % (r, rep["reason"]) for r, rep in job.reports.items()
                       if not rep["ok"]]
-            action = job.action
             job.cursor += 1
             if not failed and job.cursor < len(job.groups):
-                # before the next move (the advance): the action must still be possible, e.g.
-                # the sonar may now see an obstacle in the cell it goes to
-                if action.applicable(observed):
+                # before the next move (the advance): the actions must still be possible, e.g.
+                # the sonar may now see an obstacle in a cell the robot goes to
+                unsatisfied = job.applicable(observed)
+                if not unsatisfied:
                     self.send_group(job)
                     continue
                 failed = ["its way is blocked: %s does not hold" % ", ".join(
-                    str(a) for a in action.unsatisfied(observed))]
+                    str(a) for a in unsatisfied)]
             jobs.remove(job)
-            expected = action.apply(state)
-            state = observed
+            expected = job.expected(state)
+            before_job, state = state, observed
             if not failed and self.compare(expected, observed, monitoring.preconditions(
-                    self.domain, self.problem, schedule.successors(job.index))):
-                schedule.finish(job.index)
-                self.record.executed_actions += 1
-                self.record.pushes += job.step.action.startswith("push")
-                self.log("    action %d done" % (job.index + 1))
+                    self.domain, self.problem, schedule.successors(job.indices[-1]))):
+                for i, step in zip(job.indices, job.steps):
+                    schedule.finish(i)
+                    self.record.executed_actions += 1
+                    self.record.pushes += step.action.startswith("push")
+                    self.log("    action %d done" % (i + 1))
                 problem = self.rest_of_plan_fails(schedule, state, target)
                 if problem and why is None:
                     self.log("    the rest of the plan no longer applies: %s" % problem)
@@ -573,10 +628,13 @@ class Monitoring:
                 continue
             missing = sorted(str(a) for a in set(expected) - set(observed))[:4]
             extra = sorted(str(a) for a in set(observed) - set(expected))[:4]
-            self.log("    action %d: the world is not as expected%s: missing %s; unexpected %s"
-                     % (job.index + 1, " (%s)" % "; ".join(failed) if failed else "", missing,
-                        extra))
-            why = why or "action %d did not go as expected" % (job.index + 1)
+            for i in job.indices:
+                self.log("    action %d: the world is not as expected%s: missing %s; "
+                         "unexpected %s" % (i + 1, " (%s)" % "; ".join(failed) if failed else "",
+                                            missing, extra))
+            why = why or "%s did not go as expected" % job.names
+            # the action that did not happen: the first of the run whose effects are missing
+            action = failed_action(job, before_job, observed)
             for hold in self.failures.failed(action, failed or ["the world was not as expected"],
                                              observed):
                 self.log("    %s failed twice the same way (%s): %s is held blocked, so the "

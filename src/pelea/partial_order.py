@@ -87,6 +87,38 @@ class Schedule:
         return [j for j in range(len(self.steps))
                 if j not in self.started and self.before[j] <= self.finished]
 
+    def run_from(self, j, continues, limit) -> List[int]:
+        """j and the actions that go on from it without a stop (at most limit in all): each
+        continuing the one before (continues(a, b): pelea.lowlevel.continues), not started,
+        with nothing else to wait for, and every other action that must follow the one
+        before it following it too. Nothing in the schedule has to happen in between, so
+        one advance may do them all."""
+        run = [j]
+        while len(run) < limit:
+            last = run[-1]
+            after = [k for k in range(len(self.steps)) if last in self.before[k]]
+            going_on = [k for k in after if continues(self.steps[last], self.steps[k])]
+            if not going_on:
+                break
+            k = going_on[0]
+            if (k in self.started or not self.before[k] <= self.finished | set(run)
+                    or not all(m == k or self.follows(m, k) for m in after)):
+                break
+            run.append(k)
+        return run
+
+    def follows(self, m, k) -> bool:
+        """Whether action m must follow action k, directly or through others."""
+        todo, seen = [m], set()
+        while todo:
+            for i in self.before[todo.pop()]:
+                if i == k:
+                    return True
+                if i > k and i not in seen:        # k's followers come after it in the plan
+                    seen.add(i)
+                    todo.append(i)
+        return False
+
     def start(self, j):
         self.started.add(j)
 

@@ -365,16 +365,23 @@ def low_state_from_xml(el) -> Dict[str, dict]:
 
 # --- actions, action plans and plans --------------------------------------------------------
 
-def action_plan_to_xml(steps: Sequence[Step], domain=None, problem=None, start=0):
+def action_plan_to_xml(steps: Sequence[Step], domain=None, problem=None, start=0, run=False):
     """<action-plan num_actions="N"> of high-level actions (terms typed when the model is
-    given, as LPELEA's executors expect)."""
+    given, as LPELEA's executors expect). run: the actions are one robot's, one after
+    another, to be done in one advance (run="true"; pelea.lowlevel.expand_run)."""
     el = etree.Element("action-plan", num_actions=str(len(steps)))
+    if run:
+        el.set("run", "true")
     for i, step in enumerate(steps):
         a = _sub(el, "action", name=step.action, start_time=start + i, execution_time=1)
         for arg in step.args:
             kind = problem.object_type(arg) if problem is not None else None
             _sub(a, "term", name=arg, type=kind)
     return el
+
+
+def action_plan_is_run(el) -> bool:
+    return _a(el, "run") == "true"
 
 
 def action_plan_from_xml(el) -> List[Step]:

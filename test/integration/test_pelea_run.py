@@ -86,14 +86,19 @@ def test_a_full_run_reaches_the_goals(tmp_path, problem, players):
         assert "[%s] START" % name in out and "[%s] STOP" % name in out
     assert re.search(r"low level: .*player-01 advance.*player-02 advance", out)   # push-big
     # the physical limit of this sequential run: every low-level group one after another,
-    # a group of advances 0.5 m at 0.3 m/s (1 s of ramps at 0.3 m/s^2 besides 1.67 s at
-    # speed), of turns 90 deg at 0.8 rad/s (ramps at 100 deg/s^2), the stand-ins reporting no
-    # limits of their own (ARCOS's defaults). (The stand-ins move at once, so this run's
-    # mission is shorter than its bound; test_recording compares the two on the simulator.)
+    # as long as its slowest move; an advance of d >= 0.3 m at 0.3 m/s takes d / 0.3 s and
+    # 1 s more for the ramps at 0.3 m/s^2, a turn of a (90 or 180 deg) at 0.8 rad/s a / 0.8 s
+    # and 0.8 / 1.745 s more for the ramps at 100 deg/s^2 (the stand-ins report no limits of
+    # their own: ARCOS's defaults). (The stand-ins move at once, so this run's mission is
+    # shorter than its bound; test_recording compares the two on the simulator.)
     groups = re.findall(r"low level: (.*) \(action \d+\)", out)
-    advance, turn = 0.5 / 0.3 + 0.3 / 0.3, (math.pi / 2) / 0.8 + 0.8 / math.radians(100)
-    expected = sum(advance if " advance " in g else turn for g in groups)
-    assert len(groups) > int(r["EXECUTEDACTIONS"])
+    expected = 0.0
+    for g in groups:
+        advances = [float(d) for d in re.findall(r"advance (\d+\.\d+) m", g)]
+        turns = [math.radians(int(a or 90)) for a in re.findall(r"turn (?:left|right) ?(\d*)", g)]
+        expected += max([d / 0.3 + 1.0 for d in advances] +
+                        [a / 0.8 + 0.8 / math.radians(100) for a in turns])
+    assert len(groups) > int(r["EXECUTEDACTIONS"]) / 2
     assert float(r["MISSIONBOUND"]) == pytest.approx(expected, abs=0.002)
 
 

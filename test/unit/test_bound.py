@@ -91,14 +91,20 @@ def test_episodes_follow_each_other():
     one = motion_time(0.5, 0.3, 0.3, 0.3)
     tracker = BoundTracker()
     tracker.new_episode({0: set(), 1: set()})
-    tracker.dispatched(0, advance, {})
-    tracker.dispatched(1, other, {})             # in parallel with action 0
+    tracker.dispatched([0], advance, {})
+    tracker.dispatched([1], other, {})             # in parallel with action 0
     assert tracker.seconds() == pytest.approx(one)
-    tracker.dispatched(0, advance, {})           # action 0's second group
+    tracker.dispatched([0], advance, {})           # action 0's second group
     assert tracker.seconds() == pytest.approx(2 * one)
     tracker.new_episode({0: set()})              # the replan: after everything before it
-    tracker.dispatched(0, other, {})
+    tracker.dispatched([0], other, {})
     assert tracker.seconds() == pytest.approx(3 * one)
+    # a run of actions 0 and 1 in one advance of two cells, then action 2 after action 1
+    two = motion_time(1.0, 0.3, 0.3, 0.3)
+    tracker.new_episode({0: set(), 1: {0}, 2: {1}})
+    tracker.dispatched([0, 1], [dict(advance[0], distance=1.0)], {})
+    tracker.dispatched([2], advance, {})
+    assert tracker.seconds() == pytest.approx(3 * one + two + one)
 
 
 def test_limits_from_a_report():

@@ -103,3 +103,31 @@ def test_the_sequential_schedule_is_one_action_at_a_time(experiment_2):
         assert schedule.ready() == []
         schedule.finish(j)
     assert schedule.done
+
+
+def test_a_robots_run_goes_on_only_while_nothing_has_to_happen_in_between(experiment_2):
+    from pelea.lowlevel import continues
+    domain, problem = experiment_2
+    steps = parse_plan(PLAN_2)
+    partial = Schedule.partial(domain, problem, steps)
+    runs = [partial.run_from(j, continues, 4) for j in range(len(steps))]
+    # player-02's two moves left, and player-01's two moves right (its action 3 in between
+    # is player-02's and need not wait), each one advance
+    assert runs[0] == [0, 1] and runs[2] == [2, 4]
+    assert all(run == [j] for j, run in enumerate(runs) if j not in (0, 2))
+    assert partial.run_from(0, continues, 1) == [0]                 # MAX_RUN 1: the thesis's
+    sequential = Schedule.sequential(steps)
+    # one action at a time: player-01's move 3 comes between its moves 2 and 4
+    assert sequential.run_from(2, continues, 4) == [2]
+    assert sequential.run_from(0, continues, 4) == [0, 1]
+    # an action that waits for one of the run's actions (and not for the run's end) ends it
+    cut = Schedule(steps, {**partial.before, 3: {0}})              # 3 after 0, not after 1
+    assert cut.run_from(0, continues, 4) == [0]
+    partial.start(4)
+    assert partial.run_from(2, continues, 4) == [2]                 # already under way
+
+
+def test_follows_is_transitive(experiment_2):
+    domain, problem = experiment_2
+    schedule = Schedule(parse_plan(PLAN_2)[:3], {0: set(), 1: {0}, 2: {1}})
+    assert schedule.follows(2, 0) and schedule.follows(2, 1) and not schedule.follows(0, 2)

@@ -63,6 +63,36 @@ def test_push_big_turns_each_robot_then_one_simultaneous_advance():
         {"robot": "player-01", "kind": "finish"}, {"robot": "player-02", "kind": "finish"}]]
 
 
+def test_a_robots_actions_straight_on_are_one_advance():
+    move = lambda a, b, d="dir-right", p="player-01": Step("move", (p, a, b, d))
+    push = lambda a, b, c, s="stone-01": Step("push-to-nongoal", ("player-01", s, a, b, c,
+                                                                  "dir-right"))
+    assert lowlevel.continues(move("pos-2-2", "pos-3-2"), move("pos-3-2", "pos-4-2"))
+    assert not lowlevel.continues(move("pos-2-2", "pos-3-2"), move("pos-3-2", "pos-3-3",
+                                                                   "dir-down"))
+    assert not lowlevel.continues(move("pos-2-2", "pos-3-2"), move("pos-3-2", "pos-4-2",
+                                                                   p="player-02"))
+    assert not lowlevel.continues(move("pos-2-2", "pos-3-2"), move("pos-5-2", "pos-6-2"))
+    assert lowlevel.continues(push("pos-2-2", "pos-3-2", "pos-4-2"),
+                              push("pos-3-2", "pos-4-2", "pos-5-2"))
+    assert not lowlevel.continues(push("pos-2-2", "pos-3-2", "pos-4-2"),
+                                  push("pos-3-2", "pos-4-2", "pos-5-2", s="stone-02"))
+    # a move into the stone's cell then a push: the move's sonar guard would see the stone
+    assert not lowlevel.continues(move("pos-1-2", "pos-2-2"),
+                                  push("pos-2-2", "pos-3-2", "pos-4-2"))
+    headings = {"player-01": "dir-up"}
+    groups = lowlevel.expand_run([move("pos-2-2", "pos-3-2"), move("pos-3-2", "pos-4-2"),
+                                  move("pos-4-2", "pos-5-2")], headings)
+    assert groups == [[{"robot": "player-01", "kind": "turn", "direction": "right",
+                        "quarters": 1, "speed": 0.8}],
+                      [{"robot": "player-01", "kind": "advance", "distance": 1.5,
+                        "speed": 0.3, "clear_ahead": True}]]
+    assert headings == {"player-01": "dir-right"}
+    with pytest.raises(ValueError, match="does not continue"):
+        lowlevel.expand_run([move("pos-2-2", "pos-3-2"), move("pos-3-2", "pos-3-3", "dir-down")],
+                            {"player-01": "dir-right"})
+
+
 # --- LowToHigh ----------------------------------------------------------------------------
 
 def test_robot_cells_from_odometry_and_pushed_boxes(experiment_3):
@@ -81,6 +111,18 @@ def test_robot_cells_from_odometry_and_pushed_boxes(experiment_3):
     assert Atom("at", ("stone-01", "pos-3-3")) in facts
     assert Atom("clear", ("pos-6-3",)) in facts and Atom("clear", ("pos-3-3",)) not in facts
     assert Atom("move-dir", ("pos-2-3", "pos-3-3", "dir-right")) in facts      # static facts
+
+
+def test_a_run_of_two_cells_pushes_the_stone_two_cells(experiment_3):
+    domain, problem = experiment_3
+    model = GridModel.from_grid(SokobanGrid.from_problem(problem, domain))
+    # player-01 at pos-6-3, stone-01 at pos-5-3: one advance of two cells to the -x
+    model.observe("player-01", -1.0, 0.0, math.pi)
+    assert model.robots["player-01"] == (4, 3) and model.stones["stone-01"] == (3, 3)
+    # a jump that is not along a row or a column pushes nothing
+    before = dict(model.stones)
+    model.observe("player-01", -1.5, 0.5, math.pi)
+    assert model.robots["player-01"] == (3, 2) and model.stones == before
 
 
 def test_a_big_box_moves_whole_and_reaches_its_goal(experiment_3):

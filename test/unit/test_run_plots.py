@@ -23,6 +23,24 @@ EVENTS = [
 ]
 
 
+def test_a_run_of_actions_in_one_advance_is_one_bar():
+    line = run_plots.timeline([
+        (1.0, "[M1] action 1 of 3: (move player-01 pos-2-2 pos-3-2 dir-right)"),
+        (1.0, "[M1] action 2 of 3: (move player-01 pos-3-2 pos-4-2 dir-right) (in one run "
+              "with action 1)"),
+        (1.1, "[M1]     low level: player-01 advance 1.00 m (action 1)"),
+        (5.0, "[M1]     action 1 done"),
+        (5.0, "[M1]     action 2 done"),
+        (5.1, "[M1] action 3 of 3: (move player-01 pos-4-2 pos-4-3 dir-down)"),
+        (7.0, "[M1]     action 3 done")])
+    assert [a.index for a in line.actions] == [1, 3]
+    run = line.actions[0]
+    assert run.text == ("(move player-01 pos-2-2 pos-3-2 dir-right) "
+                        "(move player-01 pos-3-2 pos-4-2 dir-right)")
+    assert (run.start, run.end, run.ok, run.moves) == (1.0, 5.0, True,
+                                                       [(1.1, "player-01", "advance")])
+
+
 def test_monitorings_lines_make_the_timeline():
     line = run_plots.timeline(EVENTS)
     assert [a.index for a in line.actions] == [1, 2, 3]
