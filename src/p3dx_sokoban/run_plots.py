@@ -26,6 +26,12 @@ class Action:
     end: Optional[float] = None
     ok: Optional[bool] = None
     moves: List[Tuple[float, str, str]] = field(default_factory=list)   # (time, robot, kind)
+    last: Optional[int] = None        # a run done in one advance: its last action's index
+
+    @property
+    def number(self):
+        """'4', or '4-6' for a run."""
+        return "%d-%d" % (self.index, self.last) if self.last else str(self.index)
 
 
 @dataclass
@@ -52,6 +58,7 @@ def timeline(events):
             # one bar for the run: the first action's, labelled with every action of it
             first = actions[int(m.group(3))]
             first.text += " " + m.group(2)
+            first.last = int(m.group(1))
             in_run[int(m.group(1))] = first.index
             continue
         if m:
@@ -220,9 +227,9 @@ def plot_timeline(path, line, title="", bound=None):
                            facecolors=colour, alpha=BAR_ALPHA,
                            edgecolors="red" if a.ok is False else colour,
                            linewidth=2 if a.ok is False else 0.5)
-            label = "%d %s" % (a.index, _short(a.text))
+            label = "%s %s" % (a.number, _short(a.text))
             if len(label) * seconds_per_char > stop - (a.start - t0):
-                label = str(a.index)                # a short bar: its number only
+                label = a.number                    # a short bar: its number only
             ax.text((a.start - t0 + stop) / 2, i + 0.05, label, ha="center", va="center",
                     fontsize=6, clip_on=True)
             for seconds, robot, kind in a.moves:
@@ -237,15 +244,16 @@ def plot_timeline(path, line, title="", bound=None):
     ax.axvline(end, color="black", lw=1)
     ax.text(end, -0.62, " mission %.1f s" % end, fontsize=7, va="top")
     if bound:
-        ax.axvline(bound, color="green", lw=1, ls=":")
-        ax.text(bound, -0.62, "bound %.1f s " % bound, fontsize=7, va="top", ha="right",
-                color="green")
+        ax.axvline(bound, color="green", lw=1.5)
+        ax.text(bound, -0.62, "physical limit %.1f s " % bound, fontsize=7, va="top",
+                ha="right", color="green")
     ax.set_yticks(range(len(robots)))
     ax.set_yticklabels(robots)
     ax.set_ylim(-0.8, len(robots) - 0.2)
     ax.set_xlim(0, max(end, 1.0) * 1.02)
     ax.set_xlabel("s since the first action    (grey: waiting; ticks: low-level moves, A "
-                  "advance, T turn; red edge: the action failed; dashed red: a replan)")
+                  "advance, T turn; red edge: the action failed; dashed red: a replan; green: the "
+                  "schedule's physical limit)")
     ax.set_title(title or "timeline")
     fig.tight_layout()
     fig.savefig(path)
@@ -255,7 +263,7 @@ def plot_timeline(path, line, title="", bound=None):
 
 def _short(step_text):
     """'(push-big player-01 player-02 big-01 ...)' -> 'push-big big-01'."""
-    words = step_text.strip("() ").split()
+    words = step_text.split(")")[0].strip("() ").split()      # a run's: its first action
     if not words:
         return step_text
     things = [w for w in words[1:] if not PLAYER.fullmatch(w) and not w.startswith("pos-")

@@ -47,6 +47,9 @@ def test_the_bag_holds_every_listed_topic_over_the_run(recorded):
     assert info["/sim/joint_pushes"].message_count == 2
     assert info["/player_01/sensors"].message_count > 100
     assert recorded["recorder_cpu_seconds"] > 0                 # the kernel's figure
+    # the bag spans the run (the wall time less the start-up before the master is up)
+    assert duration > 0.8 * (recorded["wall_seconds"] - 15), (duration, recorded["wall_seconds"])
+    assert max(poses) - min(poses) > 0.8 * (recorded["wall_seconds"] - 15)
 
 
 def test_the_run_is_slower_than_its_physical_limit(recorded):
@@ -58,9 +61,6 @@ def test_the_run_is_slower_than_its_physical_limit(recorded):
     assert 2 * 2.6 < bound < mission, (bound, mission)
     assert "the schedule's physical limit %.1f s; ratio %.2f" % (
         bound, mission / bound) in recorded["stdout"]
-    # the bag spans the run (the wall time less the start-up before the master is up)
-    assert duration > 0.8 * (recorded["wall_seconds"] - 15), (duration, recorded["wall_seconds"])
-    assert max(poses) - min(poses) > 0.8 * (recorded["wall_seconds"] - 15)
 
 
 def test_p3dx_replay_publishes_the_run_again(recorded, tmp_path):

@@ -39,6 +39,7 @@ def test_a_run_of_actions_in_one_advance_is_one_bar():
                         "(move player-01 pos-3-2 pos-4-2 dir-right)")
     assert (run.start, run.end, run.ok, run.moves) == (1.0, 5.0, True,
                                                        [(1.1, "player-01", "advance")])
+    assert run.number == "1-2" and line.actions[1].number == "3"
 
 
 def test_monitorings_lines_make_the_timeline():
