@@ -54,6 +54,35 @@ def test_random_moves_end_on_the_grid_without_growing_error():
     assert last < first + 0.003
 
 
+def test_a_run_in_a_corridor_is_not_stopped_by_its_side_walls_but_by_what_is_in_it():
+    # a corridor one cell wide: the front sonars' rays meet its walls about 1.3 m ahead
+    corridor = "##########\n#@       #\n##########"
+    robot = LoopbackRobot(read_map(corridor))
+    robot.run(0.5)
+    assert robot.odom().front < 1.5
+    status, _ = robot.perform(move := Advance(robot.odom(), 1.5, 0.3, clear_ahead=True))
+    robot.run(0.3)
+    assert status == "done", move.reason
+    assert robot.odom().x == pytest.approx(1.5, abs=0.01)
+    # the same run with a box in its third cell: stopped before that cell
+    robot = LoopbackRobot(read_map("##########\n#@  $    #\n##########"))
+    robot.run(0.5)
+    status, _ = robot.perform(move := Advance(robot.odom(), 1.5, 0.3, clear_ahead=True))
+    assert status == "failed" and move.reason == "blocked"
+    assert robot.odom().x < 1.25 - 0.2                 # out of the box's cell, with room
+    assert robot.odom().x > 0.4                        # and not at the start: it drove
+
+
+def test_the_guard_looks_two_cells_ahead_at_most():
+    advance = Advance(Odom(0.0, 0.0, 0.0, 0, 0, 0.0), 2.0, 0.3, clear_ahead=True)
+    single = Advance(Odom(0.0, 0.0, 0.0, 0, 0, 0.0), 0.5, 0.3, clear_ahead=True)
+    # one cell: to the target cell's far side, as before runs existed
+    assert single.free_ahead(0.5) == pytest.approx(0.75 - 0.166 - 0.08)
+    assert advance.free_ahead(2.0) == pytest.approx(1.25 - 0.166 - 0.08)
+    assert advance.free_ahead(1.6) == pytest.approx(0.85 - 0.166 - 0.08)   # 0.1 m to go to a grid point
+    assert advance.free_ahead(0.4) == pytest.approx(0.65 - 0.166 - 0.08)   # the last cell
+
+
 def test_blocked_advance_fails_as_stalled():
     robot = LoopbackRobot(read_map("#####\n#@ ##\n#####"))
     robot.perform(Advance(robot.odom(), 0.5, 0.2))

@@ -227,8 +227,18 @@ class Advance(_Move):
     def _blocked(self, odom, error):
         if not self.clear_ahead or odom.front is None or self.phase != "drive":
             return None
-        free = error + self.s.cell / 2 - FRONT_SONAR_X - self.s.clear_margin
-        return "blocked" if odom.front < free else None
+        return "blocked" if odom.front < self.free_ahead(error) else None
+
+    def free_ahead(self, error):
+        """How far (m, sonar range) the front sonars must see nothing: to the far side of
+        the target cell, but on a run of several cells at most to the far side of the cell
+        after the next grid point, so that every cell is checked as the robot comes to it
+        and a long run in a corridor is not stopped by its side walls (the front sonars'
+        rays, 10 degrees out, meet the walls of a one-cell corridor about 1.3 m ahead)."""
+        cell = self.s.cell
+        to_next = error - cell * math.ceil(error / cell - 1)     # next grid point, (0, cell]
+        look = min(error, to_next + cell)
+        return look + cell / 2 - FRONT_SONAR_X - self.s.clear_margin
 
     def error(self, odom):
         """Signed distance still to go along the heading."""
