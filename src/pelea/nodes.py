@@ -267,17 +267,6 @@ class Execution(ClientNode):
 RUN_NOTE = " (in one run with action %d)"
 
 
-def failed_action(job, state, observed):
-    """Of a job that did not go as expected from state: its first action whose added facts
-    are not all in the observed state (the robot got no further)."""
-    for action in job.actions:
-        after = action.apply(state)
-        if not (set(after) - set(state)) <= set(observed):
-            return action
-        state = after
-    return job.actions[-1]
-
-
 @dataclass
 class Job:
     """One high-level action under way, or a robot's run of them done in one advance
@@ -289,10 +278,6 @@ class Job:
     cursor: int = 0
     waiting: set = field(default_factory=set)       # Executions whose report is due
     reports: dict = field(default_factory=dict)
-
-    @property
-    def index(self):
-        return self.indices[0]
 
     @property
     def names(self):
@@ -313,6 +298,16 @@ class Job:
         for action in self.actions:
             state = action.apply(state)
         return state
+
+    def failed_action(self, state, observed):
+        """Of a job that did not go as expected from state: its first action whose added
+        facts are not all in the observed state (the robot got no further)."""
+        for action in self.actions:
+            after = action.apply(state)
+            if not (set(after) - set(state)) <= set(observed):
+                return action
+            state = after
+        return self.actions[-1]
 
 
 class Monitoring:
@@ -501,7 +496,7 @@ class Monitoring:
         the sequential mode every Execution gets it, as in the thesis; the others stand still."""
         group = job.groups[job.cursor]
         self.log("    low level: %s (action %d)" % (", ".join(describe_low(a) for a in group),
-                                                     job.index + 1))
+                                                     job.indices[0] + 1))
         self.record.low_level_moves += len(group)
         self.bound.dispatched(job.indices, group, self.limits)
         if self.parallel:
@@ -628,13 +623,13 @@ class Monitoring:
                 continue
             missing = sorted(str(a) for a in set(expected) - set(observed))[:4]
             extra = sorted(str(a) for a in set(observed) - set(expected))[:4]
-            for i in job.indices:
-                self.log("    action %d: the world is not as expected%s: missing %s; "
-                         "unexpected %s" % (i + 1, " (%s)" % "; ".join(failed) if failed else "",
-                                            missing, extra))
+            self.log("    action %d: the world is not as expected%s: missing %s; unexpected %s%s"
+                     % (job.indices[0] + 1, " (%s)" % "; ".join(failed) if failed else "",
+                        missing, extra, " (the run of %s)" % job.names
+                        if len(job.indices) > 1 else ""))
             why = why or "%s did not go as expected" % job.names
             # the action that did not happen: the first of the run whose effects are missing
-            action = failed_action(job, before_job, observed)
+            action = job.failed_action(before_job, observed)
             for hold in self.failures.failed(action, failed or ["the world was not as expected"],
                                              observed):
                 self.log("    %s failed twice the same way (%s): %s is held blocked, so the "
