@@ -202,9 +202,8 @@ class ControllerNode:
 
     def handshake(self, sock, address):
         """The hello exchange (bridge.ServerHandshake) within HANDSHAKE_TIMEOUT and with short
-        lines; the Session, or None when it failed (logged with the peer's address and
-        answered with an error). A stranger's failure neither stops the robot nor touches
-        the connected Execution: nothing of it is kept."""
+        lines: (the Session, None), or (the Session, the BridgeError) when it failed (logged
+        with the peer's address; refuse() answers it), or (None, None) when the peer left."""
         session = Session(self, sock, address, max_line=bridge.HANDSHAKE_MAX_LINE)
         shake = bridge.ServerHandshake(self.key, self.robot)
         deadline = time.monotonic() + bridge.HANDSHAKE_TIMEOUT
@@ -219,22 +218,26 @@ class ControllerNode:
         except bridge.BridgeError as e:
             rospy.logwarn("bridge %s: refused %s:%d (client %r): %s"
                           % (self.robot, address[0], address[1], shake.client, e))
-            try:
-                session.send({"type": "error", "code": e.code, "message": e.message})
-            except SessionEnded:
-                pass
-            with self.lock:
-                idle = self.session is None
-            if idle:
-                self.state("error %s" % e.code)
-            return None
+            return session, e
         except SessionEnded as e:
             rospy.logwarn("bridge %s: %s:%d left during the handshake: %s"
                           % (self.robot, address[0], address[1], e))
-            return None
+            return None, None
         session.client = shake.client
         session.reader.max_line = bridge.MAX_LINE
-        return session
+        return session, None
+
+    def refuse(self, session, error):
+        """A failed handshake's error to its peer. A stranger's failure neither stops the
+        robot nor touches the connected Execution: nothing of it is kept."""
+        try:
+            session.send({"type": "error", "code": error.code, "message": error.message})
+        except SessionEnded:
+            pass
+        with self.lock:
+            idle = self.session is None
+        if idle:
+            self.state("error %s" % error.code)
 
     def handle(self, sock, address):
         try:
@@ -243,10 +246,14 @@ class ControllerNode:
                               "%s:%d" % (self.robot, bridge.MAX_PENDING_HANDSHAKES, *address[:2]))
                 return
             try:
-                session = self.handshake(sock, address)
+                session, refused = self.handshake(sock, address)
             finally:
+                # free before the peer hears the outcome, so that a client that connects
+                # right after it finds the slot free
                 self.handshake_slots.release()
-            if session is not None:
+            if refused is not None:
+                self.refuse(session, refused)
+            elif session is not None:
                 self.run_session(session)
         finally:
             try:
