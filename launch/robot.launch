@@ -34,6 +34,7 @@
   <group ns="$(arg robot)">
     <node pkg="p3dx_sokoban" type="motion" name="motion" output="$(arg output)" required="$(arg required)" clear_params="$(arg clear_params)">
       <param name="rate" value="20.0"/>
+      <param name="idle_rate" value="4.0"/>
       <param name="move_timeout" value="1.0"/>
     </node>
     <node pkg="p3dx_sokoban" type="sensors" name="sensors" output="$(arg output)" required="$(arg required)" clear_params="$(arg clear_params)"/>

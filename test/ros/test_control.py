@@ -8,6 +8,7 @@ import subprocess
 import time
 
 import pytest
+from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 from std_msgs.msg import String
 
@@ -60,7 +61,23 @@ def test_pu001_rostopic_echo_sensors_shows_live_data(ros_node, stack):
     assert len(set(seqs)) > 1                        # two different, live messages
 
 
-def test_pu002_rostopic_pub_move_moves_the_robot(ros_node, stack):
+def rate_and_longest_gap(history):
+    """Messages per second over a history of (receive time, message), and the longest gap."""
+    times = [t for t, _ in history]
+    gaps = [b - a for a, b in zip(times, times[1:])]
+    return (len(times) - 1) / (times[-1] - times[0]), max(gaps)
+
+
+def test_pu002_rostopic_pub_move_moves_the_robot(ros_node, stack, listen):
+    """...and Motion sends cmd_vel at its full rate while moving, a slow keep-alive while not."""
+    cmd_vel = listen("/player_01/cmd_vel", Twist)
+    wait_until(lambda: len(cmd_vel.history) > 1
+               and cmd_vel.history[-1][0] - cmd_vel.history[0][0] >= 2.0, 10,
+               "2 s of cmd_vel while the robot stands still")
+    idle = list(cmd_vel.history)
+    assert all(m.linear.x == 0 and m.angular.z == 0 for _, m in idle)
+    rate, gap = rate_and_longest_gap(idle)
+    assert 2.5 < rate < 6 and gap < 0.5, (rate, gap)    # ~idle_rate 4 Hz, inside the 0.5 s timeout
     subprocess.run(["rostopic", "pub", "-1", "/player_01/cmd_motor_state",
                     "p3dx_sokoban/MotorState", "1"], check=True, timeout=60,
                    stdout=subprocess.DEVNULL)
@@ -74,6 +91,9 @@ def test_pu002_rostopic_pub_move_moves_the_robot(ros_node, stack):
     finally:
         pub.terminate()
         pub.wait(10)
+    moving = [(t, m) for t, m in cmd_vel.history if m.linear.x == 0.2]
+    rate, gap = rate_and_longest_gap(moving)
+    assert rate > 12 and gap < 0.2, (rate, gap)         # ~rate 20 Hz
     # Motion falls back to "stand still" once move goes quiet
     wait_until(lambda: stack["truth_odom"].get().twist.twist.linear.x == 0.0, 5,
                "the robot to stop after move went quiet")

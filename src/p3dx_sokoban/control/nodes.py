@@ -1,8 +1,10 @@
 """Motion and Sensors, the two simple nodes of the control module (thesis 3.2.2.1).
 
-Motion republishes the current movement from `move` to `cmd_vel` at ~rate (default 20 Hz;
-the thesis: every 10 ms), and a new movement at once; by default, and when `move` has been silent for ~move_timeout
-(1 s; 0 = hold the last movement forever, as the thesis did), the movement is "stand still".
+Motion sends the current movement from `move` on to `cmd_vel`: a new movement at once, a
+movement at least every 1/~rate s (default 20 Hz; the thesis: every 10 ms), "stand still" as a
+keep-alive every 1/~idle_rate s (default 4 Hz, inside the driver's 0.5 s cmd_vel timeout). By
+default, and when `move` has been silent for ~move_timeout (1 s; 0 = hold the last movement
+forever, as the thesis did), the movement is "stand still" (command_rate.py).
 Sensors gathers the driver's pose, sonar, battery_state and motor_state into one SensorsData
 on `sensors`, published with every new pose (one per SIP, 10 Hz) once all four have arrived.
 """
@@ -12,32 +14,35 @@ import rospy
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 
+from p3dx_sokoban.control.command_rate import CommandRate
 from p3dx_sokoban.msg import BatteryState, MotorState, SensorsData, SonarArray
 
 
 def motion_main():
     rospy.init_node("motion")
-    rate_hz = float(rospy.get_param("~rate", 20.0))
-    timeout = float(rospy.get_param("~move_timeout", 1.0))
+    policy = CommandRate(rate=float(rospy.get_param("~rate", 20.0)),
+                         idle_rate=float(rospy.get_param("~idle_rate", 4.0)),
+                         move_timeout=float(rospy.get_param("~move_timeout", 1.0)))
     pub = rospy.Publisher("cmd_vel", Twist, queue_size=1)
     lock = threading.Lock()
-    current = {"twist": Twist(), "time": None}
+
+    def send(movement):
+        if movement is not None:
+            twist = Twist()
+            twist.linear.x, twist.angular.z = movement
+            pub.publish(twist)
 
     def on_move(msg):
         with lock:
-            changed = msg != current["twist"]
-            current["twist"], current["time"] = msg, rospy.get_time()
-        if changed:          # a new movement goes out at once, not at the next tick
-            pub.publish(msg)
+            movement = policy.on_move(msg.linear.x, msg.angular.z, rospy.get_time())
+        send(movement)      # a new movement goes out at once, not at the next tick
 
     rospy.Subscriber("move", Twist, on_move, queue_size=1)
-    rate = rospy.Rate(rate_hz)
+    rate = rospy.Rate(policy.rate)
     while not rospy.is_shutdown():
         with lock:
-            twist, when = current["twist"], current["time"]
-        if timeout > 0 and when is not None and rospy.get_time() - when > timeout:
-            twist = Twist()
-        pub.publish(twist)
+            movement = policy.due(rospy.get_time())
+        send(movement)
         try:
             rate.sleep()
         except rospy.ROSInterruptException:
