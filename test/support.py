@@ -3,6 +3,7 @@ import math
 import os
 import signal
 import subprocess
+import sys
 import threading
 import time
 
@@ -11,6 +12,13 @@ import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DOMAINS = os.path.join(ROOT, "domains")
+
+
+def pelea_pddl(*args):
+    """The pelea-pddl command line, run from the source tree."""
+    env = dict(os.environ, PYTHONPATH=os.path.join(ROOT, "src"))
+    return subprocess.run([sys.executable, "-m", "pelea.pddl_tool"] + list(args),
+                          capture_output=True, text=True, env=env, timeout=120)
 # IPC 2008 Sokoban instances, kept in the repository (test/data/sokoban-ipc/SOURCE.md).
 IPC = os.path.join(ROOT, "test", "data", "sokoban-ipc")
 

@@ -1,15 +1,7 @@
 """The pelea-pddl command line: what a user sees for good and for malformed files."""
 import os
-import subprocess
-import sys
 
-from support import DOMAINS, ROOT
-
-
-def pelea_pddl(*args):
-    env = dict(os.environ, PYTHONPATH=os.path.join(ROOT, "src"))
-    return subprocess.run([sys.executable, "-m", "pelea.pddl_tool"] + list(args),
-                          capture_output=True, text=True, env=env, timeout=120)
+from support import DOMAINS, pelea_pddl
 
 
 def test_check_accepts_every_shipped_file(ipc_dir):
