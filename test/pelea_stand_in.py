@@ -2,8 +2,10 @@
 does each low-level move exactly (an advance is 0.5 m along the heading, a turn 90 degrees),
 as a perfect robot would. FAIL_ADVANCE = k in its block makes its k-th advance not move (a
 mismatch Monitoring must notice and replan around); BATTERY (V, default 12.5) and
-BATTERY_DROP (V lost per advance, default 0) make a battery that runs down. Loaded through the
-block's CLASS."""
+BATTERY_DROP (V lost per advance, default 0) make a battery that runs down. PHANTOM_RANGE = r
+(m) makes the two front sonars (3 and 4, +-10 deg) echo at r in the first PHANTOM_REPORTS
+reports (default 1): something the map does not have, seen from where the robot starts; all
+other readings hear nothing within range. Loaded through the block's CLASS."""
 import math
 
 from pelea import xpddl
@@ -22,10 +24,20 @@ class GridExecution(ClientNode):
         self.fail_advance = config.integer(name, "FAIL_ADVANCE", 0)
         self.battery = config.number(name, "BATTERY", 12.5)
         self.battery_drop = config.number(name, "BATTERY_DROP", 0.0)
+        self.phantom_range = config.number(name, "PHANTOM_RANGE", 0.0)
+        self.phantom_reports = config.integer(name, "PHANTOM_REPORTS", 1)
+        self.reports = 0
 
     def state(self, ok=True, reason=None):
+        self.reports += 1
+        sonar = []
+        if self.phantom_range and self.reports <= self.phantom_reports:
+            sonar = [5.0] * 16                      # 5 m: nothing heard
+            sonar[3] = sonar[4] = self.phantom_range
+            self.log("injected echo: front sonars at %.2f m (report %d)" % (
+                self.phantom_range, self.reports))
         sensors = {"x": self.x, "y": self.y, "yaw": self.yaw, "linear": 0.0, "angular": 0.0,
-                   "motors": 1, "battery": self.battery, "sonar": []}
+                   "motors": 1, "battery": self.battery, "sonar": sonar}
         return Msg.GETSENSORS_RES, xpddl.document(xpddl.low_state_to_xml(
             {self.robot: {"ok": ok, "reason": reason, "sensors": sensors}}))
 

@@ -44,7 +44,7 @@ def main(argv=None):
                 args.mode, node_type.name, "server" if expected_mode == MODE_SERVER else
                 "client", expected_mode))
         node = node_class(config, args.name, node_type)(config, args.name)
-    except ConfigError as e:
+    except (ConfigError, OSError) as e:         # OSError: e.g. the hub's port is taken
         print("pelea: %s" % e, file=sys.stderr)
         return 2
     return node.run()

@@ -12,7 +12,9 @@ The sonar adds what the map does not know: echoes from a floor cell the model ho
 that cell an obstacle (not clear, so the planner goes around it) once two different readings
 have placed one there (a single noisy echo is no obstacle: a false one can make the problem
 unsolvable); a later ray through the cell, or a robot in it, removes the obstacle. Echoes from cells within two cells of
-another robot are not judged: that robot may be moving, or pushing a box, there.
+another robot are not judged: that robot may be moving, or pushing a box, there. When no plan
+exists with its obstacles, Monitoring has them forgotten and placed again from fresh readings
+alone (forget_obstacles): one the sonar does not see again was not there.
 """
 import math
 from dataclasses import dataclass, field
@@ -120,6 +122,15 @@ class GridModel:
                     new.add(hit)
                     self.obstacles.add(hit)
         return new
+
+    def forget_obstacles(self):
+        """Forget every obstacle and echo the sonar placed (the next readings place them
+        again, or not): Monitoring's second look when no plan exists with them. Returns the
+        cells forgotten."""
+        forgotten = set(self.obstacles)
+        self.obstacles.clear()
+        self.sightings.clear()
+        return forgotten
 
     def facts(self, problem):
         """The whole high-level state: the problem's static facts and the model's dynamic ones."""

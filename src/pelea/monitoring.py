@@ -10,6 +10,7 @@ from lxml import etree
 
 from .core import OUTCOME_NAMES
 from .pddl.plan import ground
+from .sokoban import location_name
 
 
 # --- comparisons (the intended semantics, not the LPELEA snapshot's crash) -------------------
@@ -164,3 +165,26 @@ class FailureMemory:
                 dropped.append(hold)
         held = {h.cell_fact for h in self.holds}
         return frozenset(a for a in state if a not in held), dropped
+
+
+# --- a state with no plan: what in it the model did not predict ------------------------------
+
+def unexplained_obstacles(grid, state):
+    """The floor cells that state holds not clear with nothing in them (names, sorted): what
+    only the sonar, or a hold, put in an observed state."""
+    taken = {a.args[-1] for a in state if a.predicate in ("at", "big-at")}
+    clear = {a.args[0] for a in state if a.predicate == "clear"}
+    return sorted(n for n in map(location_name, grid.floor) if n not in taken | clear)
+
+
+def position_differences(predicted, observed):
+    """[(object, observed cells, predicted cells)] for every robot or box that the observed
+    state puts elsewhere than the prediction did (cells as sorted tuples of names)."""
+    def places(state):
+        out = {}
+        for a in state:
+            if a.predicate in ("at", "big-at"):
+                out.setdefault(a.args[0], []).append(a.args[-1])
+        return {o: tuple(sorted(cells)) for o, cells in out.items()}
+    seen, wanted = places(observed), places(predicted)
+    return [(o, seen.get(o, ()), wanted[o]) for o in sorted(wanted) if seen.get(o, ()) != wanted[o]]

@@ -156,7 +156,12 @@ class LowToHighNode(ClientNode):
     def handle(self, message):
         if message.type != Msg.TRANSLATELTH:
             return None, None
-        reports = xpddl.low_state_from_xml(xpddl.item(message.content, "state"))
+        low = xpddl.item(message.content, "state")
+        if xpddl.low_state_forgets_obstacles(low):
+            forgotten = self.model.forget_obstacles()
+            self.log("forgetting the sonar's obstacles (%s): the next readings place them "
+                     "again" % (", ".join(map(location_name, sorted(forgotten))) or "none"))
+        reports = xpddl.low_state_from_xml(low)
         poses = {robot.lower(): r["sensors"] for robot, r in reports.items()
                  if "x" in r["sensors"]}
         for robot, s in poses.items():
@@ -313,6 +318,9 @@ class Job:
 class Monitoring:
     """The hub and the run's driver."""
 
+    LOOK_READINGS = 3        # readings of every robot in a second look (plan_or_look_again)
+    LOOK_INTERVAL = 0.3      # s between them: 3 SIPs, fresh sonar
+
     def __init__(self, config, name):
         self.config = config
         self.name = name
@@ -342,7 +350,8 @@ class Monitoring:
         # below this voltage a robot is brought to its home cell (its Execution block's HOME,
         # by default its start cell) and the run stops
         self.battery_min = config.number(name, "BATTERY_MIN", 11.0)
-        grid = SokobanGrid.from_problem(self.problem, self.domain)
+        grid = self.grid = SokobanGrid.from_problem(self.problem, self.domain)
+        self.predicted = self.problem.init    # the state the plan last predicted
         self.homes = dict(grid.players)
         for execution in config.nodes_of_type(NodeType.EXECUTION):
             home = config.get(execution, "HOME")
@@ -410,13 +419,14 @@ class Monitoring:
         self.hub.broadcast(Message(int(Msg.START), self.name, int(NodeType.MONITORING)))
 
     # --- the steps of a run ---------------------------------------------------------------------
-    def translate(self, reports):
+    def translate(self, reports, forget_obstacles=False):
         for robot, report in reports.items():
             sensors = report.get("sensors") or {}
             if any(f in sensors for f in bound.LIMIT_FIELDS):
                 self.limits[robot.lower()] = bound.Limits.from_sensors(sensors)
         reply = self.ask_one(NodeType.LOW_TO_HIGH, Msg.TRANSLATELTH,
-                             xpddl.document(xpddl.low_state_to_xml(reports)), Msg.TRANSLATELTH_RES)
+                             xpddl.document(xpddl.low_state_to_xml(reports, forget_obstacles)),
+                             Msg.TRANSLATELTH_RES)
         items = xpddl.read(reply.content)
         self.headings = xpddl.headings_from_xml(items["headings"])
         state, dropped = self.failures.apply(xpddl.state_from_xml(items["state"]))
@@ -562,7 +572,7 @@ class Monitoring:
                 xpddl.state_to_xml(self.problem, state), pretty_print=True, encoding="unicode"))
         self.check_batteries(reports)
         target = self.target()
-        schedule = self.plan(state, Msg.GETPLANINFO, target)
+        schedule, state = self.plan_or_look_again(state, Msg.GETPLANINFO, target)
         if schedule is None:
             return DEADEND
         replans, jobs, why = 0, [], None      # why: the reason for the next replan
@@ -584,7 +594,7 @@ class Monitoring:
                 target = self.target()
                 self.log("replan %d from the observed state (%s)" % (
                     replans, why or "the plan ended without the goals"))
-                schedule = self.plan(state, Msg.REPAIRORREPLAN, target)
+                schedule, state = self.plan_or_look_again(state, Msg.REPAIRORREPLAN, target)
                 if schedule is None:
                     return DEADEND
                 why = None
@@ -607,7 +617,7 @@ class Monitoring:
                 failed = ["its way is blocked: %s does not hold" % ", ".join(
                     str(a) for a in unsatisfied)]
             jobs.remove(job)
-            expected = job.expected(state)
+            expected = self.predicted = job.expected(state)
             before_job, state = state, observed
             if not failed and self.compare(expected, observed, monitoring.preconditions(
                     self.domain, self.problem, schedule.successors(job.indices[-1]))):
@@ -648,6 +658,59 @@ class Monitoring:
             self.log(self.record.message)
             return BLOCK
         return SOLVED
+
+    def plan_or_look_again(self, state, kind, target):
+        """plan(), and when there is no plan from state, a second look: the obstacles only
+        the sonar saw are forgotten and sensed again; one not seen again is dropped and the
+        planner asked once more. Returns (the Schedule or None, the state planned from); with
+        no plan, the results' message says what in the state made it so."""
+        schedule = self.plan(state, kind, target)
+        if schedule is not None:
+            return schedule, state
+        held = {h.cell_fact.args[0] for h in self.failures.holds}
+        sonar_only = lambda s: [c for c in monitoring.unexplained_obstacles(self.grid, s)
+                                if c not in held]
+        seen = sonar_only(state)
+        if seen:
+            self.log("no plan with the obstacles only the sonar saw (%s): forgetting them and "
+                     "looking again" % ", ".join(seen))
+            state = self.look_again()
+            dropped = sorted(set(seen) - set(sonar_only(state)))
+            if dropped:
+                self.log("    not seen again: %s; planning without %s" % (
+                    ", ".join(dropped), "it" if len(dropped) == 1 else "them"))
+                schedule = self.plan(state, Msg.REPAIRORREPLAN, target)
+                if schedule is not None:
+                    return schedule, state
+            seen = sonar_only(state)
+        self.record.message = self.why_no_plan(state, seen)
+        self.log(self.record.message)
+        return None, state
+
+    def look_again(self):
+        """Fresh readings from every robot (LOOK_READINGS of them, LOOK_INTERVAL s apart, so
+        that a real obstacle echoes from more than one), with the sonar's obstacles placed
+        from them alone. Returns the observed state."""
+        state = None
+        for i in range(self.LOOK_READINGS):
+            if i:
+                time.sleep(self.LOOK_INTERVAL)
+            state = self.translate(self.gather(Msg.GETSENSORS, None), forget_obstacles=i == 0)
+        return state
+
+    def why_no_plan(self, state, sonar_only):
+        """What in an observed state with no plan the model did not predict."""
+        facts = []
+        if sonar_only:
+            facts.append("obstacles the sonar saw and saw again in %s" % ", ".join(sonar_only))
+        for hold in self.failures.holds:
+            facts.append("%s held blocked (%s failed twice: %s)" % (
+                hold.cell_fact.args[0], hold.action, "; ".join(hold.reasons)))
+        for thing, seen, predicted in monitoring.position_differences(self.predicted, state):
+            facts.append("%s in %s, not %s" % (thing, "+".join(seen) or "no cell",
+                                               "+".join(predicted)))
+        return "no plan from the observed state: %s" % (
+            "; ".join(facts) if facts else "it holds nothing the model did not predict")
 
     def rest_of_plan_fails(self, schedule, state, target):
         """Why the plan's unfinished actions cannot run from state, or None."""

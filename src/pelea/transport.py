@@ -34,16 +34,24 @@ HEARTBEAT_PERIOD = 1.0
 DEAD_AFTER = 6.0
 
 
+_PORTS_GIVEN = set()     # a process never gets the same port twice (e.g. hub and bridges)
+
+
 def free_port(host="127.0.0.1"):
-    """A TCP port that is free now, outside the ephemeral range."""
+    """A TCP port that is free now, outside the ephemeral range, and not one this process
+    was given before: ports are picked before their servers bind them, so two picked in a row
+    must differ."""
     rng = random.Random()
     for _ in range(200):
         port = rng.randrange(*SERVER_PORTS)
+        if port in _PORTS_GIVEN:
+            continue
         with socket.socket() as s:
             try:
                 s.bind((host, port))
             except OSError:
                 continue
+            _PORTS_GIVEN.add(port)
             return port
     raise OSError("no free port in %d-%d" % SERVER_PORTS)
 
@@ -101,7 +109,11 @@ class Hub:
             self.socket.curve_publickey = curve["server_public"]
             self.socket.curve_server = True
             self.monitor = self.socket.get_monitor_socket(sum(REFUSED_EVENTS))
-        self.socket.bind("tcp://%s:%d" % (host, port))
+        try:
+            self.socket.bind("tcp://%s:%d" % (host, port))
+        except zmq.ZMQError as e:
+            self.close()        # the authenticator's thread would keep the process alive
+            raise OSError("the hub cannot listen on %s:%d: %s" % (host, port, e)) from None
         self.name = name
         self.dead_after = dead_after
         self.nodes = {}          # name -> NodeType

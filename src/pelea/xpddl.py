@@ -331,9 +331,13 @@ def state_from_xml(el):
 SENSOR_FIELDS = ("x", "y", "yaw", "linear", "angular", "battery", "stamp") + LIMIT_FIELDS
 
 
-def low_state_to_xml(reports: Dict[str, dict]):
-    """reports: {robot name: {'ok', 'reason', 'sensors': {...}}} (the bridge's reports)."""
+def low_state_to_xml(reports: Dict[str, dict], forget_obstacles=False):
+    """reports: {robot name: {'ok', 'reason', 'sensors': {...}}} (the bridge's reports).
+    forget_obstacles: LowToHigh is to forget the obstacles its sonar model holds and place
+    them from these readings on (forget-obstacles="true")."""
     el = etree.Element("state", level="l")
+    if forget_obstacles:
+        el.set("forget-obstacles", "true")
     for name in sorted(reports):
         r = reports[name]
         s = r.get("sensors") or {}
@@ -345,6 +349,11 @@ def low_state_to_xml(reports: Dict[str, dict]):
         if s.get("sonar"):
             _sub(robot, "sonar").text = " ".join(repr(float(v)) for v in s["sonar"])
     return el
+
+
+def low_state_forgets_obstacles(el):
+    """Whether a low-level state asks LowToHigh to forget its sonar obstacles first."""
+    return _a(el, "forget-obstacles", "false") == "true"
 
 
 def low_state_from_xml(el) -> Dict[str, dict]:

@@ -155,6 +155,55 @@ def test_an_injected_mismatch_triggers_a_replan_and_the_goals_are_still_reached(
     assert int(results(tmp_path)["REPLANING"]) >= 1
 
 
+# The goal two cells ahead of the robot, in open floor: a false obstacle there leaves the
+# stone nowhere to go.
+GOAL_AHEAD = """#########
+#       #
+#       #
+#@ .    #
+#       #
+#   $   #
+#       #
+#########"""
+
+
+def goal_ahead_problem(tmp_path):
+    from pelea.pddl import problem_to_pddl
+    from pelea.sokoban import grid_to_problem, read_map
+    path = tmp_path / "goal-ahead.pddl"
+    path.write_text(problem_to_pddl(grid_to_problem(read_map(GOAL_AHEAD), "goal-ahead",
+                                                    "sokoban-twoplayer")))
+    return str(path)
+
+
+def test_a_false_echo_that_leaves_no_plan_is_looked_at_again_and_the_goals_are_reached(
+        tmp_path):
+    # the front sonars echo from the goal cell pos-4-4 in the first report only
+    config = write_config(tmp_path, goal_ahead_problem(tmp_path), ["PLAYER-01"],
+                          extra={"PLAYER-01": {"PHANTOM_RANGE": 0.725}})
+    proc = launch(config)
+    out, _ = proc.communicate(timeout=240)
+    assert proc.returncode == 0, out[-3000:]
+    assert "sonar of player-01: an obstacle in pos-4-4" in out
+    assert "no plan with the obstacles only the sonar saw (pos-4-4): forgetting them" in out
+    assert "not seen again: pos-4-4; planning without it" in out
+    assert "[M1] result: SOLVED" in out
+    assert results(tmp_path)["REPLANING"] == "1"         # the plan after the second look
+
+
+def test_an_obstacle_seen_again_is_a_dead_end_that_names_it(tmp_path):
+    config = write_config(tmp_path, goal_ahead_problem(tmp_path), ["PLAYER-01"],
+                          extra={"PLAYER-01": {"PHANTOM_RANGE": 0.725, "PHANTOM_REPORTS": 99}})
+    proc = launch(config)
+    out, _ = proc.communicate(timeout=240)
+    assert proc.returncode == 1, out[-3000:]
+    assert "forgetting them and looking again" in out and "not seen again" not in out
+    r = results(tmp_path)
+    assert r["RESULTNAME"] == "DEADEND" and r["EXECUTEDACTIONS"] == "0"
+    assert r["MESSAGE"] == ("no plan from the observed state: obstacles the sonar saw and saw "
+                            "again in pos-4-4")
+
+
 def test_a_low_battery_brings_the_robot_home_and_stops_the_run(tmp_path):
     # player-01's battery loses 0.1 V per advance: below 12.2 V after its fourth
     config = write_config(tmp_path, "experiment-2.pddl", ["PLAYER-01", "PLAYER-02"],

@@ -276,3 +276,22 @@ def test_only_nodes_with_the_mission_key_reach_the_hub():
         for node in nodes:
             node.close()
         hub.close()
+
+
+@pytest.mark.parametrize("keyed", [True, False])
+def test_a_hub_whose_port_is_taken_says_so_and_leaves_nothing_running(keyed):
+    before = threading.active_count()
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        with pytest.raises(OSError, match=r"the hub cannot listen on 127.0.0.1:%d: Address "
+                                          r"already in use" % port):
+            Hub("127.0.0.1", port, "M1", key=os.urandom(32) if keyed else None)
+    # no authenticator thread left to keep the process from exiting
+    assert threading.active_count() == before
+
+
+def test_free_port_never_gives_a_process_the_same_port_twice():
+    ports = [free_port() for _ in range(300)]
+    assert len(set(ports)) == 300
