@@ -311,7 +311,8 @@ def main(argv=None):
                         default=os.path.join(ROOT, "domains", "experiment-3.pddl"))
     parser.add_argument("--domain", help="default: found next to the problem")
     parser.add_argument("--rviz", action="store_true", help="open the rviz view")
-    parser.add_argument("--planner", default="lama-first", help="lama-first, symk, metric-ff")
+    parser.add_argument("--planner", default="lama-first", help="lama-first, symk, metric-ff, lama-first+symk "
+                        "(both at once: docs/pelea.md)")
     parser.add_argument("--timeout", type=float, default=900.0, help="s for the whole run")
     parser.add_argument("--sim", action="append", default=[], metavar="PARAM=VALUE",
                         help="a simulator parameter (e.g. odom_noise=0.01), repeatable")

@@ -138,7 +138,9 @@ class DecisionSupport(ClientNode):
         if not result.solved:
             self.log("%s: no plan (%s) in %.2f s" % (pid, result.status, result.seconds))
             return reply, xpddl.document(xpddl.error_to_xml(1, "no solution: %s" % result.status))
-        self.log("%s: %d actions in %.2f s" % (pid, len(result.steps), result.seconds))
+        self.log("%s: %d actions in %.2f s%s" % (pid, len(result.steps), result.seconds,
+                                                 " (%s's plan)" % result.planner
+                                                 if result.planner else ""))
         groups = [[s] for s in result.steps]          # the planners return sequential plans
         return reply, xpddl.document(xpddl.plans_to_xml(domain.name, groups, planner=pid,
                                                         time="%.3f" % result.seconds))

@@ -66,3 +66,17 @@ def test_metric_ff_without_a_binary_says_so(monkeypatch):
     monkeypatch.delenv("P3DX_FF", raising=False)
     with pytest.raises(PlannerError, match="needs an 'ff' binary"):
         planner("org.pelea.planners.MetricFF")("d.pddl", "p.pddl", 10)
+
+
+@pytest.mark.parametrize("problem_name", ["experiment-2.pddl", "experiment-3.pddl",
+                                          "three-robots.pddl"])
+def test_the_portfolio_plan_reaches_the_goal_and_is_no_longer_than_lama_firsts(problem_name):
+    from pelea.planners import planner
+    domain_path = os.path.join(DOMAINS, "sokoban-twoplayer.pddl")
+    problem_path = os.path.join(DOMAINS, problem_name)
+    lama = planner("lama-first")(domain_path, problem_path, 60)
+    both = planner("portfolio")(domain_path, problem_path, 60)
+    assert lama.solved and both.solved and both.planner in ("lama-first", "symk")
+    assert len(both.steps) <= len(lama.steps)
+    domain = load_domain(domain_path)
+    validate(domain, load_problem(problem_path, domain), both.steps)

@@ -1,25 +1,32 @@
 """The planners Decision Support can run, each through its own command line, by the names a
 configuration gives (PLANNER_CLASS; PELEA's Java class names are understood too)."""
-from . import fast_downward, metric_ff
+from . import fast_downward, metric_ff, portfolio
 from .fast_downward import PlannerError, PlannerResult
 
 
-def _lama(domain_file, problem_file, time_limit):
+def _lama(domain_file, problem_file, time_limit, cancel=None):
     return fast_downward.solve(domain_file, problem_file, fast_downward.LAMA_FIRST, time_limit,
-                               fast_downward.FAST_DOWNWARD)
+                               fast_downward.FAST_DOWNWARD, cancel)
 
 
-def _symk(domain_file, problem_file, time_limit):
+def _symk(domain_file, problem_file, time_limit, cancel=None):
     return fast_downward.solve(domain_file, problem_file, fast_downward.SYMK_BIDIRECTIONAL,
-                               time_limit, fast_downward.SYMK)
+                               time_limit, fast_downward.SYMK, cancel)
 
 
 def _metric_ff(domain_file, problem_file, time_limit):
     return metric_ff.solve(domain_file, problem_file, time_limit)
 
 
-PLANNERS = {"lama-first": _lama, "symk": _symk, "metric-ff": _metric_ff}
-ALIASES = {"fd": "lama-first", "fastdownward": "lama-first", "lama": "lama-first",
+def _lama_and_symk(domain_file, problem_file, time_limit):
+    """Both cores: LAMA-first's plan, or SymK's optimal one when it is ready in time."""
+    return portfolio.race(_lama, _symk, domain_file, problem_file, time_limit,
+                          names=("lama-first", "symk"))
+
+
+PLANNERS = {"lama-first": _lama, "symk": _symk, "metric-ff": _metric_ff,
+            "lama-first+symk": _lama_and_symk}
+ALIASES = {"portfolio": "lama-first+symk", "fd": "lama-first", "fastdownward": "lama-first", "lama": "lama-first",
            "org.pelea.planners.fd": "lama-first", "optimal": "symk", "ff": "metric-ff",
            "metricff": "metric-ff", "org.pelea.planners.metricff": "metric-ff"}
 

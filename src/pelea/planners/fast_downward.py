@@ -6,9 +6,11 @@ P3DX_FAST_DOWNWARD / P3DX_SYMK may name other fast-downward.py files.
 """
 import importlib.util
 import os
+import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from dataclasses import dataclass
 from typing import List, Optional
@@ -34,10 +36,11 @@ class PlannerError(Exception):
 
 @dataclass
 class PlannerResult:
-    status: str                  # "solved", "unsolvable", "timeout", "unsolved"
+    status: str                  # "solved", "unsolvable", "timeout", "unsolved", "cancelled"
     steps: Optional[List[Step]]
     seconds: float
     output: str
+    planner: Optional[str] = None   # which planner answered (a portfolio's member)
 
     @property
     def solved(self):
@@ -59,9 +62,36 @@ def driver_path(planner=FAST_DOWNWARD):
     return os.path.join(list(spec.submodule_search_locations)[0], folder, "fast-downward.py")
 
 
-def solve(domain_file, problem_file, search=LAMA_FIRST, time_limit=60.0, planner=FAST_DOWNWARD):
+def run_group(command, cwd, time_limit, cancel=None):
+    """Run a command in a process group of its own: (exit code or None, output). None when
+    it ran out of time_limit or cancel (a threading.Event) was set: then the whole group
+    (FD's driver and its translate and search children) is killed."""
+    proc = subprocess.Popen(command, cwd=cwd, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True, start_new_session=True)
+    done, stopped = threading.Event(), []
+
+    def watch():
+        deadline = time.monotonic() + time_limit
+        while not done.is_set():
+            if time.monotonic() > deadline or (cancel is not None and cancel.is_set()):
+                stopped.append(1)
+                try:
+                    os.killpg(proc.pid, signal.SIGKILL)
+                except ProcessLookupError:
+                    pass
+                return
+            done.wait(0.02)
+
+    threading.Thread(target=watch, daemon=True).start()
+    out, _ = proc.communicate()
+    done.set()
+    return (None if stopped else proc.returncode), out
+
+
+def solve(domain_file, problem_file, search=LAMA_FIRST, time_limit=60.0, planner=FAST_DOWNWARD,
+          cancel=None):
     """Run FD (or SymK) on two PDDL files; returns a PlannerResult (raises PlannerError when
-    the planner fails on its input)."""
+    the planner fails on its input). cancel: a threading.Event that stops the run."""
     with tempfile.TemporaryDirectory(prefix="p3dx-fd-") as work:
         plan_file = os.path.join(work, "plan")
         command = [sys.executable, driver_path(planner), "--plan-file", plan_file]
@@ -71,25 +101,22 @@ def solve(domain_file, problem_file, search=LAMA_FIRST, time_limit=60.0, planner
         else:
             command += [os.path.abspath(domain_file), os.path.abspath(problem_file)] + list(search)
         start = time.monotonic()
-        try:
-            run = subprocess.run(command, cwd=work, stdout=subprocess.PIPE,
-                                 stderr=subprocess.STDOUT, text=True, timeout=time_limit)
-        except subprocess.TimeoutExpired as e:
-            out = e.stdout.decode(errors="replace") if isinstance(e.stdout, bytes) else e.stdout
-            return PlannerResult("timeout", None, time.monotonic() - start, out or "")
+        code, output = run_group(command, work, time_limit, cancel)
         seconds = time.monotonic() - start
-        code = run.returncode
+        if code is None:
+            return PlannerResult("cancelled" if cancel is not None and cancel.is_set()
+                                 else "timeout", None, seconds, output or "")
         if code in _PLAN_FOUND and not os.path.exists(plan_file) and os.path.exists(plan_file + ".1"):
             plan_file += ".1"                       # anytime searches number their plans
         if code in _PLAN_FOUND and os.path.exists(plan_file):
             with open(plan_file) as f:
                 return PlannerResult("solved", parse_plan(f.read(), plan_file), seconds,
-                                     run.stdout)
+                                     output)
         if code in _UNSOLVABLE:
-            return PlannerResult("unsolvable", None, seconds, run.stdout)
+            return PlannerResult("unsolvable", None, seconds, output)
         if code in _OUT_OF_RESOURCES:
-            return PlannerResult("timeout", None, seconds, run.stdout)
+            return PlannerResult("timeout", None, seconds, output)
         if code in _INCOMPLETE:
-            return PlannerResult("unsolved", None, seconds, run.stdout)
-        tail = "\n".join(run.stdout.strip().splitlines()[-8:])
+            return PlannerResult("unsolved", None, seconds, output)
+        tail = "\n".join(output.strip().splitlines()[-8:])
         raise PlannerError("Fast Downward failed (exit %d):\n%s" % (code, tail))

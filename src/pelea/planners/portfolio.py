@@ -1,0 +1,76 @@
+"""Two planners at once, one per core: the answer of the fast one, or the other's shorter
+plan when that comes soon enough.
+
+`race(fast, other, ...)` runs both on the same files. The fast planner (LAMA-first) decides
+when to answer:
+- it finds a plan after t s: the other has until (1 + grace) t to find a shorter one (its
+  plan is taken only if it has fewer actions); then the race ends, and a planner still
+  running is stopped;
+- the other finds a plan first and is optimal (SymK): no plan can be shorter, so the race
+  ends at once;
+- it proves the problem unsolvable: that is final;
+- it finds no plan (time, memory): the other's answer, within the same time limit.
+So the race solves whatever the fast planner solves, in its time plus `grace` at most (plus
+the cost of sharing the machine), and returns the shorter plan when both finish by then.
+"""
+import threading
+import time
+from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
+
+from .fast_downward import PlannerError, PlannerResult
+
+GRACE = 0.10
+
+
+def race(fast, other, domain_file, problem_file, time_limit, grace=GRACE, other_optimal=True,
+         names=("fast", "other")):
+    """fast, other: solve(domain_file, problem_file, time_limit, cancel) -> PlannerResult."""
+    start = time.monotonic()
+    cancel = {name: threading.Event() for name in names}
+    with ThreadPoolExecutor(2) as pool:
+        futures = {name: pool.submit(solve, domain_file, problem_file, time_limit, cancel[name])
+                   for name, solve in zip(names, (fast, other))}
+        fast_f, other_f = futures[names[0]], futures[names[1]]
+        try:
+            wait([fast_f, other_f], return_when=FIRST_COMPLETED)
+            if not fast_f.done():                 # the other finished first
+                result = _result(other_f)
+                if result is not None and result.solved and other_optimal:
+                    return _answer(result, names[1], start)
+                fast_result = fast_f.result()
+            else:
+                fast_result = fast_f.result()
+            if fast_result.solved:
+                window = fast_result.seconds * grace
+                wait([other_f], timeout=max(0.0, start + fast_result.seconds + window
+                                            - time.monotonic()))
+                result = _result(other_f) if other_f.done() else None
+                if result is not None and result.solved and \
+                        len(result.steps) < len(fast_result.steps):
+                    return _answer(result, names[1], start)
+                return _answer(fast_result, names[0], start)
+            if fast_result.status == "unsolvable":
+                return _answer(fast_result, names[0], start)
+            result = _result(other_f, wait_for_it=True)
+            if result is not None and result.solved:
+                return _answer(result, names[1], start)
+            return _answer(fast_result, names[0], start)
+        finally:
+            for event in cancel.values():         # whatever still runs is stopped
+                event.set()
+
+
+def _result(future, wait_for_it=False):
+    """The other planner's result, or None when it failed on its input (the fast planner's
+    verdict on the input is the one that counts)."""
+    if not (future.done() or wait_for_it):
+        return None
+    try:
+        return future.result()
+    except PlannerError:
+        return None
+
+
+def _answer(result, name, start):
+    return PlannerResult(result.status, result.steps, time.monotonic() - start, result.output,
+                         planner=name)
