@@ -3,7 +3,7 @@
 from setuptools import setup
 
 PACKAGES = ["p3dx_sokoban", "p3dx_sokoban.control", "p3dx_sokoban.p2os", "p3dx_sokoban.sim",
-            "pelea", "pelea.pddl", "pelea.planners"]
+            "pelea", "pelea.nodes", "pelea.pddl", "pelea.planners"]
 SCRIPTS = ["scripts/pelea", "scripts/pelea-launch", "scripts/pelea-pddl", "scripts/pelea-keys",
            "scripts/p3dx-experiment", "scripts/p3dx-replay", "scripts/p3dx-report"]
 

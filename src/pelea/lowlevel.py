@@ -98,3 +98,12 @@ def merge(expansions) -> List[List[dict]]:
 
 def finish(robots) -> List[List[dict]]:
     return [[{"robot": r, "kind": "finish"} for r in robots]]
+
+
+def describe(action):
+    """'player-01 turn left', 'player-01 turn left 180', 'player-02 advance 0.50 m'."""
+    detail = action.get("direction") or ("%.2f m" % action["distance"]
+                                         if "distance" in action else "")
+    if action.get("quarters", 1) != 1:
+        detail += " %d" % (90 * action["quarters"])
+    return " ".join(filter(None, (action["robot"], action["kind"], detail)))

@@ -102,6 +102,51 @@ def read_results(path):
     return {child.tag: child.text for child in e if isinstance(child.tag, str)}
 
 
+# --- a job: what Monitoring dispatched and judges as one -----------------------------------
+
+@dataclass
+class Job:
+    """One high-level action under way, or a robot's run of them done in one advance
+    (Schedule.run_from): its low-level groups, sent one after another."""
+    indices: list               # the schedule's actions, in order
+    steps: list
+    actions: list               # the steps grounded: their preconditions and effects
+    groups: list
+    cursor: int = 0
+    waiting: set = field(default_factory=set)       # Executions whose report is due
+    reports: dict = field(default_factory=dict)
+
+    @property
+    def names(self):
+        """'action 4' or 'actions 4-6' (numbered from 1, as the log does)."""
+        first, last = self.indices[0] + 1, self.indices[-1] + 1
+        return "action %d" % first if first == last else "actions %d-%d" % (first, last)
+
+    def applicable(self, state):
+        """The facts the run needs and that do not hold, in order, from state ([]: it can
+        run)."""
+        for action in self.actions:
+            if not action.applicable(state):
+                return action.unsatisfied(state)
+            state = action.apply(state)
+        return []
+
+    def expected(self, state):
+        for action in self.actions:
+            state = action.apply(state)
+        return state
+
+    def failed_action(self, state, observed):
+        """Of a job that did not go as expected from state: its first action whose added
+        facts are not all in the observed state (the robot got no further)."""
+        for action in self.actions:
+            after = action.apply(state)
+            if not (set(after) - set(state)) <= set(observed):
+                return action
+            state = after
+        return self.actions[-1]
+
+
 # --- failed actions: never a third time the same way -----------------------------------------
 
 @dataclass

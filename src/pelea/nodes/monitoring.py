@@ -1,320 +1,23 @@
-"""PELEA's five node types for Sokoban robots, each run as its own process (pelea/cli.py).
-
-Every client node registers with Monitoring, waits for START, then answers requests until
-STOP; Monitoring drives the run (pelea.md 8.2): initial sensors from every Execution ->
-LowToHigh -> Decision Support's plan -> per step: Low-level planner -> Executions -> LowToHigh
--> comparison with the expected state -> next step, or a replan from the observed state.
-"""
+"""Monitoring: the hub and the run's driver (its pure logic: pelea/monitoring.py,
+pelea/partial_order.py, pelea/bound.py)."""
 import dataclasses
 import math
 import os
-import tempfile
 import time
-from dataclasses import dataclass, field
 from typing import Dict
 
 from lxml import etree
 
-from . import bound, keys, lowlevel, monitoring, partial_order, xpddl
-from .bridge import BridgeClient, BridgeError
-from .config import ConfigError
-from .core import (BLOCK, DEADEND, ERROR, OUTCOME_NAMES, SOLVED, Message, Msg, NodeType)
-from .lowtohigh import GridModel
-from .pddl import (Atom, Literal, PlanError, domain_to_pddl, ground, problem_to_pddl,
-                   replay)
-from .pddl.reader import load_problem_and_domain
-from .planners import PlannerError, planner
-from .sokoban import GridError, SokobanGrid, location_name, parse_location
-from .transport import Client, Hub, NodeDied
-
-
-def log(name, text):
-    print("[%s] %s" % (name, text), flush=True)
-
-
-def describe_low(action):
-    """'player-01 turn left', 'player-01 turn left 180', 'player-02 advance 0.50 m'."""
-    detail = action.get("direction") or ("%.2f m" % action["distance"]
-                                         if "distance" in action else "")
-    if action.get("quarters", 1) != 1:
-        detail += " %d" % (90 * action["quarters"])
-    return " ".join(filter(None, (action["robot"], action["kind"], detail)))
-
-
-def load_world(config):
-    """(domain file, domain, problem) named by GENERAL.DOMAIN / GENERAL.PROBLEM."""
-    domain_file = config.path_value("GENERAL", "DOMAIN")
-    problem_file = config.path_value("GENERAL", "PROBLEM")
-    return load_problem_and_domain(problem_file, domain_file)
-
-
-class ClientNode:
-    """Register, wait for START, serve until STOP."""
-    node_type = None
-
-    def __init__(self, config, name):
-        self.config = config
-        self.name = name
-        self.key = config.mission_key()
-        self.client = Client(config.get("GENERAL", "IP"), config.integer("GENERAL", "PORT"),
-                             name, self.node_type, key=self.key)
-
-    def log(self, text):
-        log(self.name, text)
-
-    def run(self):
-        self.client.register()
-        self.log("registered with Monitoring at %s, waiting for START" % self.client.address)
-        try:
-            while True:
-                message = self.client.receive(1.0)
-                if message is None:
-                    continue
-                if message.type == Msg.STOP:
-                    self.log("STOP")
-                    return 0
-                if message.type == Msg.START:
-                    self.log("START")
-                    continue
-                try:
-                    reply_type, content = self.handle(message)
-                except Exception as e:            # reported, never swallowed
-                    self.log("error: %s" % e)
-                    self.client.send(Msg.ERROR, xpddl.document(xpddl.error_to_xml(100, str(e))))
-                    continue
-                if reply_type is not None:
-                    self.client.send(reply_type, content)
-        finally:
-            self.client.close()
-
-    def handle(self, message):
-        raise NotImplementedError
-
-
-class DecisionSupport(ClientNode):
-    node_type = NodeType.DECISION_SUPPORT
-
-    def __init__(self, config, name):
-        super().__init__(config, name)
-        ids = [p.strip() for p in (config.get(name, "PLANNERS") or "").split(",") if p.strip()]
-        self.planners = []
-        for pid in ids:
-            cls = config.get(pid, "PLANNER_CLASS")
-            if cls is None:
-                raise ConfigError("%s: planner block %r (in %s.PLANNERS) has no PLANNER_CLASS"
-                                  % (config.path, pid, name))
-            self.planners.append((pid, planner(cls), int(config.get(pid, "PLANNER_MODE", "1")),
-                                  config.number(pid, "MAX_PLANNING_TIME", 60.0)))
-        if not self.planners:
-            self.planners = [("lama-first", planner("lama-first"), 1, 60.0)]
-        self.temp = config.path_value("GENERAL", "TEMP_DIR") or tempfile.gettempdir()
-        os.makedirs(self.temp, exist_ok=True)
-
-    def pick(self, mode):
-        for p in self.planners:
-            if p[2] == mode:
-                return p
-        return self.planners[0]
-
-    def handle(self, message):
-        if message.type not in (Msg.GETPLANINFO, Msg.REPAIRORREPLAN):
-            return None, None
-        items = xpddl.read(message.content, "request from %s" % message.sender)
-        domain = xpddl.domain_from_xml(items["domain"])
-        problem = xpddl.problem_from_xml(items["state"])
-        pid, solve, _, limit = self.pick(1 if message.type == Msg.GETPLANINFO else 2)
-        work = tempfile.mkdtemp(prefix="ds-", dir=self.temp)
-        domain_file = os.path.join(work, "domain.pddl")
-        problem_file = os.path.join(work, "problem.pddl")
-        with open(domain_file, "w") as f:
-            f.write(domain_to_pddl(domain))
-        with open(problem_file, "w") as f:
-            f.write(problem_to_pddl(problem))
-        reply = Msg.GETPLANINFO_RES if message.type == Msg.GETPLANINFO else Msg.REPAIRORREPLAN_RES
-        try:
-            result = solve(domain_file, problem_file, limit)
-        except PlannerError as e:
-            return reply, xpddl.document(xpddl.error_to_xml(12, str(e)))
-        if not result.solved:
-            self.log("%s: no plan (%s) in %.2f s" % (pid, result.status, result.seconds))
-            return reply, xpddl.document(xpddl.error_to_xml(1, "no solution: %s" % result.status))
-        self.log("%s: %d actions in %.2f s%s" % (pid, len(result.steps), result.seconds,
-                                                 " (%s's plan)" % result.planner
-                                                 if result.planner else ""))
-        groups = [[s] for s in result.steps]          # the planners return sequential plans
-        return reply, xpddl.document(xpddl.plans_to_xml(domain.name, groups, planner=pid,
-                                                        time="%.3f" % result.seconds))
-
-
-class LowToHighNode(ClientNode):
-    node_type = NodeType.LOW_TO_HIGH
-
-    def __init__(self, config, name):
-        super().__init__(config, name)
-        _, self.domain, self.problem = load_world(config)
-        self.model = GridModel.from_grid(SokobanGrid.from_problem(self.problem, self.domain),
-                                         config.number("GENERAL", "CELL_SIZE", 0.5))
-
-    def handle(self, message):
-        if message.type != Msg.TRANSLATELTH:
-            return None, None
-        low = xpddl.item(message.content, "state")
-        if xpddl.low_state_forgets_obstacles(low):
-            forgotten = self.model.forget_obstacles()
-            self.log("forgetting the sonar's obstacles (%s): the next readings place them "
-                     "again" % (", ".join(map(location_name, sorted(forgotten))) or "none"))
-        reports = xpddl.low_state_from_xml(low)
-        poses = {robot.lower(): r["sensors"] for robot, r in reports.items()
-                 if "x" in r["sensors"]}
-        for robot, s in poses.items():
-            self.model.observe(robot, s["x"], s["y"], s["yaw"], s.get("frame"))
-        for robot, s in poses.items():           # after every robot is in its new cell
-            for cell in sorted(self.model.see(robot, s["x"], s["y"], s["yaw"],
-                                              s.get("sonar") or (), s.get("frame"))):
-                self.log("sonar of %s: an obstacle in %s, which the map holds free"
-                         % (robot, location_name(cell)))
-        state = self.model.facts(self.problem)
-        return Msg.TRANSLATELTH_RES, xpddl.document(
-            xpddl.state_to_xml(self.problem, state), xpddl.headings_to_xml(self.model.headings))
-
-
-class LowLevelPlannerNode(ClientNode):
-    node_type = NodeType.LOW_LEVEL_PLANNER
-
-    def __init__(self, config, name):
-        super().__init__(config, name)
-        self.speeds = lowlevel.Speeds(config.number("GENERAL", "ADVANCE_SPEED", 0.3),
-                                      config.number("GENERAL", "TURN_SPEED", 0.8),
-                                      config.number("GENERAL", "CELL_SIZE", 0.5))
-
-    def handle(self, message):
-        if message.type != Msg.TRANSLATEHTL:
-            return None, None
-        items = xpddl.read(message.content)
-        headings = xpddl.headings_from_xml(items["headings"])
-        if "finish" in items:
-            groups = lowlevel.finish(sorted(headings))
-        elif xpddl.action_plan_is_run(items["action-plan"]):
-            # a robot's run (Monitoring checked that each action continues the one before)
-            groups = lowlevel.expand_run(xpddl.action_plan_from_xml(items["action-plan"]),
-                                         headings, self.speeds)
-        else:
-            # the actions of one step are different robots' and start together
-            groups = lowlevel.merge([lowlevel.expand(step, headings, self.speeds)
-                                     for step in xpddl.action_plan_from_xml(items["action-plan"])])
-        return Msg.TRANSLATEHTL_RES, xpddl.document(xpddl.low_actions_to_xml(groups))
-
-
-class Execution(ClientNode):
-    """One robot, named after its PDDL player; a client of that robot's Controller at the
-    block's IP:PORT (RF-014: on another PC, GENERAL.IP is the main PC's)."""
-    node_type = NodeType.EXECUTION
-
-    def __init__(self, config, name):
-        super().__init__(config, name)
-        self.robot = name.lower()
-        self.host = config.require(name, "IP")
-        self.port = config.integer(name, "PORT")
-        self.bridge = None
-        self.last = None
-
-    def connect(self):
-        deadline = time.monotonic() + 60
-        while True:
-            try:
-                self.bridge = BridgeClient(self.host, self.port, self.name, key=self.key)
-                self.log("connected to the Controller at %s:%d%s" % (
-                    self.host, self.port, " (authenticated)" if self.key else ""))
-                return self.bridge.initial
-            except (OSError, BridgeError) as e:
-                if isinstance(e, BridgeError) and e.code == "auth":
-                    raise RuntimeError("the Controller at %s:%d: %s (a retry cannot mend a "
-                                       "key)" % (self.host, self.port, e.message)) from None
-                if time.monotonic() > deadline:
-                    raise RuntimeError("no Controller at %s:%d: %s" % (self.host, self.port, e))
-                time.sleep(0.5)
-
-    def do(self, action):
-        """One low-level action of this robot -> the bridge report."""
-        kind = action["kind"]
-        if kind == "advance":
-            return self.bridge.advance(action["distance"], action["speed"],
-                                       action.get("clear_ahead", False))
-        if kind == "turn":
-            return self.bridge.turn(action["direction"], action["speed"],
-                                    action.get("quarters", 1))
-        if kind == "finish":
-            return self.bridge.finish()
-        raise ValueError("unknown low-level action %r" % kind)
-
-    def report(self, report):
-        self.last = report
-        return Msg.GETSENSORS_RES, xpddl.document(xpddl.low_state_to_xml({self.robot: {
-            "ok": report.ok, "reason": report.reason, "sensors": report.sensors}}))
-
-    def handle(self, message):
-        if message.type == Msg.GETSENSORS:
-            return self.report(self.connect() if self.bridge is None else self.bridge.stand_still())
-        if message.type != Msg.EXECUTEPLAN:
-            return None, None
-        if self.bridge is None:
-            self.connect()
-        mine = [a for group in xpddl.low_actions_from_xml(xpddl.item(message.content,
-                                                                      "action-plan"))
-                for a in group if a["robot"].lower() == self.robot]
-        if not mine:
-            return self.report(self.bridge.stand_still())      # "not you: do nothing"
-        report = None
-        for action in mine:
-            self.log(describe_low(action))
-            report = self.do(action)
-        return self.report(report)
+from .. import bound, keys, lowlevel, monitoring, partial_order, xpddl
+from ..config import ConfigError
+from ..core import BLOCK, DEADEND, ERROR, OUTCOME_NAMES, SOLVED, Message, Msg, NodeType
+from ..pddl import Atom, Literal, PlanError, ground, replay
+from ..sokoban import GridError, SokobanGrid, location_name, parse_location
+from ..transport import Hub, NodeDied
+from .client import load_world, log
 
 
 RUN_NOTE = " (in one run with action %d)"
-
-
-@dataclass
-class Job:
-    """One high-level action under way, or a robot's run of them done in one advance
-    (Schedule.run_from): its low-level groups, sent one after another."""
-    indices: list               # the schedule's actions, in order
-    steps: list
-    actions: list               # the steps grounded: their preconditions and effects
-    groups: list
-    cursor: int = 0
-    waiting: set = field(default_factory=set)       # Executions whose report is due
-    reports: dict = field(default_factory=dict)
-
-    @property
-    def names(self):
-        """'action 4' or 'actions 4-6' (numbered from 1, as the log does)."""
-        first, last = self.indices[0] + 1, self.indices[-1] + 1
-        return "action %d" % first if first == last else "actions %d-%d" % (first, last)
-
-    def applicable(self, state):
-        """The facts the run needs and that do not hold, in order, from state ([]: it can
-        run)."""
-        for action in self.actions:
-            if not action.applicable(state):
-                return action.unsatisfied(state)
-            state = action.apply(state)
-        return []
-
-    def expected(self, state):
-        for action in self.actions:
-            state = action.apply(state)
-        return state
-
-    def failed_action(self, state, observed):
-        """Of a job that did not go as expected from state: its first action whose added
-        facts are not all in the observed state (the robot got no further)."""
-        for action in self.actions:
-            after = action.apply(state)
-            if not (set(after) - set(state)) <= set(observed):
-                return action
-            state = after
-        return self.actions[-1]
 
 
 class Monitoring:
@@ -497,7 +200,7 @@ class Monitoring:
                                  xpddl.headings_to_xml(self.headings))
         reply = self.ask_one(NodeType.LOW_LEVEL_PLANNER, Msg.TRANSLATEHTL, request,
                              Msg.TRANSLATEHTL_RES)
-        job = Job(run, steps, [ground(self.domain, self.problem, s) for s in steps],
+        job = monitoring.Job(run, steps, [ground(self.domain, self.problem, s) for s in steps],
                   xpddl.low_actions_from_xml(xpddl.item(reply.content, "action-plan")))
         self.send_group(job)
         return job
@@ -507,7 +210,7 @@ class Monitoring:
         (a joint push starts both robots together: nothing waits between the two sends). In
         the sequential mode every Execution gets it, as in the thesis; the others stand still."""
         group = job.groups[job.cursor]
-        self.log("    low level: %s (action %d)" % (", ".join(describe_low(a) for a in group),
+        self.log("    low level: %s (action %d)" % (", ".join(lowlevel.describe(a) for a in group),
                                                      job.indices[0] + 1))
         self.record.low_level_moves += len(group)
         self.bound.dispatched(job.indices, group, self.limits)
@@ -756,8 +459,3 @@ class Monitoring:
         with open(path, "wb") as f:
             f.write(self.record.to_xml())
         self.log("results in %s" % path)
-
-
-NODE_CLASSES = {NodeType.MONITORING: Monitoring, NodeType.DECISION_SUPPORT: DecisionSupport,
-                NodeType.EXECUTION: Execution, NodeType.LOW_TO_HIGH: LowToHighNode,
-                NodeType.LOW_LEVEL_PLANNER: LowLevelPlannerNode}

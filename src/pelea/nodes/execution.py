@@ -1,0 +1,73 @@
+"""Execution: one robot, a client of its Controller (the bridge: pelea/bridge.py)."""
+import time
+
+from .. import lowlevel, xpddl
+from ..bridge import BridgeClient, BridgeError
+from ..core import Msg, NodeType
+from .client import ClientNode
+
+
+class Execution(ClientNode):
+    """One robot, named after its PDDL player; a client of that robot's Controller at the
+    block's IP:PORT (RF-014: on another PC, GENERAL.IP is the main PC's)."""
+    node_type = NodeType.EXECUTION
+
+    def __init__(self, config, name):
+        super().__init__(config, name)
+        self.robot = name.lower()
+        self.host = config.require(name, "IP")
+        self.port = config.integer(name, "PORT")
+        self.bridge = None
+        self.last = None
+
+    def connect(self):
+        deadline = time.monotonic() + 60
+        while True:
+            try:
+                self.bridge = BridgeClient(self.host, self.port, self.name, key=self.key)
+                self.log("connected to the Controller at %s:%d%s" % (
+                    self.host, self.port, " (authenticated)" if self.key else ""))
+                return self.bridge.initial
+            except (OSError, BridgeError) as e:
+                if isinstance(e, BridgeError) and e.code == "auth":
+                    raise RuntimeError("the Controller at %s:%d: %s (a retry cannot mend a "
+                                       "key)" % (self.host, self.port, e.message)) from None
+                if time.monotonic() > deadline:
+                    raise RuntimeError("no Controller at %s:%d: %s" % (self.host, self.port, e))
+                time.sleep(0.5)
+
+    def do(self, action):
+        """One low-level action of this robot -> the bridge report."""
+        kind = action["kind"]
+        if kind == "advance":
+            return self.bridge.advance(action["distance"], action["speed"],
+                                       action.get("clear_ahead", False))
+        if kind == "turn":
+            return self.bridge.turn(action["direction"], action["speed"],
+                                    action.get("quarters", 1))
+        if kind == "finish":
+            return self.bridge.finish()
+        raise ValueError("unknown low-level action %r" % kind)
+
+    def report(self, report):
+        self.last = report
+        return Msg.GETSENSORS_RES, xpddl.document(xpddl.low_state_to_xml({self.robot: {
+            "ok": report.ok, "reason": report.reason, "sensors": report.sensors}}))
+
+    def handle(self, message):
+        if message.type == Msg.GETSENSORS:
+            return self.report(self.connect() if self.bridge is None else self.bridge.stand_still())
+        if message.type != Msg.EXECUTEPLAN:
+            return None, None
+        if self.bridge is None:
+            self.connect()
+        mine = [a for group in xpddl.low_actions_from_xml(xpddl.item(message.content,
+                                                                      "action-plan"))
+                for a in group if a["robot"].lower() == self.robot]
+        if not mine:
+            return self.report(self.bridge.stand_still())      # "not you: do nothing"
+        report = None
+        for action in mine:
+            self.log(lowlevel.describe(action))
+            report = self.do(action)
+        return self.report(report)

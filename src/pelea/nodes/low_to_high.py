@@ -1,0 +1,38 @@
+"""LowToHigh: the robots' reports -> the high-level state (its model: pelea/lowtohigh.py)."""
+from .. import xpddl
+from ..core import Msg, NodeType
+from ..lowtohigh import GridModel
+from ..sokoban import SokobanGrid, location_name
+from .client import ClientNode, load_world
+
+
+class LowToHighNode(ClientNode):
+    node_type = NodeType.LOW_TO_HIGH
+
+    def __init__(self, config, name):
+        super().__init__(config, name)
+        _, self.domain, self.problem = load_world(config)
+        self.model = GridModel.from_grid(SokobanGrid.from_problem(self.problem, self.domain),
+                                         config.number("GENERAL", "CELL_SIZE", 0.5))
+
+    def handle(self, message):
+        if message.type != Msg.TRANSLATELTH:
+            return None, None
+        low = xpddl.item(message.content, "state")
+        if xpddl.low_state_forgets_obstacles(low):
+            forgotten = self.model.forget_obstacles()
+            self.log("forgetting the sonar's obstacles (%s): the next readings place them "
+                     "again" % (", ".join(map(location_name, sorted(forgotten))) or "none"))
+        reports = xpddl.low_state_from_xml(low)
+        poses = {robot.lower(): r["sensors"] for robot, r in reports.items()
+                 if "x" in r["sensors"]}
+        for robot, s in poses.items():
+            self.model.observe(robot, s["x"], s["y"], s["yaw"], s.get("frame"))
+        for robot, s in poses.items():           # after every robot is in its new cell
+            for cell in sorted(self.model.see(robot, s["x"], s["y"], s["yaw"],
+                                              s.get("sonar") or (), s.get("frame"))):
+                self.log("sonar of %s: an obstacle in %s, which the map holds free"
+                         % (robot, location_name(cell)))
+        state = self.model.facts(self.problem)
+        return Msg.TRANSLATELTH_RES, xpddl.document(
+            xpddl.state_to_xml(self.problem, state), xpddl.headings_to_xml(self.model.headings))
