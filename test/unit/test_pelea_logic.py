@@ -224,3 +224,31 @@ def test_a_push_that_fails_twice_the_same_way_holds_its_cell_blocked(experiment_
                                                                          "pos-5-2"))}
     held, dropped = memory.apply(moved)
     assert clear in held and dropped == [hold] and memory.holds == []
+
+
+# --- a state with no plan: what the model did not predict ------------------------------------
+
+def test_an_observed_state_names_the_cells_only_the_sonar_blocked_and_what_moved():
+    from pelea.sokoban import read_map
+    grid = read_map("######\n#@ $.#\n#    #\n######")
+    model = GridModel.from_grid(grid)
+    model.obstacles.add((3, 3))                      # a sonar obstacle, nothing known in it
+    problem = type("P", (), {"init": ()})()
+    state = model.facts(problem)
+    assert monitoring.unexplained_obstacles(grid, state) == ["pos-3-3"]
+    predicted = state
+    model.obstacles.clear()
+    model.robots["player-01"] = (2, 3)
+    observed = model.facts(problem)
+    assert monitoring.unexplained_obstacles(grid, observed) == []
+    assert monitoring.position_differences(predicted, observed) == [
+        ("player-01", ("pos-2-3",), ("pos-2-2",))]
+
+
+def test_forgetting_the_sonar_obstacles_clears_them_and_their_echoes(experiment_3):
+    domain, problem = experiment_3
+    model = GridModel.from_grid(SokobanGrid.from_problem(problem, domain))
+    model.obstacles.update({(3, 3), (4, 4)})
+    model.sightings[(5, 5)] = {("player-01", 3, 0.7)}
+    assert model.forget_obstacles() == {(3, 3), (4, 4)}
+    assert model.obstacles == set() and model.sightings == {}
