@@ -42,6 +42,9 @@
       <param name="bridge_port" value="$(arg bridge_port)"/>
       <param name="bind_address" value="$(arg bind_address)"/>
       <param name="key_file" value="$(arg key_file)"/>
+      <!-- the map's walls, so that the sonar guard of an advance ignores walls beside the way -->
+      <param if="$(eval problem != '')" name="problem" value="$(arg problem)"/>
+      <param if="$(eval problem != '')" name="domain" value="$(arg domain)"/>
     </node>
     <node if="$(eval problem != '')" pkg="p3dx_sokoban" type="localizer" name="localizer" output="$(arg output)" required="$(arg required)" clear_params="$(arg clear_params)">
       <param name="problem" value="$(arg problem)"/>

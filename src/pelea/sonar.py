@@ -49,12 +49,7 @@ def echoes(x, y, yaw, ranges, cell=0.5, poses=P3DX_SONAR_POSES, trusted=TRUSTED_
     for index, ((sx, sy, sth), r) in enumerate(zip(poses, ranges)):
         if not (P3DX_SONAR_MIN_RANGE < r <= trusted):
             continue            # nothing within range, or too close to place (min range)
-        explained = False
-        if known is not None:
-            echo = first_echo(known, x, y, yaw, (sx, sy, sth), cell, EXPLAIN_HALF_WIDTH, 7,
-                              EXPLAIN_INCIDENCE, r + 1.0)
-            explained = echo is not None and \
-                r >= echo.range - EXPLAIN_MARGIN - EXPLAIN_MARGIN_REL * r
+        is_known = known is not None and explained(known, x, y, yaw, (sx, sy, sth), r, cell)
         ox, oy = x + c * sx - s * sy, y + s * sx + c * sy
         dx, dy = math.cos(yaw + sth), math.sin(yaw + sth)
         px, py = ox + dx * r, oy + dy * r
@@ -67,8 +62,18 @@ def echoes(x, y, yaw, ranges, cell=0.5, poses=P3DX_SONAR_POSES, trusted=TRUSTED_
             crossed.add(cell_at(ox + dx * t, oy + dy * t, cell))
             t += SAMPLE
         crossed.discard(hit)
-        out.append((None if explained else hit, crossed, index, r))
+        out.append((None if is_known else hit, crossed, index, r))
     return out
+
+
+def explained(known, x, y, yaw, pose, r, cell=0.5):
+    """Whether what is known (known(cell) -> True) could have returned the reading r of the
+    sonar at pose (robot frame) of a robot at (x, y, yaw) in the map frame: its first echo
+    within a real transducer's cone is not farther than r (with a margin for noise and the
+    pose's error)."""
+    echo = first_echo(known, x, y, yaw, pose, cell, EXPLAIN_HALF_WIDTH, 7, EXPLAIN_INCIDENCE,
+                      r + 1.0)
+    return echo is not None and r >= echo.range - EXPLAIN_MARGIN - EXPLAIN_MARGIN_REL * r
 
 
 def _near_corner(x, y, cell):

@@ -73,6 +73,33 @@ def test_a_run_in_a_corridor_is_not_stopped_by_its_side_walls_but_by_what_is_in_
     assert robot.odom().x > 0.4                        # and not at the start: it drove
 
 
+# The soak's first map, where a run along row 5 from pos-4-5 passes the wall pos-6-4.
+BESIDE_A_WALL = "########\n#     .#\n# #  $ #\n#    # #\n#  @   #\n# #    #\n########"
+
+
+@pytest.mark.parametrize("obstacle, blocked", [(None, False), ((6, 5), True)])
+def test_a_wide_sonar_cone_hears_a_wall_beside_the_way_which_the_map_explains(obstacle,
+                                                                             blocked):
+    from dataclasses import replace
+    from pelea.sonar import P3DX_SONAR_POSES, explained
+    from p3dx_sokoban.control.moves import front_range
+    from p3dx_sokoban.sim.profiles import profile
+    from p3dx_sokoban.sim.world import SonarModel, World
+    grid = read_map(BESIDE_A_WALL)
+    # the p3dx profile's cone, without its noise and lost readings
+    model = replace(SonarModel(**profile("p3dx").sonar), noise=0.0, noise_rel=0.0, dropout=0.0)
+    world = World(grid, extra_walls=[obstacle] if obstacle else (), sonar=model)
+    robot = world.robots["player-01"]                        # on pos-4-5, facing right
+    ranges = [world.sonar_range(robot, pose) for pose in P3DX_SONAR_POSES]
+    run = Advance(Odom(robot.x, robot.y, 0.0, 0, 0, 0.0), 1.5, 0.3, clear_ahead=True)
+    walls = lambda cell: cell not in grid.floor            # what the Controller knows
+    known = lambda i, r: explained(walls, robot.x, robot.y, robot.th, P3DX_SONAR_POSES[i], r)
+    # without the map the wall pos-6-4 in sonar 3's cone stops the run before it starts
+    assert front_range(ranges) < run.free_ahead(1.5)
+    # with it only a real obstacle in the way does (pos-6-5: not in the Controller's map)
+    assert (front_range(ranges, known) < run.free_ahead(1.5)) == blocked
+
+
 def test_the_guard_looks_two_cells_ahead_at_most():
     advance = Advance(Odom(0.0, 0.0, 0.0, 0, 0, 0.0), 2.0, 0.3, clear_ahead=True)
     single = Advance(Odom(0.0, 0.0, 0.0, 0, 0, 0.0), 0.5, 0.3, clear_ahead=True)

@@ -25,7 +25,9 @@ import tf2_ros
 from geometry_msgs.msg import Twist
 from std_msgs.msg import String
 
-from pelea import bridge, keys
+from pelea import bridge, keys, sonar
+from pelea.pddl.reader import load_problem_and_domain
+from pelea.sokoban import SokobanGrid
 from p3dx_sokoban.localization import yaw_of
 from p3dx_sokoban.control.moves import (Advance, MoveSettings, Odom, Turn, backoff, front_range,
                                         in_frame, refinement)
@@ -133,6 +135,25 @@ class ControllerNode:
         rospy.Subscriber("robot_config", RobotConfig, self.on_robot_config, queue_size=1)
         self.tf = tf2_ros.Buffer()
         self.tf_listener = tf2_ros.TransformListener(self.tf)
+        # the known map's walls (~problem, ~domain), so that an advance's sonar guard is not
+        # stopped by a wall beside the way that a sonar's cone hears
+        self.walls = None
+        problem = str(p("problem", ""))
+        if problem:
+            _, domain, world = load_problem_and_domain(problem, str(p("domain", "")) or None)
+            floor = SokobanGrid.from_problem(world, domain).floor
+            self.walls = lambda cell: cell not in floor
+
+    def odom(self, msg, frame, in_map, guarded):
+        """The robot's odometry in the move's frame. With the map's walls known, the frame
+        being map and the advance guarded by the sonar, its front range leaves out the
+        readings the walls explain."""
+        odom = in_frame(odom_of(msg), frame)
+        if self.walls is None or not (in_map and guarded):
+            return odom
+        explained = lambda i, r: sonar.explained(self.walls, odom.x, odom.y, odom.yaw,
+                                                 sonar.P3DX_SONAR_POSES[i], r, self.settings.cell)
+        return dataclasses.replace(odom, front=front_range(msg.sonar.ranges, explained))
 
     def map_to_odom(self, msg):
         """(x, y, yaw) of the transform map -> the odometry's frame as tf has it now, or None."""
@@ -354,12 +375,15 @@ class ControllerNode:
         if msg is None:
             return self.report(request["id"], None, "no_sensors")
         # the whole move in one frame: the localiser's corrections wait for the next move
-        frame = self.map_to_odom(msg) or (0.0, 0.0, 0.0)
+        in_map = self.map_to_odom(msg)
+        frame = in_map or (0.0, 0.0, 0.0)
+        guarded = request["type"] == "advance" and request.get("clear_ahead", False)
+        odom = lambda msg: self.odom(msg, frame, in_map is not None, guarded)
         if request["type"] == "advance":
-            move = Advance(in_frame(odom_of(msg), frame), request["distance"], request["speed"],
-                           self.settings, request.get("clear_ahead", False))
+            move = Advance(odom(msg), request["distance"], request["speed"],
+                           self.settings, guarded)
         else:
-            move = Turn(in_frame(odom_of(msg), frame), request["direction"], request["speed"],
+            move = Turn(odom(msg), request["direction"], request["speed"],
                         self.settings, request.get("quarters", 1))
         period = 1.0 / self.control_rate
         status = "running"
@@ -371,7 +395,7 @@ class ControllerNode:
                 self.stop_robot()
                 return self.report(request["id"], self.latest, "no_sensors",
                                    time.monotonic() - start)
-            v, w, status = move.step(in_frame(odom_of(msg), frame), rospy.get_time())
+            v, w, status = move.step(odom(msg), rospy.get_time())
             if status == "done" and not refined:
                 # the localiser has seen the robot stand still: judge the move once more
                 # in its newest estimate, and correct it if that puts it off its target
@@ -386,7 +410,7 @@ class ControllerNode:
             if status == "failed" and move.reason == "stalled" and stalled is None:
                 # stop pushing: back to the grid point behind, where the sonar sees what
                 # stopped the robot and the localiser has a stop; the report stays stalled
-                back = backoff(move, in_frame(odom_of(msg), frame), self.settings)
+                back = backoff(move, odom(msg), self.settings)
                 if back:
                     rospy.loginfo("bridge %s: stalled; backing off to the grid point behind"
                                   % self.robot)

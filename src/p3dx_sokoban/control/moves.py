@@ -12,7 +12,7 @@ import math
 from dataclasses import dataclass
 from typing import Optional, Tuple
 
-from pelea.sonar import P3DX_SONAR_POSES
+from pelea.sonar import P3DX_SONAR_MAX_RANGE, P3DX_SONAR_POSES
 from p3dx_sokoban.localization import compose
 
 RUNNING, DONE, FAILED = "running", "done", "failed"
@@ -98,9 +98,15 @@ def backoff(move, odom, settings):
     return back
 
 
-def front_range(ranges):
-    """The nearer of the two front sonars' ranges (m), or None without sonar readings."""
-    return min(ranges[i] for i in FRONT_SONARS) if len(ranges) > max(FRONT_SONARS) else None
+def front_range(ranges, explained=None):
+    """The nearer of the two front sonars' ranges (m), or None without sonar readings.
+    explained(index, range) -> True for a reading a known wall accounts for: a real sonar's
+    cone (+-12 deg and more) hears the corner of a wall beside the way ahead, which is no
+    obstacle; such a reading is left out (and with both left out, the front is clear: 5 m)."""
+    if len(ranges) <= max(FRONT_SONARS):
+        return None
+    return min([ranges[i] for i in FRONT_SONARS
+                if explained is None or not explained(i, ranges[i])] or [P3DX_SONAR_MAX_RANGE])
 
 
 def wrap(a):
