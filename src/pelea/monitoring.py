@@ -164,7 +164,8 @@ class FailureMemory:
     not tried a third time unchanged: every cell it needed clear, e.g. the cell its box was to
     enter, is held blocked (its clear fact withheld from the observed states, so the planner
     goes another way), until one of the action's non-robot objects (its box) has moved, or
-    something is seen in the cell."""
+    something is seen in the cell (or Monitoring, finding no plan, takes a second look:
+    release)."""
 
     REPEATS = 2
 
@@ -196,6 +197,12 @@ class FailureMemory:
                 self.holds.append(hold)
                 new.append(hold)
         return new
+
+    def release(self, which):
+        """Drop the holds for which which(hold) is true; returns them."""
+        released = [h for h in self.holds if which(h)]
+        self.holds = [h for h in self.holds if h not in released]
+        return released
 
     def apply(self, state):
         """state without the clear facts of the cells held, once the holds that no longer

@@ -226,6 +226,24 @@ def test_a_push_that_fails_twice_the_same_way_holds_its_cell_blocked(experiment_
     assert clear in held and dropped == [hold] and memory.holds == []
 
 
+def test_holds_can_be_released_by_what_made_them(experiment_3):
+    from pelea.pddl.plan import ground
+    domain, problem = experiment_3
+    state = frozenset(problem.init)
+    move = ground(domain, problem, Step("move", ("player-02", "pos-7-4", "pos-7-3", "dir-up")))
+    push = ground(domain, problem, Step("push-to-nongoal", (
+        "player-01", "stone-01", "pos-6-3", "pos-5-3", "pos-4-3", "dir-left")))
+    memory = monitoring.FailureMemory(["player-01", "player-02"])
+    for _ in range(2):
+        memory.failed(move, ["player-02 blocked"], state)     # the sonar stopped it
+        memory.failed(push, ["player-01 stalled"], state)     # the box did not move
+    assert len(memory.holds) == 2
+    sonar = lambda h: all(r.endswith(" blocked") for r in h.reasons)
+    [released] = memory.release(sonar)
+    assert released.action == str(move.step) and [h.action for h in memory.holds] == [
+        str(push.step)]
+
+
 # --- a state with no plan: what the model did not predict ------------------------------------
 
 def test_an_observed_state_names_the_cells_only_the_sonar_blocked_and_what_moved():

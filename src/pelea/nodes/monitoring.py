@@ -366,16 +366,19 @@ class Monitoring:
 
     def plan_or_look_again(self, state, kind, target):
         """plan(), and when there is no plan from state, a second look: the obstacles only
-        the sonar saw are forgotten and sensed again; one not seen again is dropped and the
-        planner asked once more. Returns (the Schedule or None, the state planned from); with
+        the sonar saw (and the cells held blocked after moves the sonar stopped) are forgotten
+        and sensed again; one not seen again is dropped and the planner asked once more. Returns (the Schedule or None, the state planned from); with
         no plan, the results' message says what in the state made it so."""
         schedule = self.plan(state, kind, target)
         if schedule is not None:
             return schedule, state
-        held = {h.cell_fact.args[0] for h in self.failures.holds}
+        # a cell held blocked because moves into it were stopped by the sonar ("blocked") is
+        # the sonar's word too: it is looked at again like the obstacles
+        released = self.failures.release(lambda h: all(r.endswith(" blocked")
+                                                        for r in h.reasons))
         sonar_only = lambda s: [c for c in monitoring.unexplained_obstacles(self.grid, s)
-                                if c not in held]
-        seen = sonar_only(state)
+                                if c not in {h.cell_fact.args[0] for h in self.failures.holds}]
+        seen = sorted(set(sonar_only(state)) | {h.cell_fact.args[0] for h in released})
         if seen:
             self.log("no plan with the obstacles only the sonar saw (%s): forgetting them and "
                      "looking again" % ", ".join(seen))
