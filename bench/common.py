@@ -1,5 +1,6 @@
 """Helpers shared by the benchmark scripts: a private master, free ports, node CPU time."""
 import os
+import resource
 import subprocess
 import tempfile
 import time
@@ -10,6 +11,13 @@ from pelea.transport import free_port
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
+
+
+def children_cpu():
+    """User + system CPU seconds of this process's children reaped so far (every process of
+    a p3dx-experiment run, once it has ended)."""
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
 def cpu_seconds(pid):

@@ -10,15 +10,9 @@ p3dx-experiment's summary has the kernel's figure for that process).
 """
 import argparse
 import os
-import resource
 import statistics
 
-from common import ROOT, run_experiment
-
-
-def children_cpu():
-    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return usage.ru_utime + usage.ru_stime
+from common import ROOT, children_cpu, run_experiment
 
 
 def main():

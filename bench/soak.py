@@ -3,7 +3,8 @@
 one 6-robot map), each run end to end by p3dx-experiment in both modes and judged in the
 simulator's ground truth. One map in four runs on the `p3dx` simulator profile (a real
 P3-DX's odometry and sonar error; each time another robot count), the rest on `ideal`. Prints the success rate per robot
-count and mode, mission times and replans, and each failure with its class and work folder.
+count and mode, mission times, replans and the CPU of a whole run (every process of it), and
+each failure with its class and work folder.
 
   source env.bash && python bench/soak.py [--maps 40] [--seed 1] [--modes sequential parallel]
       [--no-six] [--out DIR] [--no-record]
@@ -19,7 +20,7 @@ import shutil
 import statistics
 import tempfile
 
-from common import ROOT, run_experiment
+from common import ROOT, children_cpu, run_experiment
 from pelea.generator import MapSpec
 from pelea.pddl_tool import generated_problem
 
@@ -92,26 +93,32 @@ def main():
         for mode in args.modes:
             options = ["--sim-profile", profile, "--timeout", str(args.timeout)]
             options += ["--parallel"] if mode == "parallel" else []
+            before = children_cpu()
             summary, record, code = run_experiment(path, *options, record=not args.no_record)
+            cpu = children_cpu() - before
             failure = failure_class(summary, record, code)
             runs.append({"map": path, "spec": spec, "profile": profile, "mode": mode,
                          "failure": failure, "work": (summary or {}).get("work"),
                          "mission": float(record.get("MISSIONTIME") or "nan"),
-                         "replans": int(record.get("REPLANING") or 0)})
+                         "replans": int(record.get("REPLANING") or 0), "cpu": cpu,
+                         "wall": (summary or {}).get("wall_seconds") or float("nan")})
             print("  map %2d (%s, %s) %-10s %s" % (number, spec.describe(), profile, mode,
                                                    failure or "solved"), flush=True)
     print("== soak: %d maps (%s), seed %d; maps in %s" % (
         len(runs) // len(args.modes), "; ".join(args.modes), args.seed, out))
-    print("%-8s %-10s %8s %14s %9s" % ("robots", "mode", "solved", "mission s", "replans"))
+    print("%-8s %-10s %8s %14s %9s %12s" % ("robots", "mode", "solved", "mission s", "replans",
+                                            "CPU s (wall)"))
     groups = collections.defaultdict(list)
     for run in runs:
         groups[(run["spec"].robots, run["mode"])].append(run)
     for (robots, mode), group in sorted(groups.items()):
         solved = [r for r in group if r["failure"] is None]
-        print("%-8d %-10s %4d/%-3d %14s %9.1f" % (
+        print("%-8d %-10s %4d/%-3d %14s %9.1f %12s" % (
             robots, mode, len(solved), len(group),
             "%.1f" % statistics.mean(r["mission"] for r in solved) if solved else "-",
-            statistics.mean(r["replans"] for r in group)))
+            statistics.mean(r["replans"] for r in group),
+            "%.0f (%.0f)" % (statistics.mean(r["cpu"] for r in group),
+                             statistics.mean(r["wall"] for r in group))))
     for mode in args.modes:
         group = [r for r in runs if r["mode"] == mode]
         print("%s: %d/%d solved" % (mode, sum(r["failure"] is None for r in group), len(group)))
