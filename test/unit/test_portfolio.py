@@ -121,3 +121,10 @@ def live_members(group):
         if int(fields[2]) == group and fields[0] != "Z":
             pids.append(int(pid))
     return pids
+
+
+def test_a_nice_planner_run_runs_at_that_niceness(tmp_path):
+    from pelea.planners.fast_downward import run_group
+    code, out = run_group(["sh", "-c", "cat /proc/self/stat"], str(tmp_path), 10, nice=19)
+    niceness = int(out.rsplit(")", 1)[1].split()[16])       # field 19 of stat
+    assert code == 0 and niceness == min(19, os.nice(0) + 19)

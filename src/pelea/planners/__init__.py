@@ -19,8 +19,12 @@ def _metric_ff(domain_file, problem_file, time_limit):
 
 
 def _lama_and_symk(domain_file, problem_file, time_limit):
-    """Both cores: LAMA-first's plan, or SymK's optimal one when it is ready in time."""
-    return portfolio.race(_lama, _symk, domain_file, problem_file, time_limit,
+    """Both cores: LAMA-first's plan, or SymK's optimal one when it is ready in time. SymK
+    runs at the lowest priority, so that on a busy machine it takes only what LAMA-first
+    leaves."""
+    symk = lambda d, p, t, cancel: fast_downward.solve(
+        d, p, fast_downward.SYMK_BIDIRECTIONAL, t, fast_downward.SYMK, cancel, nice=19)
+    return portfolio.race(_lama, symk, domain_file, problem_file, time_limit,
                           names=("lama-first", "symk"))
 
 

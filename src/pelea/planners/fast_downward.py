@@ -62,10 +62,13 @@ def driver_path(planner=FAST_DOWNWARD):
     return os.path.join(list(spec.submodule_search_locations)[0], folder, "fast-downward.py")
 
 
-def run_group(command, cwd, time_limit, cancel=None):
+def run_group(command, cwd, time_limit, cancel=None, nice=0):
     """Run a command in a process group of its own: (exit code or None, output). None when
     it ran out of time_limit or cancel (a threading.Event) was set: then the whole group
-    (FD's driver and its translate and search children) is killed."""
+    (FD's driver and its translate and search children) is killed. nice: the niceness added
+    (a portfolio's second planner yields the CPU to the first)."""
+    if nice:
+        command = ["nice", "-n", str(nice)] + list(command)
     proc = subprocess.Popen(command, cwd=cwd, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True, start_new_session=True)
     done, stopped = threading.Event(), []
@@ -89,9 +92,10 @@ def run_group(command, cwd, time_limit, cancel=None):
 
 
 def solve(domain_file, problem_file, search=LAMA_FIRST, time_limit=60.0, planner=FAST_DOWNWARD,
-          cancel=None):
+          cancel=None, nice=0):
     """Run FD (or SymK) on two PDDL files; returns a PlannerResult (raises PlannerError when
-    the planner fails on its input). cancel: a threading.Event that stops the run."""
+    the planner fails on its input). cancel: a threading.Event that stops the run; nice: see
+    run_group."""
     with tempfile.TemporaryDirectory(prefix="p3dx-fd-") as work:
         plan_file = os.path.join(work, "plan")
         command = [sys.executable, driver_path(planner), "--plan-file", plan_file]
@@ -101,7 +105,7 @@ def solve(domain_file, problem_file, search=LAMA_FIRST, time_limit=60.0, planner
         else:
             command += [os.path.abspath(domain_file), os.path.abspath(problem_file)] + list(search)
         start = time.monotonic()
-        code, output = run_group(command, work, time_limit, cancel)
+        code, output = run_group(command, work, time_limit, cancel, nice)
         seconds = time.monotonic() - start
         if code is None:
             return PlannerResult("cancelled" if cancel is not None and cancel.is_set()
