@@ -6,7 +6,7 @@ plan the portfolio returned; then how many each solved, whether the portfolio mi
 LAMA-first solved, its time against LAMA-first's (total, median and worst ratio), and how
 often its plan was shorter.
 
-  source env.bash && python bench/portfolio.py [--ipc 1-30] [--generated 8] [--limit 60]
+  source env.bash && python bench/portfolio.py [--ipc 1-20] [--generated 8] [--limit 60]
 """
 import argparse
 import os
@@ -37,14 +37,16 @@ def problems(ipc_range, generated):
         out.append(("gen-%d (%s)" % (i, spec.describe()), TWO_PLAYER, path))
     first, last = (int(v) for v in ipc_range.split("-"))
     for i in range(first, last + 1):
-        out.append(("ipc-%d" % i, os.path.join(IPC, "domain.pddl"),
-                    os.path.join(IPC, "instance-%d.pddl" % i)))
+        path = os.path.join(IPC, "instance-%d.pddl" % i)
+        if not os.path.exists(path):
+            raise SystemExit("no IPC instance %d in %s (the repository has 1-20)" % (i, IPC))
+        out.append(("ipc-%d" % i, os.path.join(IPC, "domain.pddl"), path))
     return out
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--ipc", default="1-30", help="IPC instances, FIRST-LAST")
+    parser.add_argument("--ipc", default="1-20", help="IPC instances, FIRST-LAST")
     parser.add_argument("--generated", type=int, default=8, help="generated maps")
     parser.add_argument("--limit", type=float, default=60.0, help="s per planner call")
     args = parser.parse_args()
