@@ -7,8 +7,8 @@ home cell in the ground truth, 1 with the reason otherwise.
 
 Everything a run leaves is in its work folder: pelea.log (PELEA's whole output: the plan,
 every action, replans and their reasons), ros.log (roslaunch's output), ros-logs/ (every ROS
-node's own log), results/ (PELEA's results XML). When any ROS node dies the run stops at once
-and says which node and its last log lines.
+node's own log), results/ (PELEA's results XML and Monitoring's journal, journal.jsonl). When
+any ROS node dies the run stops at once and says which node and its last log lines.
 
 The pure parts (the PELEA configuration, the launch file, judging the ground truth, reading
 roslaunch's output) are functions here; main() runs them.
@@ -660,7 +660,9 @@ def _run(args, problem, grid, players, work, config_path, env, watch, pelea, tim
     for line in summary_lines:
         print("  PELEA: %s" % line.split("result: ", 1)[1])
     results_dir = os.path.join(work, "results")
-    results = [os.path.join(results_dir, r) for r in sorted(os.listdir(results_dir))] \
+    # PELEA's results XML; its journal (journal.jsonl) is beside it
+    results = [os.path.join(results_dir, r) for r in sorted(os.listdir(results_dir))
+               if r.startswith("results_") and r.endswith(".xml")] \
         if os.path.isdir(results_dir) else []
     record = read_results(results[-1]) if results else {}
     mission, bound = (float(record[k]) if record.get(k) else None

@@ -152,7 +152,23 @@ def test_an_injected_mismatch_triggers_a_replan_and_the_goals_are_still_reached(
     assert proc.returncode == 0, out[-3000:]
     assert "injected fault" in out and "the world is not as expected" in out
     assert "replan 1 from the observed state" in out and "[M1] result: SOLVED" in out
-    assert int(results(tmp_path)["REPLANING"]) >= 1
+    r = results(tmp_path)
+    assert int(r["REPLANING"]) >= 1
+    # the journal tells the same story, durable record by record
+    from pelea.journal import read
+    records, torn = read(str(tmp_path / "out" / "journal.jsonl"))
+    events = [x["event"] for x in records]
+    assert not torn and events[0] == "start" and events[-1] == "result"
+    assert records[-1]["outcome"] == "SOLVED"
+    assert events.count("plan") == int(r["REPLANING"]) + 1
+    assert events.count("replan") == int(r["REPLANING"]) and "failed" in events
+    done = [a for x in records if x["event"] == "done" for a in x["actions"]]
+    assert len(done) == int(r["EXECUTEDACTIONS"])
+    # every verified action was dispatched first, and the last state has both players
+    dispatched = [a for x in records if x["event"] == "dispatch" for a in x["actions"]]
+    assert set(done) <= set(dispatched)
+    last = [x for x in records if x["event"] == "done"][-1]
+    assert {"player-01", "player-02"} <= set(last["positions"]) and last["headings"]
 
 
 # The goal two cells ahead of the robot, in open floor: a false obstacle there leaves the

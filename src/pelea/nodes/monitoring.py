@@ -8,7 +8,7 @@ from typing import Dict
 
 from lxml import etree
 
-from .. import bound, keys, lowlevel, monitoring, partial_order, xpddl
+from .. import bound, journal, keys, lowlevel, monitoring, partial_order, xpddl
 from ..config import ConfigError
 from ..core import BLOCK, DEADEND, ERROR, OUTCOME_NAMES, SOLVED, Message, Msg, NodeType
 from ..pddl import Atom, Literal, PlanError, ground, replay
@@ -57,6 +57,7 @@ class Monitoring:
         self.battery_min = config.number(name, "BATTERY_MIN", 11.0)
         grid = self.grid = SokobanGrid.from_problem(self.problem, self.domain)
         self.predicted = self.problem.init    # the state the plan last predicted
+        self.journal = None                   # the run's journal, opened by run()
         self.homes = dict(grid.players)
         for execution in config.nodes_of_type(NodeType.EXECUTION):
             home = config.get(execution, "HOME")
@@ -171,6 +172,8 @@ class Monitoring:
         else:
             schedule = partial_order.Schedule.sequential(steps)
         self.bound.new_episode(schedule.before)
+        self.journal_write("plan", kind="planning" if kind == Msg.GETPLANINFO else "replanning",
+                           steps=[str(s) for s in steps], seconds=round(seconds, 3))
         levels = schedule.levels()
         self.log("plan (%d actions%s, %.2f s):" % (
             len(steps), ", %d parallel steps" % len(levels) if self.parallel else "", seconds))
@@ -201,7 +204,9 @@ class Monitoring:
         reply = self.ask_one(NodeType.LOW_LEVEL_PLANNER, Msg.TRANSLATEHTL, request,
                              Msg.TRANSLATEHTL_RES)
         job = monitoring.Job(run, steps, [ground(self.domain, self.problem, s) for s in steps],
-                  xpddl.low_actions_from_xml(xpddl.item(reply.content, "action-plan")))
+                             xpddl.low_actions_from_xml(xpddl.item(reply.content,
+                                                                   "action-plan")))
+        self.journal_write("dispatch", indices=run, actions=[str(s) for s in steps])
         self.send_group(job)
         return job
 
@@ -236,7 +241,17 @@ class Monitoring:
         job.reports.update(xpddl.low_state_from_xml(xpddl.item(m.content, "state")))
         return job
 
+    def journal_write(self, event, **fields):
+        """A record in the run's journal (pelea/journal.py), when the run has an OUTPUT_DIR."""
+        if self.journal is not None:
+            self.journal.write(event, **fields)
+
     def run(self):
+        if self.output:
+            os.makedirs(self.output, exist_ok=True)
+            self.journal = journal.Journal(os.path.join(self.output, "journal.jsonl"))
+            self.journal_write("start", problem=self.problem.name, domain=self.domain.name,
+                               mode="parallel" if self.parallel else "sequential")
         try:
             self.wait_for_network()
             self.record.mission_started = time.time()
@@ -251,6 +266,8 @@ class Monitoring:
             outcome = BLOCK if isinstance(e, TimeoutError) else ERROR
         self.record.result = outcome
         self.record.mission_bound = self.bound.seconds()
+        self.journal_write("result", outcome=OUTCOME_NAMES[outcome], message=self.record.message,
+                           executed_actions=self.record.executed_actions)
         self.log("result: %s; %d actions (%d pushes), %d low-level moves, %d replans"
                  % (OUTCOME_NAMES[outcome], self.record.executed_actions, self.record.pushes,
                     self.record.low_level_moves, max(0, len(self.record.planning_episodes) - 1)))
@@ -260,6 +277,8 @@ class Monitoring:
                 mission, self.record.mission_bound, mission / self.record.mission_bound
                 if self.record.mission_bound else math.inf))
         self.write_results()
+        if self.journal is not None:
+            self.journal.close()
         self.hub.broadcast(Message(int(Msg.STOP), self.name, int(NodeType.MONITORING)))
         time.sleep(0.5)                       # let STOP leave before the socket closes
         self.hub.close()
@@ -299,6 +318,8 @@ class Monitoring:
                 target = self.target()
                 self.log("replan %d from the observed state (%s)" % (
                     replans, why or "the plan ended without the goals"))
+                self.journal_write("replan", number=replans,
+                                   why=why or "the plan ended without the goals")
                 schedule, state = self.plan_or_look_again(state, Msg.REPAIRORREPLAN, target)
                 if schedule is None:
                     return DEADEND
@@ -331,6 +352,10 @@ class Monitoring:
                     self.record.executed_actions += 1
                     self.record.pushes += step.action.startswith("push")
                     self.log("    action %d done" % (i + 1))
+                # what a restart needs: the boxes are remembered, not sensed
+                self.journal_write("done", indices=job.indices,
+                                   actions=[str(s) for s in job.steps],
+                                   positions=journal.positions(state), headings=self.headings)
                 problem = self.rest_of_plan_fails(schedule, state, target)
                 if problem and why is None:
                     self.log("    the rest of the plan no longer applies: %s" % problem)
@@ -343,6 +368,8 @@ class Monitoring:
                         missing, extra, " (the run of %s)" % job.names
                         if len(job.indices) > 1 else ""))
             why = why or "%s did not go as expected" % job.names
+            self.journal_write("failed", indices=job.indices, reasons=failed, missing=missing,
+                               unexpected=extra, positions=journal.positions(state))
             # the action that did not happen: the first of the run whose effects are missing
             action = job.failed_action(before_job, observed)
             for hold in self.failures.failed(action, failed or ["the world was not as expected"],
@@ -393,6 +420,7 @@ class Monitoring:
             seen = sonar_only(state)
         self.record.message = self.why_no_plan(state, seen)
         self.log(self.record.message)
+        self.journal_write("no-plan", message=self.record.message)
         return None, state
 
     def look_again(self):
