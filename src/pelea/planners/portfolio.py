@@ -37,9 +37,7 @@ def race(fast, other, domain_file, problem_file, time_limit, grace=GRACE, other_
                 result = _result(other_f)
                 if result is not None and result.solved and other_optimal:
                     return _answer(result, names[1], start)
-                fast_result = fast_f.result()
-            else:
-                fast_result = fast_f.result()
+            fast_result = fast_f.result()
             if fast_result.solved:
                 window = fast_result.seconds * grace
                 wait([other_f], timeout=max(0.0, start + fast_result.seconds + window
