@@ -3,8 +3,9 @@
 one 6-robot map), each run end to end by p3dx-experiment in both modes and judged in the
 simulator's ground truth. One map in four runs on the `p3dx` simulator profile (a real
 P3-DX's odometry and sonar error; each time another robot count), the rest on `ideal`. Prints the success rate per robot
-count and mode, mission times, replans and the CPU of a whole run (every process of it), and
-each failure with its class and work folder.
+count and mode, mission times, replans, the CPU of a whole run (every process of it), how
+late the robots' reports reached Monitoring after their moves ended (the worst run's latest,
+and the median run's), and each failure with its class and work folder.
 
   source env.bash && python bench/soak.py [--maps 40] [--seed 1] [--modes sequential parallel]
       [--no-six] [--out DIR] [--no-record]
@@ -14,6 +15,7 @@ temporary folder), so a failing one can be run again by hand.
 """
 import argparse
 import collections
+import math
 import os
 import random
 import shutil
@@ -101,24 +103,28 @@ def main():
                          "failure": failure, "work": (summary or {}).get("work"),
                          "mission": float(record.get("MISSIONTIME") or "nan"),
                          "replans": int(record.get("REPLANING") or 0), "cpu": cpu,
+                         "lag": float(record.get("REPORTLAGMAX") or "nan"),
                          "wall": (summary or {}).get("wall_seconds") or float("nan")})
             print("  map %2d (%s, %s) %-10s %s" % (number, spec.describe(), profile, mode,
                                                    failure or "solved"), flush=True)
     print("== soak: %d maps (%s), seed %d; maps in %s" % (
         len(runs) // len(args.modes), "; ".join(args.modes), args.seed, out))
-    print("%-8s %-10s %8s %14s %9s %12s" % ("robots", "mode", "solved", "mission s", "replans",
-                                            "CPU s (wall)"))
+    print("%-8s %-10s %8s %14s %9s %12s %14s" % ("robots", "mode", "solved", "mission s",
+                                                 "replans", "CPU s (wall)", "report lag ms"))
     groups = collections.defaultdict(list)
     for run in runs:
         groups[(run["spec"].robots, run["mode"])].append(run)
     for (robots, mode), group in sorted(groups.items()):
         solved = [r for r in group if r["failure"] is None]
-        print("%-8d %-10s %4d/%-3d %14s %9.1f %12s" % (
+        lags = [r["lag"] for r in group if not math.isnan(r["lag"])]
+        print("%-8d %-10s %4d/%-3d %14s %9.1f %12s %14s" % (
             robots, mode, len(solved), len(group),
             "%.1f" % statistics.mean(r["mission"] for r in solved) if solved else "-",
             statistics.mean(r["replans"] for r in group),
             "%.0f (%.0f)" % (statistics.mean(r["cpu"] for r in group),
-                             statistics.mean(r["wall"] for r in group))))
+                             statistics.mean(r["wall"] for r in group)),
+            # the worst run's latest report, and the median run's
+            "%.0f (%.0f)" % (1000 * max(lags), 1000 * statistics.median(lags)) if lags else "-"))
     for mode in args.modes:
         group = [r for r in runs if r["mode"] == mode]
         print("%s: %d/%d solved" % (mode, sum(r["failure"] is None for r in group), len(group)))

@@ -7,6 +7,7 @@ BATTERY_DROP (V lost per advance, default 0) make a battery that runs down. PHAN
 reports (default 1): something the map does not have, seen from where the robot starts; all
 other readings hear nothing within range. Loaded through the block's CLASS."""
 import math
+import time
 
 from pelea import xpddl
 from pelea.core import Msg, NodeType
@@ -39,7 +40,8 @@ class GridExecution(ClientNode):
         sensors = {"x": self.x, "y": self.y, "yaw": self.yaw, "linear": 0.0, "angular": 0.0,
                    "motors": 1, "battery": self.battery, "sonar": sonar}
         return Msg.GETSENSORS_RES, xpddl.document(xpddl.low_state_to_xml(
-            {self.robot: {"ok": ok, "reason": reason, "sensors": sensors}}))
+            {self.robot: {"ok": ok, "reason": reason, "sensors": sensors,
+                          "ended": time.time()}}))
 
     def handle(self, message):
         if message.type == Msg.GETSENSORS:

@@ -665,11 +665,13 @@ def _run(args, problem, grid, players, work, config_path, env, watch, pelea, tim
                if r.startswith("results_") and r.endswith(".xml")] \
         if os.path.isdir(results_dir) else []
     record = read_results(results[-1]) if results else {}
-    mission, bound = (float(record[k]) if record.get(k) else None
-                      for k in ("MISSIONTIME", "MISSIONBOUND"))
+    mission, bound, lag = (float(record[k]) if record.get(k) else None
+                           for k in ("MISSIONTIME", "MISSIONBOUND", "REPORTLAGMAX"))
     if mission is not None and bound:
         print("  mission time %.1f s; the schedule's physical limit %.1f s; ratio %.2f"
               % (mission, bound, mission / bound))
+    if lag is not None:
+        print("  the latest report reached Monitoring %.0f ms after its move ended" % (1000 * lag))
     for kind, name, cells, target, good, error in rows:
         print("  %-5s %-10s %-22s %-5s %-16s %s" % (
             kind, name, _cells(cells), target, "ok" if good else "NOT ON ITS GOAL",
@@ -715,7 +717,7 @@ def _run(args, problem, grid, players, work, config_path, env, watch, pelea, tim
     summary = {"problem": problem.name, "pelea": summary_lines, "joint_pushes": joint_pushes,
                "battery_stop": battery_stop, "results": results, "localization": localization,
                "pictures": pictures, "bag": bag, "recorder_cpu_seconds": recorder_cpu,
-               "mission_seconds": mission, "bound_seconds": bound,
+               "mission_seconds": mission, "bound_seconds": bound, "report_lag_seconds": lag,
                "objects": [{"kind": k, "name": n, "cells": c, "ok": g, "position_error": e}
                            for k, n, c, _, g, e in rows]}
     return summary, battery_stop, reason

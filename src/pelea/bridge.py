@@ -249,14 +249,17 @@ class Report:
     reason: Optional[str]
     sensors: dict
     move_seconds: float = 0.0
+    ended: Optional[float] = None     # wall-clock s (epoch) when the move ended, if told
 
     @classmethod
     def from_message(cls, message):
         if message.get("type") != "sensors":
             raise BridgeError("bad_request", "expected a sensors report, got %r" %
                               message.get("type"))
+        ended = message.get("ended")
         return cls(message.get("id"), message.get("status") == "ok", message.get("reason"),
-                   message.get("sensors") or {}, float(message.get("move_seconds") or 0.0))
+                   message.get("sensors") or {}, float(message.get("move_seconds") or 0.0),
+                   float(ended) if ended is not None else None)
 
 
 class BridgeClient:

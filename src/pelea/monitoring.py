@@ -63,6 +63,12 @@ class RunRecord:
     mission_started: Optional[float] = None
     mission_ended: Optional[float] = None
     mission_bound: Optional[float] = None     # s: the executed schedule's physical limit
+    # s: the longest a robot's report took from the end of its move to Monitoring (issue 15's
+    # "the nodes keep up"); None when no report said when its move ended
+    report_lag_max: Optional[float] = None
+
+    def report_lag(self, seconds):
+        self.report_lag_max = max(seconds, self.report_lag_max or 0.0)
 
     def to_xml(self):
         root = etree.Element("EXPERIMENTS")
@@ -82,7 +88,9 @@ class RunRecord:
                   ("MISSIONTIME", "%.3f" % (self.mission_ended - self.mission_started)
                    if self.mission_started and self.mission_ended else ""),
                   ("MISSIONBOUND", "%.3f" % self.mission_bound
-                   if self.mission_bound is not None else "")]
+                   if self.mission_bound is not None else ""),
+                  ("REPORTLAGMAX", "%.3f" % self.report_lag_max
+                   if self.report_lag_max is not None else "")]
         for key, value in values:
             etree.SubElement(e, key).text = str(value)
         episodes = etree.SubElement(e, "EPISODES")

@@ -37,6 +37,18 @@ def _need(element, name):
     return value
 
 
+def _float(element, name):
+    """A number attribute (None when absent); a clear error when it is not a number."""
+    value = _a(element, name)
+    if value is None:
+        return None
+    try:
+        return float(value)
+    except ValueError:
+        raise XpddlError("line %s: <%s %s=%r>: not a number" % (
+            element.sourceline, local(element), name, value)) from None
+
+
 def _children(element, tag):
     return [c for c in element if isinstance(c.tag, str) and local(c) == tag]
 
@@ -332,7 +344,8 @@ SENSOR_FIELDS = ("x", "y", "yaw", "linear", "angular", "battery", "stamp") + LIM
 
 
 def low_state_to_xml(reports: Dict[str, dict], forget_obstacles=False):
-    """reports: {robot name: {'ok', 'reason', 'sensors': {...}}} (the bridge's reports).
+    """reports: {robot name: {'ok', 'reason', 'sensors': {...}, optional 'ended'}} (the
+    bridge's reports; 'ended': the wall-clock time the robot's move ended).
     forget_obstacles: LowToHigh is to forget the obstacles its sonar model holds and place
     them from these readings on (forget-obstacles="true")."""
     el = etree.Element("state", level="l")
@@ -343,6 +356,8 @@ def low_state_to_xml(reports: Dict[str, dict], forget_obstacles=False):
         s = r.get("sensors") or {}
         robot = _sub(el, "robot", name=name, status="ok" if r.get("ok", True) else "failed",
                      reason=r.get("reason"), frame=s.get("frame"), motors=s.get("motors"))
+        if r.get("ended") is not None:
+            robot.set("ended", repr(float(r["ended"])))
         for f in SENSOR_FIELDS:
             if s.get(f) is not None:
                 robot.set(f, repr(float(s[f])))
@@ -359,7 +374,7 @@ def low_state_forgets_obstacles(el):
 def low_state_from_xml(el) -> Dict[str, dict]:
     out = {}
     for robot in _children(el, "robot"):
-        sensors = {f: float(_a(robot, f)) for f in SENSOR_FIELDS if _a(robot, f) is not None}
+        sensors = {f: _float(robot, f) for f in SENSOR_FIELDS if _a(robot, f) is not None}
         if _a(robot, "motors") is not None:
             sensors["motors"] = int(_a(robot, "motors"))
         if _a(robot, "frame") is not None:
@@ -369,6 +384,8 @@ def low_state_from_xml(el) -> Dict[str, dict]:
             sonar.text else []
         out[_need(robot, "name")] = {"ok": _a(robot, "status", "ok") == "ok",
                                      "reason": _a(robot, "reason"), "sensors": sensors}
+        if _a(robot, "ended") is not None:
+            out[_need(robot, "name")]["ended"] = _float(robot, "ended")
     return out
 
 
@@ -448,7 +465,7 @@ def low_actions_from_xml(el):
                 action[f] = _a(a, f)
         for f in ("distance", "speed"):
             if _a(a, f) is not None:
-                action[f] = float(_a(a, f))
+                action[f] = _float(a, f)
         if _a(a, "quarters") is not None:
             action["quarters"] = int(_a(a, "quarters"))
         if _a(a, "clear_ahead") == "true":

@@ -81,6 +81,8 @@ def test_a_full_run_reaches_the_goals(tmp_path, problem, players):
     assert r["RESULT"] == "1" and r["REPLANING"] == "0"
     assert int(r["EXECUTEDACTIONS"]) > 0 and int(r["LOWLEVELMOVES"]) > int(r["EXECUTEDACTIONS"])
     assert 0 < float(r["MISSIONTIME"]) < float(r["TOTALTIME"])    # START to goals, in the run
+    # the stand-ins say when each move ended: Monitoring keeps the latest report's lag
+    assert 0 <= float(r["REPORTLAGMAX"]) < float(r["MISSIONTIME"])
     # every node was registered, started, and stopped
     for name in players + ["DS1", "LLP", "L2H"]:
         assert "[%s] START" % name in out and "[%s] STOP" % name in out

@@ -76,6 +76,17 @@ def test_plans_action_plans_and_low_level_documents():
     state = xpddl.item(xpddl.document(xpddl.low_state_to_xml(reports)), "state")
     assert state.get("level") == "l"
     assert xpddl.low_state_from_xml(state) == reports
+    # when the move ended (wall clock), for Monitoring's report lag
+    reports["player-01"]["ended"] = 1797065472.125
+    state = xpddl.item(xpddl.document(xpddl.low_state_to_xml(reports)), "state")
+    assert xpddl.low_state_from_xml(state) == reports
+
+
+def test_a_number_attribute_that_is_not_a_number_is_named():
+    state = xpddl.item('<define><state level="l"><robot name="p1" x="0.5" yaw="half"/>'
+                       '</state></define>', "state")
+    with pytest.raises(xpddl.XpddlError, match=r"line 1: <robot yaw='half'>: not a number"):
+        xpddl.low_state_from_xml(state)
 
 
 def test_errors_are_items_and_raise_when_expected():

@@ -345,7 +345,9 @@ class ControllerNode:
                 return self.report(None, msg, "motors_off")
         return self.report(None, msg, None)
 
-    def report(self, request_id, msg, reason, seconds=0.0):
+    def report(self, request_id, msg, reason, seconds=0.0, ended=None):
+        """ended: the wall-clock time the move ended (default now): Monitoring measures how
+        late the report reaches it (docs/bridge-protocol.md)."""
         sensors = {}
         if msg is not None:
             settings = self.settings
@@ -353,7 +355,8 @@ class ControllerNode:
                            decel=settings.braking_decel, rot_accel=settings.rot_accel,
                            rot_decel=settings.rot_braking_decel)
         return {"type": "sensors", "id": request_id, "status": "failed" if reason else "ok",
-                "reason": reason, "move_seconds": round(seconds, 3), "sensors": sensors}
+                "reason": reason, "move_seconds": round(seconds, 3),
+                "ended": round(time.time() if ended is None else ended, 3), "sensors": sensors}
 
     def serve(self, session):
         while not rospy.is_shutdown():
@@ -424,9 +427,10 @@ class ControllerNode:
             if rospy.is_shutdown():
                 raise SessionEnded("shutting down")
         self.stop_robot()
+        ended = time.time()
         reason = stalled.reason if stalled else (move.reason if status == "failed" else None)
         return self.report(request["id"], self.fresh_sensors(wait=0.5) or msg, reason,
-                           time.monotonic() - start)
+                           time.monotonic() - start, ended)
 
 
 def main():

@@ -52,7 +52,8 @@ class Execution(ClientNode):
     def report(self, report):
         self.last = report
         return Msg.GETSENSORS_RES, xpddl.document(xpddl.low_state_to_xml({self.robot: {
-            "ok": report.ok, "reason": report.reason, "sensors": report.sensors}}))
+            "ok": report.ok, "reason": report.reason, "sensors": report.sensors,
+            "ended": report.ended}}))
 
     def handle(self, message):
         if message.type == Msg.GETSENSORS:

@@ -18,6 +18,10 @@ from .client import load_world, log
 
 
 RUN_NOTE = " (in one run with action %d)"
+# s: a robot's report that reaches Monitoring later than this after its move ended is logged
+# (the whole chain Controller -> Execution -> hub is to keep up; same clock on one machine,
+# synchronised clocks across hosts)
+LATE_REPORT = 0.1
 
 
 class Monitoring:
@@ -238,7 +242,15 @@ class Monitoring:
                               self.reply_timeout)
         job = waiting[m.sender]
         job.waiting.discard(m.sender)
-        job.reports.update(xpddl.low_state_from_xml(xpddl.item(m.content, "state")))
+        reports = xpddl.low_state_from_xml(xpddl.item(m.content, "state"))
+        for robot, report in reports.items():
+            if report.get("ended") is not None:
+                lag = time.time() - report["ended"]
+                self.record.report_lag(lag)
+                if lag > LATE_REPORT:
+                    self.log("    the report of %s came %.0f ms after its move ended"
+                             % (robot, 1000 * lag))
+        job.reports.update(reports)
         return job
 
     def journal_write(self, event, **fields):
@@ -276,6 +288,9 @@ class Monitoring:
             self.log("mission time %.1f s; its physical limit %.1f s (x%.2f)" % (
                 mission, self.record.mission_bound, mission / self.record.mission_bound
                 if self.record.mission_bound else math.inf))
+        if self.record.report_lag_max is not None:
+            self.log("the latest report reached Monitoring %.0f ms after its move ended"
+                     % (1000 * self.record.report_lag_max))
         self.write_results()
         if self.journal is not None:
             self.journal.close()
