@@ -5,8 +5,14 @@ mismatch Monitoring must notice and replan around); BATTERY (V, default 12.5) an
 BATTERY_DROP (V lost per advance, default 0) make a battery that runs down. PHANTOM_RANGE = r
 (m) makes the two front sonars (3 and 4, +-10 deg) echo at r in the first PHANTOM_REPORTS
 reports (default 1): something the map does not have, seen from where the robot starts; all
-other readings hear nothing within range. Loaded through the block's CLASS."""
+other readings hear nothing within range. The robot outlives its Execution, as a real one
+does: its pose is kept in TEMP_DIR/stand-in-NAME.json, which a restarted stand-in takes up;
+CRASH_ON_ADVANCE = k makes the process die (exit 3) in its k-th advance, after the robot
+moved and before the report (once: a restarted stand-in goes on); CRASH_ON_START = 1 makes
+it die (exit 3) as it starts, every time. Loaded through the block's CLASS."""
+import json
 import math
+import os
 import time
 
 from pelea import xpddl
@@ -27,7 +33,26 @@ class GridExecution(ClientNode):
         self.battery_drop = config.number(name, "BATTERY_DROP", 0.0)
         self.phantom_range = config.number(name, "PHANTOM_RANGE", 0.0)
         self.phantom_reports = config.integer(name, "PHANTOM_REPORTS", 1)
+        self.crash_on_advance = config.integer(name, "CRASH_ON_ADVANCE", 0)
+        if config.integer(name, "CRASH_ON_START", 0):
+            self.log("injected crash at start")
+            os._exit(3)
         self.reports = 0
+        self.robot_file = os.path.join(config.path_value("GENERAL", "TEMP_DIR"),
+                                       "stand-in-%s.json" % self.robot)
+        if os.path.exists(self.robot_file):
+            with open(self.robot_file) as f:
+                kept = json.load(f)
+            self.x, self.y, self.yaw = kept["x"], kept["y"], kept["yaw"]
+            self.advances, self.battery = kept["advances"], kept["battery"]
+            self.log("restarted: the robot is at x %.2f y %.2f yaw %.0f" % (
+                self.x, self.y, math.degrees(self.yaw)))
+
+    def keep_robot(self):
+        os.makedirs(os.path.dirname(self.robot_file), exist_ok=True)
+        with open(self.robot_file, "w") as f:
+            json.dump({"x": self.x, "y": self.y, "yaw": self.yaw, "advances": self.advances,
+                       "battery": self.battery}, f)
 
     def state(self, ok=True, reason=None):
         self.reports += 1
@@ -66,6 +91,10 @@ class GridExecution(ClientNode):
                     self.x += action["distance"] * math.cos(self.yaw)
                     self.y += action["distance"] * math.sin(self.yaw)
                     self.battery -= self.battery_drop
+                self.keep_robot()
                 self.log("%s -> x %.2f y %.2f yaw %.0f" % (action["kind"], self.x, self.y,
                                                            math.degrees(self.yaw)))
+                if action["kind"] == "advance" and self.advances == self.crash_on_advance:
+                    self.log("injected crash in advance %d, before its report" % self.advances)
+                    os._exit(3)
         return self.state(ok, None if ok else "stalled")

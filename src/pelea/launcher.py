@@ -1,6 +1,9 @@
 """pelea-launch -c configuration.xml: every node of a PELEA configuration, each its own
 process, Monitoring first (RF-001); --only NAMES starts some (the Execution of a second PC).
-Exits with Monitoring's status. python3 -m pelea.launcher runs it too."""
+It supervises them: a node other than Monitoring that dies (exits with a failure or is
+killed) is started again, up to GENERAL.RESTARTS times per node (default 3; 0: never), with
+the reason logged; Monitoring gives the restarted node again what it lost. Exits with
+Monitoring's status. python3 -m pelea.launcher runs it too."""
 import argparse
 import signal
 import subprocess
@@ -18,6 +21,20 @@ def _pump(proc, prefix):
         sys.stdout.flush()
 
 
+def _say(text):
+    print("[launch] %s" % text, flush=True)
+
+
+def _why(code):
+    """How a process ended, from its return code."""
+    if code < 0:
+        try:
+            return "was killed by %s" % signal.Signals(-code).name
+        except ValueError:
+            return "was killed by signal %d" % -code
+    return "died (exit %d)" % code
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="pelea-launch",
                                      description="start every node of a PELEA configuration")
@@ -30,23 +47,48 @@ def main(argv=None):
     except ConfigError as e:
         print("pelea-launch: %s" % e, file=sys.stderr)
         return 2
+    try:
+        budget = config.integer("GENERAL", "RESTARTS", 3)
+    except ConfigError as e:
+        print("pelea-launch: %s" % e, file=sys.stderr)
+        return 2
     names = [n for n in config.nodes if not args.only or n in args.only.split(",")]
     order = sorted(names, key=lambda n: config.node_type(n) != NodeType.MONITORING)
-    procs = {}
-    for name in order:
+    monitors = [n for n in order if config.node_type(n) == NodeType.MONITORING]
+
+    def start(name):
         t = config.node_type(name)
         mode = MODE_SERVER if t == NodeType.MONITORING else MODE_CLIENT
-        procs[name] = subprocess.Popen(
+        proc = subprocess.Popen(
             [sys.executable, "-m", "pelea.cli", "-c", args.config, "-n", name, "-t", str(int(t)),
              "-m", str(mode)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        threading.Thread(target=_pump, args=(procs[name], name), daemon=True).start()
-    monitors = [n for n in order if config.node_type(n) == NodeType.MONITORING]
+        threading.Thread(target=_pump, args=(proc, name), daemon=True).start()
+        _say("started %s (pid %d)" % (name, proc.pid))
+        return proc
+
+    procs = {name: start(name) for name in order}
+    restarts = dict.fromkeys(order, 0)
     stop = []
     signal.signal(signal.SIGTERM, lambda *_: stop.append(1))
     try:
         while not stop and any(p.poll() is None for p in procs.values()):
             if monitors and procs[monitors[0]].poll() is not None:
                 break
+            for name, p in list(procs.items()):
+                code = p.poll()
+                # 0: it ended after STOP; Monitoring is not restarted (its run would begin
+                # again from the start)
+                if code in (None, 0) or name in monitors or restarts[name] > budget:
+                    continue
+                if restarts[name] == budget:
+                    _say("%s %s; it was restarted %d times already: not again" % (
+                        name, _why(code), budget))
+                    restarts[name] += 1
+                    continue
+                restarts[name] += 1
+                _say("%s %s; restarting it (%d of %d)" % (name, _why(code), restarts[name],
+                                                          budget))
+                procs[name] = start(name)
             time.sleep(0.2)
     except KeyboardInterrupt:
         pass

@@ -66,6 +66,7 @@ class RunRecord:
     # s: the longest a robot's report took from the end of its move to Monitoring (issue 15's
     # "the nodes keep up"); None when no report said when its move ended
     report_lag_max: Optional[float] = None
+    restarts: int = 0          # nodes restarted during the run (pelea-launch's supervision)
 
     def report_lag(self, seconds):
         self.report_lag_max = max(seconds, self.report_lag_max or 0.0)
@@ -90,7 +91,8 @@ class RunRecord:
                   ("MISSIONBOUND", "%.3f" % self.mission_bound
                    if self.mission_bound is not None else ""),
                   ("REPORTLAGMAX", "%.3f" % self.report_lag_max
-                   if self.report_lag_max is not None else "")]
+                   if self.report_lag_max is not None else ""),
+                  ("RESTARTS", self.restarts)]
         for key, value in values:
             etree.SubElement(e, key).text = str(value)
         episodes = etree.SubElement(e, "EPISODES")

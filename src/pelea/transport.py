@@ -60,6 +60,15 @@ class NodeDied(Exception):
     """A registered node stopped sending heartbeats."""
 
 
+class NodeRestarted(Exception):
+    """A registered node registered again: its process was restarted (pelea-launch
+    supervises the nodes), and whatever it held or was doing for the hub is gone."""
+
+    def __init__(self, name):
+        super().__init__("%s registered again (restarted)" % name)
+        self.name = name
+
+
 def curve_keys(key):
     """{"server_public", "server_secret", "client_public", "client_secret"} (Z85 bytes): the
     hub's CURVE key pair and the clients' one, derived from the mission key."""
@@ -119,6 +128,7 @@ class Hub:
         self.nodes = {}          # name -> NodeType
         self.last_seen = {}      # name -> monotonic time
         self.inbox = []
+        self.restarted = []      # names that registered again, for wait_for to raise
 
     def _note_refusals(self):
         """Count (and log, at most every REFUSAL_LOG_PERIOD) the clients CURVE refused."""
@@ -151,6 +161,8 @@ class Hub:
         message = Message.decode(payload)
         self.last_seen[message.sender] = time.monotonic()
         if message.type == Msg.REGISTER:
+            if message.sender in self.nodes:
+                self.restarted.append(message.sender)
             self.nodes[message.sender] = NodeType(message.sender_type)
             return message
         if message.type == Msg.UNREGISTER:
@@ -189,11 +201,14 @@ class Hub:
 
     def wait_for(self, wanted, timeout, log=lambda m: None):
         """Messages until wanted(message) is true for one, which is returned; others wait in
-        the inbox. Raises TimeoutError, NodeDied."""
+        the inbox. Raises TimeoutError, NodeDied, and NodeRestarted for a node that registered
+        again (once per restart: the caller sends again what that node lost)."""
         deadline = time.monotonic() + timeout
         kept = []
         try:
             while True:
+                if self.restarted:
+                    raise NodeRestarted(self.restarted.pop(0))
                 remaining = deadline - time.monotonic()
                 if remaining <= 0:
                     raise TimeoutError("no reply within %.0f s" % timeout)

@@ -332,6 +332,12 @@ def state_to_xml(problem, atoms):
     return problem_to_xml(problem, tag="state", init=atoms, level="h")
 
 
+def model_to_xml(problem, atoms):
+    """A <model>: LowToHigh's model as high-level facts (where every robot and box is),
+    for a restarted LowToHigh to take before it translates (state_from_xml reads it)."""
+    return problem_to_xml(problem, tag="model", init=atoms, level="h")
+
+
 def state_from_xml(el):
     """The facts of a high-level state (a frozenset of atoms)."""
     return frozenset(problem_from_xml(el).init)

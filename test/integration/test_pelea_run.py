@@ -242,8 +242,9 @@ def test_a_low_battery_brings_the_robot_home_and_stops_the_run(tmp_path):
     assert r["RESULT"] == "5" and r["RESULTNAME"] == "BLOCK" and "pos-2-3" in r["MESSAGE"]
 
 
-def test_a_node_killed_mid_run_stops_the_run_cleanly(tmp_path):
-    proc = launch(write_config(tmp_path, "experiment-3.pddl", ["PLAYER-01", "PLAYER-02"]))
+def test_a_node_killed_mid_run_stops_the_run_cleanly_without_supervision(tmp_path):
+    proc = launch(write_config(tmp_path, "experiment-3.pddl", ["PLAYER-01", "PLAYER-02"],
+                               general={"RESTARTS": 0}))
     lines = []
     for line in proc.stdout:
         lines.append(line)
@@ -261,6 +262,103 @@ def test_a_node_killed_mid_run_stops_the_run_cleanly(tmp_path):
     for name in ("DS1", "L2H", "PLAYER-01", "PLAYER-02"):
         assert "[%s] STOP" % name in out                 # the others were told to stop
     assert results(tmp_path)["RESULT"] == "3"
+    assert "restarting" not in out
+
+
+def run_to_the_end(proc, victim=None, when=None):
+    """A launched run's whole output; with victim, that node is killed (SIGKILL) as soon as
+    a line holds `when`."""
+    lines, pids = [], {}
+    for line in proc.stdout:
+        lines.append(line)
+        started = re.match(r"\[launch\] started (\S+) \(pid (\d+)\)", line)
+        if started:
+            pids[started.group(1)] = int(started.group(2))
+        if victim and when in line:
+            os.kill(pids[victim], signal.SIGKILL)
+            victim = None
+    proc.wait(timeout=240)
+    return "".join(lines)
+
+
+def final_journal(tmp_path):
+    """(the verified actions, the last verified positions) of a run's journal."""
+    from pelea.journal import read
+    records, torn = read(str(tmp_path / "out" / "journal.jsonl"))
+    assert not torn and records[-1]["event"] == "result"
+    done = [x for x in records if x["event"] == "done"]
+    return [a for x in done for a in x["actions"]], done[-1]["positions"]
+
+
+PLAYERS = ["PLAYER-01", "PLAYER-02"]
+
+
+@pytest.fixture(scope="module")
+def undisturbed(tmp_path_factory):
+    """Experiment 3, run without a fault: (results, verified actions, final positions)."""
+    tmp_path = tmp_path_factory.mktemp("undisturbed")
+    out = run_to_the_end(launch(write_config(tmp_path, "experiment-3.pddl", PLAYERS)))
+    assert "[M1] result: SOLVED" in out, out[-3000:]
+    return (results(tmp_path),) + final_journal(tmp_path)
+
+
+def assert_as_undisturbed(tmp_path, undisturbed):
+    """One restart, no replan, and the same actions, low-level moves and final positions
+    as the undisturbed run."""
+    r = results(tmp_path)
+    expected, actions, positions = undisturbed
+    assert r["RESTARTS"] == "1" and r["REPLANING"] == "0"
+    for key in ("EXECUTEDACTIONS", "LOWLEVELMOVES"):
+        assert r[key] == expected[key], key
+    assert final_journal(tmp_path) == (actions, positions)
+
+
+@pytest.mark.parametrize("victim,kind", [("L2H", "LOW_TO_HIGH"),
+                                         ("LLP", "LOW_LEVEL_PLANNER")])
+def test_a_killed_node_is_restarted_and_the_mission_ends_as_undisturbed(tmp_path, undisturbed,
+                                                                         victim, kind):
+    # killed as the joint push of the big box starts, after stone-01's pushes: LowToHigh's
+    # model then holds stone-01 away from its start cell, which a restarted LowToHigh could
+    # not tell from the robots' poses, and it is to judge the big box's push
+    out = run_to_the_end(launch(write_config(tmp_path, "experiment-3.pddl", PLAYERS)),
+                         victim, ": (push-big-to-goal player-01")
+    assert "[M1] result: SOLVED" in out, out[-3000:]
+    assert "[launch] %s was killed by SIGKILL; restarting it (1 of 3)" % victim in out
+    assert "[M1] %s (%s) was restarted and registered again" % (victim, kind) in out
+    if victim == "L2H":
+        assert "[L2H] model taken from Monitoring (a restart)" in out
+    assert_as_undisturbed(tmp_path, undisturbed)
+
+
+def test_an_execution_that_dies_mid_advance_is_judged_from_its_robot_not_repeated(
+        tmp_path, undisturbed):
+    out = run_to_the_end(launch(write_config(tmp_path, "experiment-3.pddl", PLAYERS, extra={
+        "PLAYER-01": {"CRASH_ON_ADVANCE": 3}})))
+    assert "[M1] result: SOLVED" in out, out[-3000:]
+    assert "injected crash in advance 3" in out
+    assert "[launch] PLAYER-01 died (exit 3); restarting it (1 of 3)" in out
+    assert "[PLAYER-01] restarted: the robot is at" in out
+    assert "asking PLAYER-01 where its robot is now" in out
+    # the advance the crash interrupted counts once: nothing was sent again
+    assert_as_undisturbed(tmp_path, undisturbed)
+
+
+def test_a_node_that_keeps_dying_is_restarted_a_bounded_number_of_times(tmp_path):
+    proc = launch(write_config(tmp_path, "experiment-2.pddl", PLAYERS, general={"RESTARTS": 2},
+                               extra={"PLAYER-02": {"CRASH_ON_START": 1}}))
+    lines = []
+    for line in proc.stdout:
+        lines.append(line)
+        if "PLAYER-02 died" in line and "not again" in line:
+            break
+    # the network cannot complete: Monitoring waits for PLAYER-02, as for a PC not yet up
+    proc.terminate()
+    proc.communicate(timeout=30)
+    out = "".join(lines)
+    assert out.count("injected crash at start") == 3
+    assert "[launch] PLAYER-02 died (exit 3); restarting it (1 of 2)" in out
+    assert "[launch] PLAYER-02 died (exit 3); restarting it (2 of 2)" in out
+    assert "[launch] PLAYER-02 died (exit 3); it was restarted 2 times already: not again" in out
 
 
 def test_the_command_line_checks_type_and_mode(tmp_path):

@@ -18,7 +18,14 @@ class LowToHighNode(ClientNode):
     def handle(self, message):
         if message.type != Msg.TRANSLATELTH:
             return None, None
+        items = xpddl.read(message.content)
         low = xpddl.item(message.content, "state")
+        if "model" in items:
+            # this process was restarted: Monitoring gives back where everything last was
+            self.model.sync_to_state(xpddl.state_from_xml(items["model"]))
+            self.log("model taken from Monitoring (a restart): %s" % ", ".join(
+                "%s %s" % (name, location_name(c)) for name, c in sorted(
+                    list(self.model.robots.items()) + list(self.model.stones.items()))))
         if xpddl.low_state_forgets_obstacles(low):
             forgotten = self.model.forget_obstacles()
             self.log("forgetting the sonar's obstacles (%s): the next readings place them "

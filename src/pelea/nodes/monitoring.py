@@ -13,7 +13,7 @@ from ..config import ConfigError
 from ..core import BLOCK, DEADEND, ERROR, OUTCOME_NAMES, SOLVED, Message, Msg, NodeType
 from ..pddl import Atom, Literal, PlanError, ground, replay
 from ..sokoban import GridError, SokobanGrid, location_name, parse_location
-from ..transport import Hub, NodeDied
+from ..transport import Hub, NodeDied, NodeRestarted
 from .client import load_world, log
 
 
@@ -62,6 +62,8 @@ class Monitoring:
         grid = self.grid = SokobanGrid.from_problem(self.problem, self.domain)
         self.predicted = self.problem.init    # the state the plan last predicted
         self.journal = None                   # the run's journal, opened by run()
+        self.known = self.problem.init        # LowToHigh's last state: its model, as facts
+        self.model_lost = False               # LowToHigh restarted: give it self.known
         self.homes = dict(grid.players)
         for execution in config.nodes_of_type(NodeType.EXECUTION):
             home = config.get(execution, "HOME")
@@ -96,17 +98,31 @@ class Monitoring:
 
     # --- requests through the hub -----------------------------------------------------------
     def ask(self, node_type, kind, content, reply_kind):
+        """The request to every node of node_type, and their replies {name: message}. content
+        may be a function of no arguments giving it: a node that is restarted before it
+        replies is asked again, with the content made anew (it may depend on what the
+        restart lost)."""
         targets = self.hub.names_of(node_type)
+        make = content if callable(content) else lambda: content
+        send = lambda target, text: self.hub.send(target, Message(
+            int(kind), self.name, int(NodeType.MONITORING), target, int(node_type), text))
+        text = make()
         if self.debug:
             self.log("-> %s to %s (%d bytes)" % (Msg(kind).name, ", ".join(targets),
-                                                 len(content or "")))
+                                                 len(text or "")))
         for target in targets:
-            self.hub.send(target, Message(int(kind), self.name, int(NodeType.MONITORING), target,
-                                          int(node_type), content))
+            send(target, text)
         replies = {}
         while len(replies) < len(targets):
-            m = self.hub.wait_for(lambda m: m.type == reply_kind and m.sender in targets
-                                  and m.sender not in replies, self.reply_timeout)
+            try:
+                m = self.hub.wait_for(lambda m: m.type == reply_kind and m.sender in targets
+                                      and m.sender not in replies, self.reply_timeout)
+            except NodeRestarted as e:
+                self.restarted(e.name)
+                if e.name in targets and e.name not in replies:
+                    self.log("    asking %s again (%s)" % (e.name, Msg(kind).name))
+                    send(e.name, make())
+                continue
             replies[m.sender] = m
             if self.debug:
                 self.log("<- %s (%d bytes)" % (m.describe(), len(m.content or "")))
@@ -126,7 +142,19 @@ class Monitoring:
             m = self.hub.receive(0.5)
             if m is not None and m.type == Msg.REGISTER:
                 self.log("registered %s (%s)" % (m.sender, NodeType(m.sender_type).name))
+        self.hub.restarted.clear()     # before START, a node started twice has lost nothing
         self.hub.broadcast(Message(int(Msg.START), self.name, int(NodeType.MONITORING)))
+
+    def restarted(self, name):
+        """A node registered again after a restart (pelea-launch supervises the nodes): what
+        it held is gone. LowToHigh held the model (where the boxes are: they are remembered,
+        not sensed), so the next translation gives it the model again."""
+        kind = self.hub.nodes[name]
+        self.record.restarts += 1
+        self.log("%s (%s) was restarted and registered again" % (name, kind.name))
+        self.journal_write("restart", node=name, kind=kind.name)
+        if kind == NodeType.LOW_TO_HIGH:
+            self.model_lost = True
 
     # --- the steps of a run ---------------------------------------------------------------------
     def translate(self, reports, forget_obstacles=False):
@@ -134,12 +162,18 @@ class Monitoring:
             sensors = report.get("sensors") or {}
             if any(f in sensors for f in bound.LIMIT_FIELDS):
                 self.limits[robot.lower()] = bound.Limits.from_sensors(sensors)
-        reply = self.ask_one(NodeType.LOW_TO_HIGH, Msg.TRANSLATELTH,
-                             xpddl.document(xpddl.low_state_to_xml(reports, forget_obstacles)),
+        def request():
+            low = [xpddl.low_state_to_xml(reports, forget_obstacles)]
+            if self.model_lost:         # a restarted LowToHigh: where everything last was
+                low.append(xpddl.model_to_xml(self.problem, self.known))
+            return xpddl.document(*low)
+        reply = self.ask_one(NodeType.LOW_TO_HIGH, Msg.TRANSLATELTH, request,
                              Msg.TRANSLATELTH_RES)
+        self.model_lost = False
         items = xpddl.read(reply.content)
         self.headings = xpddl.headings_from_xml(items["headings"])
-        state, dropped = self.failures.apply(xpddl.state_from_xml(items["state"]))
+        self.known = xpddl.state_from_xml(items["state"])
+        state, dropped = self.failures.apply(self.known)
         for hold in dropped:
             self.log("    %s is no longer held blocked (the world around it changed)"
                      % hold.cell_fact.args[0])
@@ -238,8 +272,21 @@ class Monitoring:
     def next_report(self, jobs):
         """The next Execution report of a job in flight -> that job, with the report added."""
         waiting = {name: job for job in jobs for name in job.waiting}
-        m = self.hub.wait_for(lambda m: m.type == Msg.GETSENSORS_RES and m.sender in waiting,
-                              self.reply_timeout)
+        while True:
+            try:
+                m = self.hub.wait_for(lambda m: m.type == Msg.GETSENSORS_RES and
+                                      m.sender in waiting, self.reply_timeout)
+                break
+            except NodeRestarted as e:
+                self.restarted(e.name)
+                if e.name in waiting:
+                    # its move's report is lost with it: the restarted Execution reports
+                    # where its robot is now (its Controller stopped the robot when the
+                    # connection dropped), and the job is judged from that, not repeated
+                    self.log("    asking %s where its robot is now" % e.name)
+                    self.hub.send(e.name, Message(int(Msg.GETSENSORS), self.name,
+                                                  int(NodeType.MONITORING), e.name,
+                                                  int(NodeType.EXECUTION)))
         job = waiting[m.sender]
         job.waiting.discard(m.sender)
         reports = xpddl.low_state_from_xml(xpddl.item(m.content, "state"))
