@@ -21,6 +21,13 @@
   <!-- output: screen, or log (files in ROS_LOG_DIR); required: a node that dies ends the launch -->
   <arg name="output" default="screen"/>
   <arg name="required" default="false"/>
+  <!-- respawn: Motion, Sensors, the Controller and the localizer are started again
+       respawn_delay s after they die (not with required, which ends the launch instead).
+       The driver is not: a new connection restarts the robot's odometry, so its death ends
+       the stack's driving (the robot's watchdog stops the robot; docs/control.md) -->
+  <arg name="respawn" default="true"/>
+  <arg name="respawn_delay" default="1.0"/>
+  <arg name="respawns" value="$(eval arg('respawn') and not arg('required'))"/>
   <!-- clear_params: start each node with only the private parameters set here -->
   <arg name="clear_params" default="false"/>
   <include file="$(find p3dx_sokoban)/launch/p2os_driver.launch">
@@ -32,13 +39,15 @@
     <arg name="clear_params" value="$(arg clear_params)"/>
   </include>
   <group ns="$(arg robot)">
-    <node pkg="p3dx_sokoban" type="motion" name="motion" output="$(arg output)" required="$(arg required)" clear_params="$(arg clear_params)">
+    <node pkg="p3dx_sokoban" type="motion" name="motion" output="$(arg output)" required="$(arg required)" respawn="$(arg respawns)" respawn_delay="$(arg respawn_delay)" clear_params="$(arg clear_params)">
       <param name="rate" value="20.0"/>
       <param name="idle_rate" value="4.0"/>
-      <param name="move_timeout" value="1.0"/>
+      <!-- half a second without a movement from the Controller (20 Hz while it drives):
+           stand still; a Controller that died leaves the robot at most this long moving -->
+      <param name="move_timeout" value="0.5"/>
     </node>
-    <node pkg="p3dx_sokoban" type="sensors" name="sensors" output="$(arg output)" required="$(arg required)" clear_params="$(arg clear_params)"/>
-    <node pkg="p3dx_sokoban" type="controller" name="controller" output="$(arg output)" required="$(arg required)" clear_params="$(arg clear_params)">
+    <node pkg="p3dx_sokoban" type="sensors" name="sensors" output="$(arg output)" required="$(arg required)" respawn="$(arg respawns)" respawn_delay="$(arg respawn_delay)" clear_params="$(arg clear_params)"/>
+    <node pkg="p3dx_sokoban" type="controller" name="controller" output="$(arg output)" required="$(arg required)" respawn="$(arg respawns)" respawn_delay="$(arg respawn_delay)" clear_params="$(arg clear_params)">
       <param name="bridge_port" value="$(arg bridge_port)"/>
       <param name="bind_address" value="$(arg bind_address)"/>
       <param name="key_file" value="$(arg key_file)"/>
@@ -46,7 +55,7 @@
       <param if="$(eval problem != '')" name="problem" value="$(arg problem)"/>
       <param if="$(eval problem != '')" name="domain" value="$(arg domain)"/>
     </node>
-    <node if="$(eval problem != '')" pkg="p3dx_sokoban" type="localizer" name="localizer" output="$(arg output)" required="$(arg required)" clear_params="$(arg clear_params)">
+    <node if="$(eval problem != '')" pkg="p3dx_sokoban" type="localizer" name="localizer" output="$(arg output)" required="$(arg required)" respawn="$(arg respawns)" respawn_delay="$(arg respawn_delay)" clear_params="$(arg clear_params)">
       <param name="problem" value="$(arg problem)"/>
       <param name="domain" value="$(arg domain)"/>
     </node>

@@ -203,6 +203,9 @@ class ControllerNode:
 
     # --- the server ---------------------------------------------------------------------
     def serve_forever(self):
+        # a Controller that was restarted (roslaunch respawn) may find the robot still
+        # moving on the last command of the one that died: stop it first
+        self.stop_robot()
         listener = socket.create_server((self.bind, self.port), reuse_port=False)
         listener.settimeout(0.5)
         if self.key is None:
@@ -343,7 +346,21 @@ class ControllerNode:
                 time.sleep(0.05)
             else:
                 return self.report(None, msg, "motors_off")
-        return self.report(None, msg, None)
+        return self.report(None, self.still_sensors(msg), None)
+
+    def still_sensors(self, msg, wait=2.0):
+        """The sensors once the robot stands still (within wait s; the newest otherwise):
+        the first report of a session says where the robot stopped, also when the session
+        follows one that broke off mid-move."""
+        deadline = time.monotonic() + wait
+        s = self.settings
+        moving = lambda msg: (abs(msg.odometry.twist.twist.linear.x) >= s.still_linear or
+                              abs(msg.odometry.twist.twist.angular.z) >= s.still_angular)
+        while moving(msg) and time.monotonic() < deadline and not rospy.is_shutdown():
+            self.stop_robot()
+            time.sleep(0.05)
+            msg = self.fresh_sensors(wait=0.5) or msg
+        return msg
 
     def report(self, request_id, msg, reason, seconds=0.0, ended=None):
         """ended: the wall-clock time the move ended (default now): Monitoring measures how

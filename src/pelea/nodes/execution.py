@@ -36,17 +36,35 @@ class Execution(ClientNode):
                     raise RuntimeError("no Controller at %s:%d: %s" % (self.host, self.port, e))
                 time.sleep(0.5)
 
+    def request(self, send):
+        """send(bridge) -> its Report. When the connection breaks (the Controller was
+        restarted, or the link dropped), connect again and report where the robot is now
+        (the Controller stops the robot when its client goes away): Monitoring judges the
+        move from that report."""
+        if self.bridge is None:
+            self.connect()
+        try:
+            return send(self.bridge)
+        except BridgeError as e:
+            if e.code != "closed":
+                raise
+            self.log("the connection to the Controller broke (%s): connecting again"
+                     % e.message)
+            self.bridge.close()
+            self.bridge = None
+            return self.connect()
+
     def do(self, action):
         """One low-level action of this robot -> the bridge report."""
         kind = action["kind"]
         if kind == "advance":
-            return self.bridge.advance(action["distance"], action["speed"],
-                                       action.get("clear_ahead", False))
+            return self.request(lambda b: b.advance(action["distance"], action["speed"],
+                                                    action.get("clear_ahead", False)))
         if kind == "turn":
-            return self.bridge.turn(action["direction"], action["speed"],
-                                    action.get("quarters", 1))
+            return self.request(lambda b: b.turn(action["direction"], action["speed"],
+                                                 action.get("quarters", 1)))
         if kind == "finish":
-            return self.bridge.finish()
+            return self.request(lambda b: b.finish())
         raise ValueError("unknown low-level action %r" % kind)
 
     def report(self, report):
@@ -57,16 +75,15 @@ class Execution(ClientNode):
 
     def handle(self, message):
         if message.type == Msg.GETSENSORS:
-            return self.report(self.connect() if self.bridge is None else self.bridge.stand_still())
+            return self.report(self.connect() if self.bridge is None else
+                               self.request(lambda b: b.stand_still()))
         if message.type != Msg.EXECUTEPLAN:
             return None, None
-        if self.bridge is None:
-            self.connect()
         mine = [a for group in xpddl.low_actions_from_xml(xpddl.item(message.content,
                                                                       "action-plan"))
                 for a in group if a["robot"].lower() == self.robot]
-        if not mine:
-            return self.report(self.bridge.stand_still())      # "not you: do nothing"
+        if not mine:                                          # "not you: do nothing"
+            return self.report(self.request(lambda b: b.stand_still()))
         report = None
         for action in mine:
             self.log(lowlevel.describe(action))

@@ -1,0 +1,77 @@
+"""Execution's bridge client when its Controller goes away mid-move (the Controller was
+restarted, or the link dropped): it connects again and reports where the robot is now,
+against a fake Controller that speaks the bridge protocol (docs/bridge-protocol.md)."""
+import socket
+import threading
+
+from pelea import bridge
+from pelea.nodes.execution import Execution
+
+
+def fake_controller(poses):
+    """A listening socket and a thread serving one connection per pose in poses: the
+    handshake (no key), the first report with that pose, then the first connection closes
+    as soon as a move is asked for (the Controller died mid-move) and the others answer
+    every request. Returns (port, thread, requests seen per connection)."""
+    listener = socket.create_server(("127.0.0.1", 0))
+    seen = []
+
+    def session(conn, x, dies):
+        reader = bridge.LineReader(bridge.HANDSHAKE_MAX_LINE)
+        shake = bridge.ServerHandshake(None, "player_01")
+        requests = []
+        seen.append(requests)
+        while not shake.done:
+            for message in reader.feed(conn.recv(4096)):
+                conn.sendall(bridge.encode(shake.receive(message)))
+        conn.sendall(bridge.encode({"type": "sensors", "id": None, "status": "ok",
+                                    "sensors": {"x": x, "y": 0.0, "yaw": 0.0}}))
+        while True:
+            data = conn.recv(4096)
+            if not data:
+                return
+            for message in reader.feed(data):
+                requests.append(message["type"])
+                if dies:
+                    return
+                conn.sendall(bridge.encode({"type": "sensors", "id": message["id"],
+                                            "status": "ok", "sensors": {"x": x}}))
+
+    def run():
+        for i, x in enumerate(poses):
+            conn, _ = listener.accept()
+            try:
+                session(conn, x, dies=i == 0)
+            finally:
+                conn.close()
+        listener.close()
+
+    thread = threading.Thread(target=run, daemon=True)
+    thread.start()
+    return listener.getsockname()[1], thread, seen
+
+
+def execution_for(port):
+    """An Execution without its hub client: only its bridge side is under test."""
+    node = Execution.__new__(Execution)
+    node.name, node.robot, node.key = "PLAYER-01", "player-01", None
+    node.host, node.port, node.bridge, node.last = "127.0.0.1", port, None, None
+    node.logged = []
+    node.log = node.logged.append
+    return node
+
+
+def test_a_controller_lost_mid_advance_is_reconnected_and_reports_where_the_robot_is():
+    port, thread, seen = fake_controller([0.0, 0.31])
+    node = execution_for(port)
+    report = node.do({"kind": "advance", "robot": "player-01", "distance": 0.5,
+                      "speed": 0.3})
+    # the report is the new connection's first: the robot where it stopped, 0.31 m on
+    assert report.ok and report.sensors["x"] == 0.31
+    assert any("the connection to the Controller broke" in line for line in node.logged)
+    # the advance was asked for once; the next request goes over the new connection
+    assert node.do({"kind": "turn", "robot": "player-01", "direction": "left",
+                    "speed": 0.8}).ok
+    assert seen == [["advance"], ["turn"]]
+    node.bridge.close()
+    thread.join(5)
