@@ -58,6 +58,11 @@ class Message:
     recipient: Optional[str] = None
     recipient_type: Optional[int] = None
     content: Optional[str] = None       # an XPDDL document
+    # beyond LPELEA: the hub numbers what it sends (request), and a client's reply names the
+    # message it answers (answers), so that a reply meant for an earlier Monitoring (one
+    # that died while the client worked) is known for what it is and left out
+    request: Optional[str] = None
+    answers: Optional[str] = None
 
     def encode(self):
         """Two frames: the JSON envelope, and the content as UTF-8 (empty if none)."""

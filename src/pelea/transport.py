@@ -5,7 +5,13 @@ is a DEALER whose identity is its name; it registers with its type and name, and
 retrying the connection until the hub is up (start-up order does not matter, also across
 machines). Clients never talk to each other. Each client also sends a heartbeat every second
 from a thread of its own, so that a node that dies (or hangs) is noticed by the hub within
-~dead_after seconds, even while it is busy planning or moving a robot.
+~dead_after seconds, even while it is busy planning or moving a robot. The heartbeat names
+the node's type, so a hub that was restarted learns the nodes registered with the one
+before it from their heartbeats.
+
+Every message the hub sends has a request id (a random prefix per hub, then a counter) and a
+client's reply carries the id it answers: a reply to an id this hub never sent (one meant
+for a hub that died while the client worked on it) is dropped and counted (Hub.stale).
 
 With the mission key (GENERAL.KEY_FILE), every connection is ZeroMQ CURVE (encrypted and
 authenticated): the hub's key pair and the one client key pair it admits are derived from the
@@ -129,6 +135,10 @@ class Hub:
         self.last_seen = {}      # name -> monotonic time
         self.inbox = []
         self.restarted = []      # names that registered again, for wait_for to raise
+        self.session = "%08x" % random.SystemRandom().getrandbits(32)
+        self.sent = 0
+        self.outstanding = set()     # request ids sent and not answered yet
+        self.stale = 0               # replies dropped: they answer no request of this hub
 
     def _note_refusals(self):
         """Count (and log, at most every REFUSAL_LOG_PERIOD) the clients CURVE refused."""
@@ -155,10 +165,24 @@ class Hub:
         name = identity.decode()
         if name.endswith("#heartbeat"):
             name = name[:-len("#heartbeat")]
+            if name not in self.nodes and payload and payload[0]:
+                kind = self._node_type(payload[0])
+                if kind is not None:
+                    # registered with a Monitoring before this one: known from now on
+                    self.nodes[name] = kind
+                    self.log("hub: %s (%s) joined by its heartbeat (it registered with an "
+                             "earlier hub)" % (name, kind.name))
             if name in self.nodes:
                 self.last_seen[name] = time.monotonic()
             return None
         message = Message.decode(payload)
+        if message.answers is not None:
+            if message.answers not in self.outstanding:
+                self.stale += 1
+                self.log("hub: left out %s: it answers %s, which this hub never asked (it "
+                         "was meant for an earlier hub)" % (message.describe(), message.answers))
+                return None
+            self.outstanding.discard(message.answers)
         self.last_seen[message.sender] = time.monotonic()
         if message.type == Msg.REGISTER:
             if message.sender in self.nodes:
@@ -227,7 +251,17 @@ class Hub:
         finally:
             self.inbox = kept + self.inbox
 
+    @staticmethod
+    def _node_type(text):
+        try:
+            return NodeType(int(text.decode()))
+        except (ValueError, UnicodeDecodeError):
+            return None
+
     def send(self, name, message):
+        self.sent += 1
+        message.request = "%s-%d" % (self.session, self.sent)
+        self.outstanding.add(message.request)
         self.socket.send_multipart([name.encode()] + message.encode())
 
     def names_of(self, node_type):
@@ -275,19 +309,21 @@ class Client:
 
     def _heartbeat(self):
         s = self._dealer(self.name + "#heartbeat")
+        beat = str(int(self.node_type)).encode()
         while not self._stop.wait(HEARTBEAT_PERIOD):
             try:
-                s.send(b"", zmq.NOBLOCK)
+                s.send(beat, zmq.NOBLOCK)
             except zmq.Again:
                 pass
         s.close()
 
-    def message(self, kind, content=None, recipient_type=NodeType.MONITORING):
+    def message(self, kind, content=None, recipient_type=NodeType.MONITORING, answers=None):
         return Message(int(kind), self.name, int(self.node_type), None, int(recipient_type),
-                       content)
+                       content, answers=answers)
 
-    def send(self, kind, content=None):
-        self.socket.send_multipart(self.message(kind, content).encode())
+    def send(self, kind, content=None, answers=None):
+        """answers: the request id of the hub's message this replies to."""
+        self.socket.send_multipart(self.message(kind, content, answers=answers).encode())
 
     def register(self):
         self.send(Msg.REGISTER)

@@ -2,6 +2,7 @@
 with stand-in Executions that do the low-level moves exactly (test/pelea_stand_in.py)."""
 import math
 import os
+import random
 import re
 import signal
 import subprocess
@@ -56,10 +57,10 @@ def _domain_of(problem_path):
     return re.search(r"\(:domain\s+([\w-]+)\)", text).group(1) + ".pddl"
 
 
-def launch(config, **kwargs):
+def launch(config, *args, command="pelea-launch", **kwargs):
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(
         [TEST_DIR, os.path.join(ROOT, "src"), os.environ.get("PYTHONPATH", "")]))
-    return subprocess.Popen([os.path.join(ROOT, "scripts", "pelea-launch"), "-c", config],
+    return subprocess.Popen([os.path.join(ROOT, "scripts", command), "-c", config] + list(args),
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env,
                             **kwargs)
 
@@ -359,6 +360,61 @@ def test_a_node_that_keeps_dying_is_restarted_a_bounded_number_of_times(tmp_path
     assert "[launch] PLAYER-02 died (exit 3); restarting it (1 of 2)" in out
     assert "[launch] PLAYER-02 died (exit 3); restarting it (2 of 2)" in out
     assert "[launch] PLAYER-02 died (exit 3); it was restarted 2 times already: not again" in out
+
+
+def boxes(positions):
+    return {thing: cells for thing, cells in positions.items() if not thing.startswith("player")}
+
+
+@pytest.mark.parametrize("killed,torn", [("M1", False), ("M1", True), ("every node", False)])
+def test_monitoring_killed_and_started_again_resumes_the_mission(tmp_path, undisturbed, killed,
+                                                                  torn):
+    """Monitoring (or the whole PELEA side: then LowToHigh's model, where the boxes are, comes
+    from the journal alone) killed mid-mission and started again with the same
+    configuration. The stand-ins' robots outlive their processes, as real ones do."""
+    config = write_config(tmp_path, "experiment-3.pddl", PLAYERS)
+    clients = launch(config, "--only", "DS1,LLP,L2H,PLAYER-01,PLAYER-02",
+                     start_new_session=True)
+    monitoring = launch(config, "-n", "M1", "-t", "7", "-m", "1", command="pelea")
+    for line in monitoring.stdout:
+        if "action 7 of" in line:       # after the first pushes, during a dispatch
+            monitoring.kill()
+            if killed == "every node":
+                os.killpg(clients.pid, signal.SIGKILL)
+            break
+    monitoring.communicate(timeout=30)
+    if killed == "every node":
+        clients.communicate(timeout=30)
+        clients = launch(config, "--only", "DS1,LLP,L2H,PLAYER-01,PLAYER-02")
+    journal_file = tmp_path / "out" / "journal.jsonl"
+    if torn:
+        # the crash cut the journal's last record at a random byte
+        data = journal_file.read_bytes()
+        last = data.rindex(b"\n", 0, len(data) - 1) + 1
+        journal_file.write_bytes(data[:random.Random(7).randrange(last + 1, len(data))])
+    from pelea.journal import read
+    records, was_torn = read(str(journal_file))
+    assert was_torn == torn and records[-1]["event"] != "result"
+    verified = sum(len(x["actions"]) for x in records if x["event"] == "done")
+    assert verified > 0
+    again = launch(config, "-n", "M1", "-t", "7", "-m", "1", command="pelea")
+    out, _ = again.communicate(timeout=240)
+    assert again.returncode == 0, out[-3000:]
+    assert "resuming the mission of %s: %d actions verified before" % (journal_file,
+                                                                        verified) in out
+    assert "[M1] result: SOLVED" in out
+    clients_out, _ = clients.communicate(timeout=60)
+    assert clients.returncode == 0
+    if killed == "every node":
+        assert "[L2H] model taken from Monitoring (a restart)" in clients_out
+    # the results count the whole mission; its boxes end where the undisturbed run's do
+    r = results(tmp_path)
+    actions, positions = final_journal(tmp_path)
+    assert int(r["EXECUTEDACTIONS"]) == len(actions) > verified
+    assert r["RESTARTS"] == "1" and int(r["REPLANING"]) >= 1
+    assert boxes(positions) == boxes(undisturbed[2])
+    events = [x["event"] for x in read(str(journal_file))[0]]
+    assert events.count("start") == 1 and events.count("resume") == 1
 
 
 def test_the_command_line_checks_type_and_mode(tmp_path):

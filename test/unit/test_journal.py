@@ -2,7 +2,7 @@
 byte."""
 import pytest
 
-from pelea.journal import Journal, JournalError, positions, read
+from pelea.journal import Journal, JournalError, positions, read, unfinished
 from pelea.pddl import Atom
 
 
@@ -54,3 +54,57 @@ def test_positions_name_every_robots_and_boxes_cells():
     state = {Atom("at", ("player-01", "pos-2-2")), Atom("big-at", ("big-01", "pos-4-5")),
              Atom("big-at", ("big-01", "pos-4-4")), Atom("clear", ("pos-3-3",))}
     assert positions(state) == {"player-01": ["pos-2-2"], "big-01": ["pos-4-4", "pos-4-5"]}
+
+
+def test_a_torn_journal_opened_again_cuts_the_torn_line_and_goes_on(tmp_path):
+    path = tmp_path / "journal.jsonl"
+    written = write_some(path)
+    data = path.read_bytes()
+    ends = [0] + [i + 1 for i, b in enumerate(data) if b == ord("\n")]
+    for length in range(len(data) + 1):
+        path.write_bytes(data[:length])
+        again = Journal(str(path))
+        again.write("resume")
+        again.close()
+        records, torn = read(str(path))
+        whole = sum(1 for end in ends[1:] if end <= length)
+        assert not torn and records[:-1] == written[:whole], length
+        assert records[-1]["event"] == "resume" and records[-1]["seq"] == whole + 1
+
+
+def mission(path, *events):
+    journal = Journal(str(path))
+    for event, fields in events:
+        journal.write(event, **fields)
+    journal.close()
+    return read(str(path))[0]
+
+
+def test_a_mission_without_a_result_is_resumed_from_what_it_verified(tmp_path):
+    records = mission(
+        tmp_path / "j.jsonl",
+        ("start", {"problem": "p"}),
+        ("plan", {"kind": "planning", "steps": ["(move a b)"], "seconds": 0.5}),
+        ("done", {"actions": ["(move a b)", "(push-to-goal a s b c d)"],
+                  "positions": {"player-01": ["pos-2-2"]}, "headings": {"player-01": "dir-up"}}),
+        ("failed", {"reasons": [], "positions": {"player-01": ["pos-3-2"]}}),
+        ("replan", {"number": 1, "why": "x"}),
+        ("plan", {"kind": "replanning", "steps": [], "seconds": 0.25}),
+        ("dispatch", {"actions": ["(move b c)"]}))
+    r = unfinished(records)
+    assert r.started == records[0]["time"] and r.resumes == 0
+    assert r.actions == ["(move a b)", "(push-to-goal a s b c d)"] and r.pushes == 1
+    assert r.positions == {"player-01": ["pos-3-2"]} and r.headings == {"player-01": "dir-up"}
+    assert r.replans == 1 and r.episodes == [{"type": "PLANNING", "time": 0.5},
+                                             {"type": "REPLANNING", "time": 0.25}]
+
+
+def test_only_the_last_mission_counts_and_an_ended_one_is_not_resumed(tmp_path):
+    path = tmp_path / "j.jsonl"
+    assert unfinished(mission(path, ("start", {}), ("result", {"outcome": "SOLVED"}))) is None
+    records = mission(path, ("start", {}), ("done", {"actions": ["(a)"], "positions": {}}),
+                      ("resume", {}))
+    r = unfinished(records)
+    assert r.started == records[2]["time"] and r.actions == ["(a)"] and r.resumes == 1
+    assert r.positions is None                # the empty positions say nothing
+    assert unfinished([]) is None

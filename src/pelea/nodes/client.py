@@ -49,10 +49,11 @@ class ClientNode:
                     reply_type, content = self.handle(message)
                 except Exception as e:            # reported, never swallowed
                     self.log("error: %s" % e)
-                    self.client.send(Msg.ERROR, xpddl.document(xpddl.error_to_xml(100, str(e))))
+                    self.client.send(Msg.ERROR, xpddl.document(xpddl.error_to_xml(100, str(e))),
+                                     answers=message.request)
                     continue
                 if reply_type is not None:
-                    self.client.send(reply_type, content)
+                    self.client.send(reply_type, content, answers=message.request)
         finally:
             self.client.close()
 

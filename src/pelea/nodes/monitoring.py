@@ -64,6 +64,7 @@ class Monitoring:
         self.journal = None                   # the run's journal, opened by run()
         self.known = self.problem.init        # LowToHigh's last state: its model, as facts
         self.model_lost = False               # LowToHigh restarted: give it self.known
+        self.resumed = None                   # the journal's Resumption, when resuming
         self.homes = dict(grid.players)
         for execution in config.nodes_of_type(NodeType.EXECUTION):
             home = config.get(execution, "HOME")
@@ -144,6 +145,26 @@ class Monitoring:
                 self.log("registered %s (%s)" % (m.sender, NodeType(m.sender_type).name))
         self.hub.restarted.clear()     # before START, a node started twice has lost nothing
         self.hub.broadcast(Message(int(Msg.START), self.name, int(NodeType.MONITORING)))
+
+    def resume(self, r):
+        """This Monitoring was started again on a mission whose journal has no result (the
+        one before died): the run counts what was verified, LowToHigh gets where everything
+        last was (boxes are remembered, not sensed; LowToHigh may have been restarted too),
+        and the first plan is a replan from the observed state."""
+        self.record.executed_actions = len(r.actions)
+        self.record.pushes = r.pushes
+        self.record.planning_episodes = list(r.episodes)
+        self.record.restarts = r.restarts + 1
+        self.headings = dict(r.headings)
+        if r.positions:
+            self.known = self.predicted = frozenset(
+                Atom("big-at" if len(cells) == 2 else "at", (thing, cell))
+                for thing, cells in r.positions.items() for cell in cells)
+            self.model_lost = True
+        self.log("resuming the mission of %s: %d actions verified before, %d replans; "
+                 "Monitoring started again %d time(s)" % (
+                     self.journal.path, len(r.actions), r.replans, r.resumes + 1))
+        self.journal_write("resume", executed_actions=len(r.actions), positions=r.positions)
 
     def restarted(self, name):
         """A node registered again after a restart (pelea-launch supervises the nodes): what
@@ -308,12 +329,18 @@ class Monitoring:
     def run(self):
         if self.output:
             os.makedirs(self.output, exist_ok=True)
-            self.journal = journal.Journal(os.path.join(self.output, "journal.jsonl"))
-            self.journal_write("start", problem=self.problem.name, domain=self.domain.name,
-                               mode="parallel" if self.parallel else "sequential")
+            path = os.path.join(self.output, "journal.jsonl")
+            if os.path.exists(path):
+                self.resumed = journal.unfinished(journal.read(path)[0])
+            self.journal = journal.Journal(path)
+            if self.resumed:
+                self.resume(self.resumed)
+            else:
+                self.journal_write("start", problem=self.problem.name, domain=self.domain.name,
+                                   mode="parallel" if self.parallel else "sequential")
         try:
             self.wait_for_network()
-            self.record.mission_started = time.time()
+            self.record.mission_started = self.resumed.started if self.resumed else time.time()
             outcome = self.drive()
         except NodeDied as e:
             self.log("stopping the run: %s" % e)
@@ -358,7 +385,8 @@ class Monitoring:
                 xpddl.state_to_xml(self.problem, state), pretty_print=True, encoding="unicode"))
         self.check_batteries(reports)
         target = self.target()
-        schedule, state = self.plan_or_look_again(state, Msg.GETPLANINFO, target)
+        schedule, state = self.plan_or_look_again(
+            state, Msg.REPAIRORREPLAN if self.resumed else Msg.GETPLANINFO, target)
         if schedule is None:
             return DEADEND
         replans, jobs, why = 0, [], None      # why: the reason for the next replan
