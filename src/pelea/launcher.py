@@ -1,16 +1,20 @@
 """pelea-launch -c configuration.xml: every node of a PELEA configuration, each its own
 process, Monitoring first (RF-001); --only NAMES starts some (the Execution of a second PC).
-It supervises them: a node other than Monitoring that dies (exits with a failure or is
-killed) is started again, up to GENERAL.RESTARTS times per node (default 3; 0: never), with
-the reason logged; Monitoring gives the restarted node again what it lost. Exits with
-Monitoring's status. python3 -m pelea.launcher runs it too."""
+It supervises them: a node that dies (exits with a failure or is killed) is started again,
+up to GENERAL.RESTARTS times per node (default 3; 0: never), with the reason logged;
+Monitoring gives the restarted node again what it lost. Monitoring itself is started again
+only when its journal (OUTPUT_DIR/journal.jsonl) holds a mission without a result: the new
+Monitoring resumes it; one that ended its run is not. Exits with Monitoring's status.
+python3 -m pelea.launcher runs it too."""
 import argparse
+import os
 import signal
 import subprocess
 import sys
 import threading
 import time
 
+from . import journal
 from .config import ConfigError, load
 from .core import MODE_CLIENT, MODE_SERVER, NodeType
 
@@ -33,6 +37,20 @@ def _why(code):
         except ValueError:
             return "was killed by signal %d" % -code
     return "died (exit %d)" % code
+
+
+def _mission_unfinished(config):
+    """Whether the configuration's journal holds a mission without a result (a Monitoring
+    started again resumes it)."""
+    output = config.path_value("GENERAL", "OUTPUT_DIR")
+    path = os.path.join(output, "journal.jsonl") if output else None
+    if not path or not os.path.exists(path):
+        return False
+    try:
+        return journal.unfinished(journal.read(path)[0]) is not None
+    except journal.JournalError as e:
+        _say("the journal cannot be resumed: %s" % e)
+        return False
 
 
 def main(argv=None):
@@ -72,13 +90,11 @@ def main(argv=None):
     signal.signal(signal.SIGTERM, lambda *_: stop.append(1))
     try:
         while not stop and any(p.poll() is None for p in procs.values()):
-            if monitors and procs[monitors[0]].poll() is not None:
-                break
             for name, p in list(procs.items()):
                 code = p.poll()
-                # 0: it ended after STOP; Monitoring is not restarted (its run would begin
-                # again from the start)
-                if code in (None, 0) or name in monitors or restarts[name] > budget:
+                # 0: it ended after STOP; a Monitoring whose run ended is not restarted
+                if code in (None, 0) or restarts[name] > budget or (
+                        name in monitors and not _mission_unfinished(config)):
                     continue
                 if restarts[name] == budget:
                     _say("%s %s; it was restarted %d times already: not again" % (
@@ -89,6 +105,8 @@ def main(argv=None):
                 _say("%s %s; restarting it (%d of %d)" % (name, _why(code), restarts[name],
                                                           budget))
                 procs[name] = start(name)
+            if monitors and procs[monitors[0]].poll() is not None:
+                break
             time.sleep(0.2)
     except KeyboardInterrupt:
         pass

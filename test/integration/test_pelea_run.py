@@ -417,6 +417,18 @@ def test_monitoring_killed_and_started_again_resumes_the_mission(tmp_path, undis
     assert events.count("start") == 1 and events.count("resume") == 1
 
 
+def test_pelea_launch_restarts_a_killed_monitoring_which_resumes(tmp_path, undisturbed):
+    out = run_to_the_end(launch(write_config(tmp_path, "experiment-3.pddl", PLAYERS)),
+                         "M1", "action 7 of")
+    assert "[launch] M1 was killed by SIGKILL; restarting it (1 of 3)" in out
+    assert "[M1] resuming the mission of" in out and "[M1] result: SOLVED" in out
+    actions, positions = final_journal(tmp_path)
+    assert int(results(tmp_path)["EXECUTEDACTIONS"]) == len(actions)
+    assert boxes(positions) == boxes(undisturbed[2])
+    # a Monitoring that ended its run is not started again
+    assert out.count("[launch] started M1") == 2
+
+
 def test_the_command_line_checks_type_and_mode(tmp_path):
     config = write_config(tmp_path, "experiment-2.pddl", ["PLAYER-01", "PLAYER-02"])
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([TEST_DIR, os.path.join(ROOT, "src")]))
