@@ -44,6 +44,14 @@ def test_a_silent_move_becomes_stand_still_which_goes_out_at_once():
     assert policy.due(1.3) == STAND_STILL
 
 
+def test_a_movement_whose_sender_is_gone_becomes_stand_still_at_once():
+    policy = CommandRate(rate=20, idle_rate=4, move_timeout=1)
+    policy.on_move(0.3, 0.0, 0.0)
+    policy.sender_gone()                        # well inside move_timeout
+    assert policy.due(0.02, only_if_changed=True) == STAND_STILL
+    assert policy.current(0.02) == STAND_STILL
+
+
 def test_move_timeout_zero_holds_the_movement_forever():
     policy = CommandRate(rate=20, idle_rate=4, move_timeout=0)
     policy.on_move(0.2, 0.0, 0.0)

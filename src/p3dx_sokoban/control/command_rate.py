@@ -8,6 +8,8 @@
   mission a robot waits, and 20 zero twists a second are 40 % of a run's bag for nothing.
 - A movement that `move` has not repeated for move_timeout s becomes "stand still"
   (0 = hold it forever, as the thesis did).
+- A movement whose sender is gone (no publisher on `move` any more: the Controller died)
+  becomes "stand still" at once: the robot does not drive on an order nobody stands by.
 """
 from dataclasses import dataclass
 
@@ -40,6 +42,11 @@ class CommandRate:
         """A `move` message. Returns the movement to send at once, or None."""
         self.movement, self.heard = (float(linear), float(angular)), now
         return self.due(now, only_if_changed=True)
+
+    def sender_gone(self):
+        """Nobody publishes on `move` any more: stand still from now on (due() sends it at
+        once when the robot was moving)."""
+        self.movement = STAND_STILL
 
     def due(self, now, only_if_changed=False):
         """The movement to send at `now`, or None when nothing is due yet. (A tenth of a

@@ -4,7 +4,8 @@ Motion sends the current movement from `move` on to `cmd_vel`: a new movement at
 movement at least every 1/~rate s (default 20 Hz; the thesis: every 10 ms), "stand still" as a
 keep-alive every 1/~idle_rate s (default 4 Hz, inside the driver's 0.5 s cmd_vel timeout). By
 default, and when `move` has been silent for ~move_timeout (1 s; 0 = hold the last movement
-forever, as the thesis did), the movement is "stand still" (command_rate.py).
+forever, as the thesis did), and at once when nobody publishes on `move` any more (the
+Controller died), the movement is "stand still" (command_rate.py).
 Sensors gathers the driver's pose, sonar, battery_state and motor_state into one SensorsData
 on `sensors`, published with every new pose (one per SIP, 10 Hz) once all four have arrived.
 """
@@ -37,10 +38,12 @@ def motion_main():
             movement = policy.on_move(msg.linear.x, msg.angular.z, rospy.get_time())
         send(movement)      # a new movement goes out at once, not at the next tick
 
-    rospy.Subscriber("move", Twist, on_move, queue_size=1)
+    move = rospy.Subscriber("move", Twist, on_move, queue_size=1)
     rate = rospy.Rate(policy.rate)
     while not rospy.is_shutdown():
         with lock:
+            if move.get_num_connections() == 0:
+                policy.sender_gone()
             movement = policy.due(rospy.get_time())
         send(movement)
         try:
