@@ -28,6 +28,8 @@
   <arg name="respawn" default="true"/>
   <arg name="respawn_delay" default="1.0"/>
   <arg name="respawns" value="$(eval arg('respawn') and not arg('required'))"/>
+  <!-- driver_required: the driver's death ends the launch (default: as required) -->
+  <arg name="driver_required" default="$(arg required)"/>
   <!-- clear_params: start each node with only the private parameters set here -->
   <arg name="clear_params" default="false"/>
   <include file="$(find p3dx_sokoban)/launch/p2os_driver.launch">
@@ -35,7 +37,7 @@
     <arg name="port" value="$(arg port)"/>
     <arg name="use_sonar" value="$(arg use_sonar)"/>
     <arg name="output" value="$(arg output)"/>
-    <arg name="required" value="$(arg required)"/>
+    <arg name="required" value="$(arg driver_required)"/>
     <arg name="clear_params" value="$(arg clear_params)"/>
   </include>
   <group ns="$(arg robot)">

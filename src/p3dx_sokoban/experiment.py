@@ -45,6 +45,9 @@ BATTERY_STOP = re.compile(r"\[M1\] the battery of (\S+) is at .* its home cell (
 # roslaunch's line for a node process that ended: "[player_01/controller-5] process has died
 # [pid ...]" or, for a required node, "=... REQUIRED process [p3dx_sim-1] has died!"
 PROCESS_DIED = re.compile(r"process \[([^\]]+)\] has died|\[([^\]]+)\] process has died")
+ANSI_ESCAPE = re.compile(r"\x1b\[[0-9;]*m")
+# the nodes of a robot stack that roslaunch starts again with --respawn (robot.launch)
+RESPAWNING = re.compile(r"^[^/]+/(motion|sensors|controller|localizer)-\d+$")
 
 
 
@@ -95,19 +98,24 @@ def pelea_config(domain_file, problem_file, players, hub_port, bridge_ports, wor
 
 
 def launch_file(problem_file, domain_file, players, bridge_ports, pty_dir, rviz=False,
-                sim_args=None, localize=True, key_file=None):
+                sim_args=None, localize=True, key_file=None, respawn=False):
     """A roslaunch file with the simulator, one robot stack per player (with its localizer,
     unless localize is False; with the mission key key_file) and the map frames.
-    Every node is required (one that dies ends the launch), logs to its own file and starts
-    with only the parameters given here (not those an earlier run left on the master)."""
+    Every node is required (one that dies ends the launch; with respawn, a robot stack's
+    Motion, Sensors, Controller and localizer are started again instead), logs to its own
+    file and starts with only the parameters given here (not those an earlier run left on
+    the master)."""
+    stack = ('<arg name="required" value="false"/><arg name="respawn" value="true"/>'
+             '<arg name="driver_required" value="true"/>' if respawn else
+             '<arg name="required" value="true"/>')
     sim_params = "".join('<param name="%s" value="%s"/>' % kv for kv in (sim_args or {}).items())
     robots = "".join(
         '  <include file="$(find p3dx_sokoban)/launch/robot.launch">'
         '<arg name="robot" value="{r}"/><arg name="port" value="{pty}/{r}"/>'
         '<arg name="bridge_port" value="{port}"/><arg name="bind_address" value="127.0.0.1"/>'
-        '<arg name="output" value="log"/><arg name="required" value="true"/>'
+        '<arg name="output" value="log"/>{stack}'
         '<arg name="clear_params" value="true"/>{key}{loc}</include>\n'.format(
-            r=ros_name(p), pty=pty_dir, port=bridge_ports[p],
+            r=ros_name(p), pty=pty_dir, port=bridge_ports[p], stack=stack,
             key='<arg name="key_file" value="%s"/>' % key_file if key_file else "",
             loc=('<arg name="problem" value="%s"/><arg name="domain" value="%s"/>'
                  % (problem_file, domain_file)) if localize else "") for p in players)
@@ -148,6 +156,7 @@ def died_process(line):
     """(roslaunch process name, e.g. 'player_01/controller-5', and its exit code) of a line of
     roslaunch's output that says a process has died, or None; either may be None (for a
     required node roslaunch gives the name on one line and the exit code on the next)."""
+    line = ANSI_ESCAPE.sub("", line)          # roslaunch colours a death red
     match = PROCESS_DIED.search(line)
     code = re.search(r"process has died \[pid \d+, exit code (-?\d+)", line)
     if not match and not code:
@@ -180,10 +189,12 @@ class RosSideWatch:
     """Copies roslaunch's output to ros.log and notes the first node that dies (or roslaunch
     ending by itself); on_death() is called once, from the copying thread."""
 
-    def __init__(self, roslaunch, log_path, on_death):
+    def __init__(self, roslaunch, log_path, on_death, respawning=False):
         self.roslaunch = roslaunch
         self.log_path = log_path
         self.on_death = on_death
+        self.respawning = respawning   # the stacks' respawning nodes may die: not an end
+        self.respawned = []         # [(process name, exit code, wall time)] of those deaths
         self.died = None            # roslaunch process name, or "roslaunch"
         self.exit_code = None
         self.stopping = False       # set when we end roslaunch ourselves
@@ -207,6 +218,8 @@ class RosSideWatch:
                     if died and died[0] is None:
                         self.exit_code = died[1]
                     self._died()
+                elif died and died[0] and self.respawning and RESPAWNING.match(died[0]):
+                    self.respawned.append((died[0], died[1], time.time()))
                 elif died and died[0] and not self.stopping and self.died is None:
                     self.died, self.exit_code = died
                     pending = self.exit_code is None
@@ -333,6 +346,10 @@ def main(argv=None):
     parser.add_argument("--home", action="append", default=[], metavar="PLAYER=CELL",
                         help="a robot's home cell, e.g. player-01=pos-2-2 (default: its start "
                         "cell), repeatable")
+    parser.add_argument("--respawn", action="store_true",
+                        help="a robot stack's Motion, Sensors, Controller or localizer that "
+                        "dies is started again (robot.launch respawn), instead of ending the "
+                        "run; the driver and the simulator stay required")
     parser.add_argument("--debug", action="store_true",
                         help="PELEA prints its messages (the sensors and states in XML too)")
     args = parser.parse_args(argv)
@@ -361,7 +378,8 @@ def main(argv=None):
     with open(os.path.join(work, "experiment.launch"), "w") as f:
         f.write(launch_file(problem_file, domain_file, players, bridge_ports,
                             os.path.join(work, "pty"), args.rviz, sim_args,
-                            localize=not args.no_localize, key_file=key_file))
+                            localize=not args.no_localize, key_file=key_file,
+                            respawn=args.respawn))
     config_path = os.path.join(work, "configuration.xml")
     with open(config_path, "w") as f:
         f.write(pelea_config(domain_file, problem_file, players, hub_port,
@@ -387,7 +405,7 @@ def main(argv=None):
         + [os.path.join(work, "experiment.launch")], stdin=subprocess.DEVNULL,
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env,
         start_new_session=True)
-    watch = RosSideWatch(roslaunch, os.path.join(work, "ros.log"), stop_pelea)
+    watch = RosSideWatch(roslaunch, os.path.join(work, "ros.log"), stop_pelea, args.respawn)
     timed_out = []
     timer = threading.Timer(args.timeout, lambda: (timed_out.append(1), stop_pelea()))
     timer.daemon = True
@@ -686,6 +704,9 @@ def _run(args, problem, grid, players, work, config_path, env, watch, pelea, tim
                   robot, 1000 * e["mean_m"], 1000 * e["max_m"], math.degrees(e["mean_rad"]),
                   math.degrees(e["max_rad"]), e["samples"]))
     print("  bridges: %s" % ", ".join("%s %s" % (p, states.get(p)) for p in players))
+    for name, exit_code, _ in watch.respawned:
+        print("  respawned: %s (it died%s)" % (name, "" if exit_code is None else
+                                              ", exit code %d" % exit_code))
     with lock:
         track_data = tracks.as_dict()
     pictures = write_pictures(work, problem, grid, track_data, events, bound)
@@ -718,6 +739,8 @@ def _run(args, problem, grid, players, work, config_path, env, watch, pelea, tim
                "battery_stop": battery_stop, "results": results, "localization": localization,
                "pictures": pictures, "bag": bag, "recorder_cpu_seconds": recorder_cpu,
                "mission_seconds": mission, "bound_seconds": bound, "report_lag_seconds": lag,
+               "respawned": [{"process": n, "exit_code": c, "time": t}
+                             for n, c, t in watch.respawned],
                "objects": [{"kind": k, "name": n, "cells": c, "ok": g, "position_error": e}
                            for k, n, c, _, g, e in rows]}
     return summary, battery_stop, reason

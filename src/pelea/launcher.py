@@ -120,6 +120,11 @@ def main(argv=None):
                 p.wait(5)
             except subprocess.TimeoutExpired:
                 p.kill()
+    failed = {n: p.returncode for n, p in procs.items() if p.returncode}
+    if failed:
+        _say("ended with a failure: %s" % ", ".join(
+            "%s %s" % (n, _why(c).split(" ", 1)[1] if c < 0 else "exit %d" % c)
+            for n, c in sorted(failed.items())))
     if monitors:
         return procs[monitors[0]].returncode
     return max(p.returncode for p in procs.values())

@@ -25,11 +25,27 @@ def test_every_node_that_reads_the_problem_gets_the_domain():
             assert include.find("arg[@name='%s']" % arg).get("value") == value
 
 
+def test_with_respawn_the_stacks_respawn_and_their_drivers_stay_required():
+    text = experiment.launch_file("/maps/room.pddl", "/d/sokoban-twoplayer.pddl", ["player-01"],
+                                  {"player-01": 9001}, "/tmp/pty", respawn=True)
+    launch = ET.fromstring(text)
+    (stack,) = [i for i in launch.findall("include") if i.get("file").endswith("robot.launch")]
+    args = {a.get("name"): a.get("value") for a in stack.findall("arg")}
+    assert (args["required"], args["respawn"], args["driver_required"]) == (
+        "false", "true", "true")
+    assert launch.find("node[@name='p3dx_sim']").get("required") == "true"
+    for name in ("player_01/motion-4", "player_01/controller-6", "player_02/localizer-12"):
+        assert experiment.RESPAWNING.match(name)
+    assert not experiment.RESPAWNING.match("player_01/p2os_driver-3")
+
+
 @pytest.mark.parametrize("line, died", [
     ("[player_01/controller-6] process has died [pid 21703, exit code -9, cmd /x "
      "__name:=controller].", ("player_01/controller-6", -9)),
     ("\x1b[31m=====REQUIRED process [p3dx_sim-2] has died!", ("p3dx_sim-2", None)),
     ("process has died [pid 5, exit code 1, cmd /x].", (None, 1)),   # named on the line before
+    ("\x1b[31m[player_01/controller-6] process has died [pid 32720, exit code -9, cmd /x",
+     ("player_01/controller-6", -9)),                                # coloured red
     ("[INFO] bridge player_01: listening on 127.0.0.1:9001", None),
 ])
 def test_roslaunch_lines_that_say_a_node_died(line, died):

@@ -1,0 +1,149 @@
+#!/usr/bin/env python3
+"""Chaos benchmark (not a test): runs of experiments 2 and 3 in the parallel mode, each with
+one process of the run killed (SIGKILL) at a random moment of the mission, judged in the
+simulator's ground truth. The run has the supervision a user would switch on: pelea-launch
+restarts a PELEA node that dies (a Monitoring resumes from its journal), and the robot
+stacks respawn (p3dx-experiment --respawn). First one undisturbed run per problem gives the
+mission time the faults are compared with. Prints, per fault kind: runs, solved, the mean
+extra mission time, and every run that was not solved or left a box off its goal, with its
+work folder.
+
+  source env.bash && python bench/chaos.py [--runs 20] [--seed 1]
+      [--kinds pelea-node stack-node] [--problems experiment-2 experiment-3]
+
+Fault kinds:
+  pelea-node  any PELEA process of the run (Monitoring, Decision Support, the Low-level
+              planner, LowToHigh, an Execution), from pelea-launch's "started" lines
+  stack-node  a robot stack's Motion, Sensors, Controller or localizer, of a random robot
+(Not yet: the driver, which does not respawn; the serial line closed for 2 s; a link cut
+between two hosts.)
+"""
+import argparse
+import json
+import os
+import random
+import re
+import signal
+import statistics
+import subprocess
+import tempfile
+import threading
+import time
+
+from common import ROOT
+
+STARTED = re.compile(r"\[launch\] started (\S+) \(pid (\d+)\)")
+WORK = re.compile(r"work folder (\S+)$")
+STACK_NODES = ("motion", "sensors", "controller", "localizer")
+
+
+def stack_pid(work, robot, node):
+    """The pid of a robot stack's node in the run of work folder `work` (its log path names
+    the run), or None."""
+    found = subprocess.run(["pgrep", "-f", "__name:=%s __log:=%s/ros-logs/.*%s-%s" % (
+        node, work, robot, node)], capture_output=True, text=True).stdout.split()
+    return int(found[0]) if len(found) == 1 else None
+
+
+def run(problem, kind, rng, timeout, log_dir):
+    """One run of p3dx-experiment with (kind: a fault kind, or None) one process killed at a
+    random moment of the mission. Returns a dict of what happened."""
+    summary_path = os.path.join(tempfile.mkdtemp(prefix="chaos-"), "summary.json")
+    log_path = os.path.join(log_dir, "run-%d.log" % len(os.listdir(log_dir)))
+    proc = subprocess.Popen(["p3dx-experiment", os.path.join(ROOT, "domains", problem + ".pddl"),
+                             "--parallel", "--respawn", "--timeout", str(timeout),
+                             "--summary", summary_path],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    pids, state = {}, {"work": None, "mission": None}
+    # the fault comes 3-40 s into the mission (experiment 2 takes about 45 s, 3 about 68 s)
+    delay = rng.uniform(3.0, 40.0)
+    fault = {"kind": kind, "victim": None, "at": None}
+
+    def inject():
+        time.sleep(delay)
+        if kind == "pelea-node":
+            name = rng.choice(sorted(pids))
+            victim, pid = name, pids[name]
+        else:
+            robot = rng.choice(["player_01", "player_02"])
+            node = rng.choice(STACK_NODES)
+            victim, pid = "%s/%s" % (robot, node), stack_pid(state["work"], robot, node)
+        if pid is None:
+            fault["victim"] = "%s (not found)" % victim
+            return
+        try:
+            os.kill(pid, signal.SIGKILL)
+            fault.update(victim=victim, at=round(delay, 1))
+        except ProcessLookupError:
+            fault["victim"] = "%s (already gone)" % victim
+
+    with open(log_path, "w") as log:
+        for line in proc.stdout:
+            log.write(line)
+            started, work = STARTED.search(line), WORK.search(line)
+            if started:
+                pids[started.group(1)] = int(started.group(2))
+            if work and state["work"] is None:
+                state["work"] = work.group(1)
+            # the clients log START when Monitoring starts the mission
+            if kind and state["mission"] is None and line.rstrip().endswith("] START"):
+                state["mission"] = time.monotonic()
+                threading.Thread(target=inject, daemon=True).start()
+    proc.wait()
+    summary = json.load(open(summary_path)) if os.path.exists(summary_path) else None
+    boxes_off = [o["name"] for o in (summary or {}).get("objects", [])
+                 if o["kind"] == "box" and not o["ok"]]
+    return {"problem": problem, "kind": kind or "none", "fault": fault, "log": log_path,
+            "solved": proc.returncode == 0 and summary is not None and not boxes_off,
+            "boxes_off": boxes_off, "mission": (summary or {}).get("mission_seconds"),
+            "work": state["work"], "code": proc.returncode,
+            "respawned": [r["process"] for r in (summary or {}).get("respawned", [])]}
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--runs", type=int, default=20)
+    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--kinds", nargs="+", default=["pelea-node", "stack-node"],
+                        choices=["pelea-node", "stack-node"])
+    parser.add_argument("--problems", nargs="+", default=["experiment-2", "experiment-3"])
+    parser.add_argument("--timeout", type=float, default=600.0, help="s per run")
+    args = parser.parse_args()
+    rng = random.Random("chaos/%d" % args.seed)
+    log_dir = tempfile.mkdtemp(prefix="chaos-logs-")
+    print("== chaos: %d runs (%s), seed %d; logs in %s" % (
+        args.runs, ", ".join(args.kinds), args.seed, log_dir), flush=True)
+    baseline = {}
+    for problem in args.problems:
+        r = run(problem, None, rng, args.timeout, log_dir)
+        baseline[problem] = r["mission"]
+        print("  undisturbed %s: %s, mission %s s" % (
+            problem, "solved" if r["solved"] else "NOT SOLVED", r["mission"]), flush=True)
+    runs = []
+    for i in range(args.runs):
+        problem = args.problems[i % len(args.problems)]
+        kind = args.kinds[(i // len(args.problems)) % len(args.kinds)]
+        r = run(problem, kind, rng, args.timeout, log_dir)
+        runs.append(r)
+        print("  run %2d %s %-10s killed %s at %s s: %s%s" % (
+            i + 1, problem, kind, r["fault"]["victim"], r["fault"]["at"],
+            "solved" if r["solved"] else "NOT SOLVED (exit %s)" % r["code"],
+            ", mission %.1f s" % r["mission"] if r["mission"] else ""), flush=True)
+    print("%-11s %5s %7s %22s" % ("fault", "runs", "solved", "extra mission s (mean)"))
+    for kind in args.kinds:
+        group = [r for r in runs if r["kind"] == kind]
+        extra = [r["mission"] - baseline[r["problem"]] for r in group
+                 if r["solved"] and r["mission"] and baseline.get(r["problem"])]
+        print("%-11s %5d %4d/%-2d %22s" % (kind, len(group), sum(r["solved"] for r in group),
+                                           len(group),
+                                           "%+.1f" % statistics.mean(extra) if extra else "-"))
+    bad = [r for r in runs if not r["solved"]]
+    print("not solved or a box off its goal: %d" % len(bad))
+    for r in bad:
+        print("  %s, %s killed at %s s: exit %s, boxes off %s; work folder %s, log %s" % (
+            r["problem"], r["fault"]["victim"], r["fault"]["at"], r["code"],
+            r["boxes_off"] or "none", r["work"], r["log"]))
+
+
+if __name__ == "__main__":
+    main()
