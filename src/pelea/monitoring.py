@@ -112,6 +112,28 @@ def read_results(path):
     return {child.tag: child.text for child in e if isinstance(child.tag, str)}
 
 
+# --- the run's phases ------------------------------------------------------------------------
+
+# Monitoring's run goes through these named phases (each record of the journal says in
+# which it was written): sensing (the first reports), planning, dispatching (starting the
+# actions that may start), judging (a robot's report against the expectation), replanning
+# (from the observed state), homing (replanning to bring a robot with a low battery home),
+# finishing (the goals hold: every robot gets "finish").
+PHASES = ("sensing", "planning", "dispatching", "judging", "replanning", "homing", "finishing")
+
+
+@dataclass
+class Run:
+    """What Monitoring's run carries from phase to phase."""
+    state: frozenset = frozenset()       # the observed high-level state
+    target: object = None                # the problem pursued (the mission, or going home)
+    schedule: object = None              # the plan under way (partial_order.Schedule)
+    plan_kind: object = None             # the next planning's message kind
+    jobs: list = field(default_factory=list)     # Jobs under way
+    why: Optional[str] = None            # the reason for the next replan
+    replans: int = 0
+
+
 # --- a job: what Monitoring dispatched and judges as one -----------------------------------
 
 @dataclass

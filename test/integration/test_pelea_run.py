@@ -172,6 +172,10 @@ def test_an_injected_mismatch_triggers_a_replan_and_the_goals_are_still_reached(
     assert set(done) <= set(dispatched)
     last = [x for x in records if x["event"] == "done"][-1]
     assert {"player-01", "player-02"} <= set(last["positions"]) and last["headings"]
+    # each record says in which of the run's named phases it was written
+    phases = {(x["event"], x.get("phase")) for x in records}
+    assert {("plan", "planning"), ("dispatch", "dispatching"), ("done", "judging"),
+            ("failed", "judging"), ("replan", "replanning"), ("result", "finishing")} <= phases
 
 
 # The goal two cells ahead of the robot, in open floor: a false obstacle there leaves the
@@ -241,6 +245,10 @@ def test_a_low_battery_brings_the_robot_home_and_stops_the_run(tmp_path):
     assert (float(last[0]), float(last[1])) == (pytest.approx(0.0, abs=1e-6), -0.5)
     r = results(tmp_path)
     assert r["RESULT"] == "5" and r["RESULTNAME"] == "BLOCK" and "pos-2-3" in r["MESSAGE"]
+    from pelea.journal import read
+    replans = [x for x in read(str(tmp_path / "out" / "journal.jsonl"))[0]
+               if x["event"] == "replan"]
+    assert [(x["why"], x["phase"]) for x in replans[:1]] == [("low battery", "homing")]
 
 
 def test_a_node_killed_mid_run_stops_the_run_cleanly_without_supervision(tmp_path):

@@ -65,6 +65,7 @@ class Monitoring:
         self.known = self.problem.init        # LowToHigh's last state: its model, as facts
         self.model_lost = False               # LowToHigh restarted: give it self.known
         self.resumed = None                   # the journal's Resumption, when resuming
+        self.phase = None                     # the run's phase (monitoring.PHASES)
         self.homes = dict(grid.players)
         for execution in config.nodes_of_type(NodeType.EXECUTION):
             home = config.get(execution, "HOME")
@@ -322,9 +323,10 @@ class Monitoring:
         return job
 
     def journal_write(self, event, **fields):
-        """A record in the run's journal (pelea/journal.py), when the run has an OUTPUT_DIR."""
+        """A record in the run's journal (pelea/journal.py), when the run has an OUTPUT_DIR,
+        with the phase of the run it was written in."""
         if self.journal is not None:
-            self.journal.write(event, **fields)
+            self.journal.write(event, phase=self.phase, **fields)
 
     def run(self):
         if self.output:
@@ -374,105 +376,127 @@ class Monitoring:
         return 0 if outcome == SOLVED else 1
 
     def drive(self):
+        """The run, phase after phase (monitoring.PHASES), until an outcome."""
+        run = monitoring.Run()
+        phase = "sensing"
+        while phase in monitoring.PHASES:
+            if phase != self.phase and self.debug:
+                self.log("phase: %s" % phase)
+            self.phase = phase
+            phase = getattr(self, "phase_" + phase)(run)
+        return phase
+
+    def phase_sensing(self, run):
         reports = self.gather(Msg.GETSENSORS, None)
         if self.debug:                       # PU-003: the sensors in XML, then the state
             self.log("sensors (XPDDL, low level):\n" + etree.tostring(
                 xpddl.low_state_to_xml(reports), pretty_print=True, encoding="unicode"))
-        state = self.translate(reports)
-        self.log("initial state from the sensors: %d facts" % len(state))
+        run.state = self.translate(reports)
+        self.log("initial state from the sensors: %d facts" % len(run.state))
         if self.debug:
             self.log("high-level state (XPDDL):\n" + etree.tostring(
-                xpddl.state_to_xml(self.problem, state), pretty_print=True, encoding="unicode"))
+                xpddl.state_to_xml(self.problem, run.state), pretty_print=True,
+                encoding="unicode"))
         self.check_batteries(reports)
-        target = self.target()
-        schedule, state = self.plan_or_look_again(
-            state, Msg.REPAIRORREPLAN if self.resumed else Msg.GETPLANINFO, target)
-        if schedule is None:
+        run.target = self.target()
+        run.plan_kind = Msg.REPAIRORREPLAN if self.resumed else Msg.GETPLANINFO
+        return "planning"
+
+    def phase_planning(self, run):
+        run.schedule, run.state = self.plan_or_look_again(run.state, run.plan_kind, run.target)
+        run.why = None
+        return "dispatching" if run.schedule is not None else DEADEND
+
+    def phase_dispatching(self, run):
+        if run.why is None and self.homing and run.target is self.problem:
+            run.why = "low battery"
+        if run.why is None:
+            for j in run.schedule.ready():
+                run.jobs.append(self.start_job(run.schedule, j))
+        if run.jobs:
+            return "judging"
+        if run.target.goal_holds(run.state):
+            return "finishing"
+        # the world differs from the expectation, the plan ended without the goals, or a
+        # robot must go home: replan from the observed state once all stopped
+        return "homing" if self.homing and run.target is self.problem else "replanning"
+
+    def phase_replanning(self, run):
+        if run.replans >= self.max_replans:
+            self.log("giving up after %d replans" % run.replans)
             return DEADEND
-        replans, jobs, why = 0, [], None      # why: the reason for the next replan
-        while True:
-            if why is None and self.homing and target is self.problem:
-                why = "low battery"
-            if why is None:
-                for j in schedule.ready():
-                    jobs.append(self.start_job(schedule, j))
-            if not jobs:
-                if target.goal_holds(state):
-                    break
-                # the world differs from the expectation, the plan ended without the goals,
-                # or a robot must go home: replan from the observed state once all stopped
-                if replans >= self.max_replans:
-                    self.log("giving up after %d replans" % replans)
-                    return DEADEND
-                replans += 1
-                target = self.target()
-                self.log("replan %d from the observed state (%s)" % (
-                    replans, why or "the plan ended without the goals"))
-                self.journal_write("replan", number=replans,
-                                   why=why or "the plan ended without the goals")
-                schedule, state = self.plan_or_look_again(state, Msg.REPAIRORREPLAN, target)
-                if schedule is None:
-                    return DEADEND
-                why = None
-                continue
-            job = self.next_report(jobs)
-            if job.waiting:
-                continue
-            observed = self.translate(job.reports)
-            self.check_batteries(job.reports)
-            failed = ["%s %s" % (r, rep["reason"]) for r, rep in job.reports.items()
-                      if not rep["ok"]]
-            job.cursor += 1
-            if not failed and job.cursor < len(job.groups):
-                # before the next move (the advance): the actions must still be possible, e.g.
-                # the sonar may now see an obstacle in a cell the robot goes to
-                unsatisfied = job.applicable(observed)
-                if not unsatisfied:
-                    self.send_group(job)
-                    continue
-                failed = ["its way is blocked: %s does not hold" % ", ".join(
-                    str(a) for a in unsatisfied)]
-            jobs.remove(job)
-            expected = self.predicted = job.expected(state)
-            before_job, state = state, observed
-            if not failed and self.compare(expected, observed, monitoring.preconditions(
-                    self.domain, self.problem, schedule.successors(job.indices[-1]))):
-                for i, step in zip(job.indices, job.steps):
-                    schedule.finish(i)
-                    self.record.executed_actions += 1
-                    self.record.pushes += step.action.startswith("push")
-                    self.log("    action %d done" % (i + 1))
-                # what a restart needs: the boxes are remembered, not sensed
-                self.journal_write("done", indices=job.indices,
-                                   actions=[str(s) for s in job.steps],
-                                   positions=journal.positions(state), headings=self.headings)
-                problem = self.rest_of_plan_fails(schedule, state, target)
-                if problem and why is None:
-                    self.log("    the rest of the plan no longer applies: %s" % problem)
-                    why = problem
-                continue
-            missing = sorted(str(a) for a in set(expected) - set(observed))[:4]
-            extra = sorted(str(a) for a in set(observed) - set(expected))[:4]
-            self.log("    action %d: the world is not as expected%s: missing %s; unexpected %s%s"
-                     % (job.indices[0] + 1, " (%s)" % "; ".join(failed) if failed else "",
-                        missing, extra, " (the run of %s)" % job.names
-                        if len(job.indices) > 1 else ""))
-            why = why or "%s did not go as expected" % job.names
-            self.journal_write("failed", indices=job.indices, reasons=failed, missing=missing,
-                               unexpected=extra, positions=journal.positions(state))
-            # the action that did not happen: the first of the run whose effects are missing
-            action = job.failed_action(before_job, observed)
-            for hold in self.failures.failed(action, failed or ["the world was not as expected"],
-                                             observed):
-                self.log("    %s failed twice the same way (%s): %s is held blocked, so the "
-                         "replan goes another way" % (hold.action, "; ".join(hold.reasons),
-                                                      hold.cell_fact.args[0]))
-                state = state - {hold.cell_fact}
+        run.replans += 1
+        run.target = self.target()
+        why = run.why or "the plan ended without the goals"
+        self.log("replan %d from the observed state (%s)" % (run.replans, why))
+        self.journal_write("replan", number=run.replans, why=why)
+        run.plan_kind = Msg.REPAIRORREPLAN
+        return "planning"
+
+    phase_homing = phase_replanning      # the same, towards the home cell (self.target())
+
+    def phase_judging(self, run):
+        job = self.next_report(run.jobs)
+        if job.waiting:
+            return "judging"
+        observed = self.translate(job.reports)
+        self.check_batteries(job.reports)
+        failed = ["%s %s" % (r, rep["reason"]) for r, rep in job.reports.items()
+                  if not rep["ok"]]
+        job.cursor += 1
+        if not failed and job.cursor < len(job.groups):
+            # before the next move (the advance): the actions must still be possible, e.g.
+            # the sonar may now see an obstacle in a cell the robot goes to
+            unsatisfied = job.applicable(observed)
+            if not unsatisfied:
+                self.send_group(job)
+                return "judging"
+            failed = ["its way is blocked: %s does not hold" % ", ".join(
+                str(a) for a in unsatisfied)]
+        run.jobs.remove(job)
+        schedule = run.schedule
+        expected = self.predicted = job.expected(run.state)
+        before_job, run.state = run.state, observed
+        if not failed and self.compare(expected, observed, monitoring.preconditions(
+                self.domain, self.problem, schedule.successors(job.indices[-1]))):
+            for i, step in zip(job.indices, job.steps):
+                schedule.finish(i)
+                self.record.executed_actions += 1
+                self.record.pushes += step.action.startswith("push")
+                self.log("    action %d done" % (i + 1))
+            # what a restart needs: the boxes are remembered, not sensed
+            self.journal_write("done", indices=job.indices, actions=[str(s) for s in job.steps],
+                               positions=journal.positions(run.state), headings=self.headings)
+            problem = self.rest_of_plan_fails(schedule, run.state, run.target)
+            if problem and run.why is None:
+                self.log("    the rest of the plan no longer applies: %s" % problem)
+                run.why = problem
+            return "dispatching"
+        missing = sorted(str(a) for a in set(expected) - set(observed))[:4]
+        extra = sorted(str(a) for a in set(observed) - set(expected))[:4]
+        self.log("    action %d: the world is not as expected%s: missing %s; unexpected %s%s"
+                 % (job.indices[0] + 1, " (%s)" % "; ".join(failed) if failed else "",
+                    missing, extra, " (the run of %s)" % job.names
+                    if len(job.indices) > 1 else ""))
+        run.why = run.why or "%s did not go as expected" % job.names
+        self.journal_write("failed", indices=job.indices, reasons=failed, missing=missing,
+                           unexpected=extra, positions=journal.positions(run.state))
+        # the action that did not happen: the first of the run whose effects are missing
+        action = job.failed_action(before_job, observed)
+        for hold in self.failures.failed(action, failed or ["the world was not as expected"],
+                                         observed):
+            self.log("    %s failed twice the same way (%s): %s is held blocked, so the "
+                     "replan goes another way" % (hold.action, "; ".join(hold.reasons),
+                                                  hold.cell_fact.args[0]))
+            run.state = run.state - {hold.cell_fact}
+        return "dispatching"
+
+    def phase_finishing(self, run):
         self.record.mission_ended = time.time()
-        if target is self.problem:
+        if run.target is self.problem:
             self.log("the goals hold: execution finished")
         self.finish_robots()
-        if target is not self.problem:
+        if run.target is not self.problem:
             robot, voltage, home = self.homing
             self.record.message = ("the battery of %s is at %.2f V, below %.2f V: it went back "
                                    "to its home cell %s and the run stopped" % (
