@@ -77,6 +77,8 @@ class Resumption:
     headings: Dict[str, str] = field(default_factory=dict)
     resumes: int = 0                      # times the mission was resumed before
     restarts: int = 0                     # nodes restarted and resumes, before
+    low_level_moves: int = 0              # sent before the last judged action, in all
+    bound: float = 0.0                    # s: the physical limit of what was sent before
 
     @property
     def pushes(self):
@@ -96,6 +98,9 @@ def unfinished(records):
             out.actions += r["actions"]
         if r["event"] in ("done", "failed") and r.get("positions"):
             out.positions = r["positions"]
+        if r["event"] in ("done", "failed"):
+            out.low_level_moves = r.get("low_level_moves", out.low_level_moves)
+            out.bound = r.get("bound", out.bound)
         if r.get("headings"):
             out.headings = r["headings"]
         if r["event"] == "plan":

@@ -421,6 +421,10 @@ def test_monitoring_killed_and_started_again_resumes_the_mission(tmp_path, undis
     assert int(r["EXECUTEDACTIONS"]) == len(actions) > verified
     assert r["RESTARTS"] == "1" and int(r["REPLANING"]) >= 1
     assert boxes(positions) == boxes(undisturbed[2])
+    # the low-level moves and the physical limit count the part before the crash too (about
+    # as many as undisturbed: the replan may go another way; without that part, about half)
+    assert int(r["LOWLEVELMOVES"]) >= int(undisturbed[0]["LOWLEVELMOVES"]) - 2
+    assert float(r["MISSIONBOUND"]) >= 0.8 * float(undisturbed[0]["MISSIONBOUND"])
     events = [x["event"] for x in read(str(journal_file))[0]]
     assert events.count("start") == 1 and events.count("resume") == 1
 

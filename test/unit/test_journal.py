@@ -87,7 +87,8 @@ def test_a_mission_without_a_result_is_resumed_from_what_it_verified(tmp_path):
         ("plan", {"kind": "planning", "steps": ["(move a b)"], "seconds": 0.5}),
         ("done", {"actions": ["(move a b)", "(push-to-goal a s b c d)"],
                   "positions": {"player-01": ["pos-2-2"]}, "headings": {"player-01": "dir-up"}}),
-        ("failed", {"reasons": [], "positions": {"player-01": ["pos-3-2"]}}),
+        ("failed", {"reasons": [], "positions": {"player-01": ["pos-3-2"]},
+                    "low_level_moves": 5, "bound": 12.5}),
         ("replan", {"number": 1, "why": "x"}),
         ("plan", {"kind": "replanning", "steps": [], "seconds": 0.25}),
         ("dispatch", {"actions": ["(move b c)"]}))
@@ -95,6 +96,7 @@ def test_a_mission_without_a_result_is_resumed_from_what_it_verified(tmp_path):
     assert r.started == records[0]["time"] and r.resumes == 0
     assert r.actions == ["(move a b)", "(push-to-goal a s b c d)"] and r.pushes == 1
     assert r.positions == {"player-01": ["pos-3-2"]} and r.headings == {"player-01": "dir-up"}
+    assert (r.low_level_moves, r.bound) == (5, 12.5)
     assert r.replans == 1 and r.episodes == [{"type": "PLANNING", "time": 0.5},
                                              {"type": "REPLANNING", "time": 0.25}]
 

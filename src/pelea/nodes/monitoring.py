@@ -66,6 +66,7 @@ class Monitoring:
         self.model_lost = False               # LowToHigh restarted: give it self.known
         self.resumed = None                   # the journal's Resumption, when resuming
         self.phase = None                     # the run's phase (monitoring.PHASES)
+        self.bound_before = 0.0               # s: the physical limit before a resume
         self.homes = dict(grid.players)
         for execution in config.nodes_of_type(NodeType.EXECUTION):
             home = config.get(execution, "HOME")
@@ -156,6 +157,8 @@ class Monitoring:
         self.record.pushes = r.pushes
         self.record.planning_episodes = list(r.episodes)
         self.record.restarts = r.restarts + 1
+        self.record.low_level_moves = r.low_level_moves
+        self.bound_before = r.bound
         self.headings = dict(r.headings)
         if r.positions:
             self.known = self.predicted = frozenset(
@@ -353,7 +356,7 @@ class Monitoring:
             self.record.message = str(e)
             outcome = BLOCK if isinstance(e, TimeoutError) else ERROR
         self.record.result = outcome
-        self.record.mission_bound = self.bound.seconds()
+        self.record.mission_bound = self.bound_before + self.bound.seconds()
         self.journal_write("result", outcome=OUTCOME_NAMES[outcome], message=self.record.message,
                            executed_actions=self.record.executed_actions)
         self.log("result: %s; %d actions (%d pushes), %d low-level moves, %d replans"
@@ -466,7 +469,8 @@ class Monitoring:
                 self.log("    action %d done" % (i + 1))
             # what a restart needs: the boxes are remembered, not sensed
             self.journal_write("done", indices=job.indices, actions=[str(s) for s in job.steps],
-                               positions=journal.positions(run.state), headings=self.headings)
+                               positions=journal.positions(run.state), headings=self.headings,
+                               **self.totals())
             problem = self.rest_of_plan_fails(schedule, run.state, run.target)
             if problem and run.why is None:
                 self.log("    the rest of the plan no longer applies: %s" % problem)
@@ -480,7 +484,8 @@ class Monitoring:
                     if len(job.indices) > 1 else ""))
         run.why = run.why or "%s did not go as expected" % job.names
         self.journal_write("failed", indices=job.indices, reasons=failed, missing=missing,
-                           unexpected=extra, positions=journal.positions(run.state))
+                           unexpected=extra, positions=journal.positions(run.state),
+                           **self.totals())
         # the action that did not happen: the first of the run whose effects are missing
         action = job.failed_action(before_job, observed)
         for hold in self.failures.failed(action, failed or ["the world was not as expected"],
@@ -490,6 +495,11 @@ class Monitoring:
                                                   hold.cell_fact.args[0]))
             run.state = run.state - {hold.cell_fact}
         return "dispatching"
+
+    def totals(self):
+        """The run's running totals a resumed Monitoring takes up (journal.Resumption)."""
+        return {"low_level_moves": self.record.low_level_moves,
+                "bound": round(self.bound_before + self.bound.seconds(), 3)}
 
     def phase_finishing(self, run):
         self.record.mission_ended = time.time()
