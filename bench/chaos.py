@@ -45,9 +45,10 @@ def stack_pid(work, robot, node):
     return int(found[0]) if len(found) == 1 else None
 
 
-def run(problem, kind, rng, timeout, log_dir):
+def run(problem, kind, rng, timeout, log_dir, mission=60.0):
     """One run of p3dx-experiment with (kind: a fault kind, or None) one process killed at a
-    random moment of the mission. Returns a dict of what happened."""
+    random moment of the mission (mission: its undisturbed length, s). Returns a dict of what
+    happened."""
     summary_path = os.path.join(tempfile.mkdtemp(prefix="chaos-"), "summary.json")
     log_path = os.path.join(log_dir, "run-%d.log" % len(os.listdir(log_dir)))
     proc = subprocess.Popen(["p3dx-experiment", os.path.join(ROOT, "domains", problem + ".pddl"),
@@ -55,8 +56,8 @@ def run(problem, kind, rng, timeout, log_dir):
                              "--summary", summary_path],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     pids, state = {}, {"work": None, "mission": None}
-    # the fault comes 3-40 s into the mission (experiment 2 takes about 45 s, 3 about 68 s)
-    delay = rng.uniform(3.0, 40.0)
+    # the fault comes between 3 s into the mission and 80 % of its undisturbed length
+    delay = rng.uniform(3.0, 0.8 * mission)
     fault = {"kind": kind, "victim": None, "at": None}
 
     def inject():
@@ -123,7 +124,7 @@ def main():
     for i in range(args.runs):
         problem = args.problems[i % len(args.problems)]
         kind = args.kinds[(i // len(args.problems)) % len(args.kinds)]
-        r = run(problem, kind, rng, args.timeout, log_dir)
+        r = run(problem, kind, rng, args.timeout, log_dir, baseline[problem] or 60.0)
         runs.append(r)
         print("  run %2d %s %-10s killed %s at %s s: %s%s" % (
             i + 1, problem, kind, r["fault"]["victim"], r["fault"]["at"],
