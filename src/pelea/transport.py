@@ -6,8 +6,8 @@ retrying the connection until the hub is up (start-up order does not matter, als
 machines). Clients never talk to each other. Each client also sends a heartbeat every second
 from a thread of its own, so that a node that dies (or hangs) is noticed by the hub within
 ~dead_after seconds, even while it is busy planning or moving a robot. The heartbeat names
-the node's type, so a hub that was restarted learns the nodes registered with the one
-before it from their heartbeats.
+the node's type, so a hub that takes over a mission (join_by_heartbeat: a Monitoring started
+again) learns the nodes registered with the one before it from their heartbeats.
 
 Every message the hub sends has a request id (a random prefix per hub, then a counter) and a
 client's reply carries the id it answers: a reply to an id this hub never sent (one meant
@@ -139,6 +139,9 @@ class Hub:
         self.sent = 0
         self.outstanding = set()     # request ids sent and not answered yet
         self.stale = 0               # replies dropped: they answer no request of this hub
+        # a hub that takes over a mission (Monitoring resuming) takes in the nodes it hears
+        # heartbeats from: they registered with the hub before it
+        self.join_by_heartbeat = False
 
     def _note_refusals(self):
         """Count (and log, at most every REFUSAL_LOG_PERIOD) the clients CURVE refused."""
@@ -165,7 +168,7 @@ class Hub:
         name = identity.decode()
         if name.endswith("#heartbeat"):
             name = name[:-len("#heartbeat")]
-            if name not in self.nodes and payload and payload[0]:
+            if self.join_by_heartbeat and name not in self.nodes and payload and payload[0]:
                 kind = self._node_type(payload[0])
                 if kind is not None:
                     # registered with a Monitoring before this one: known from now on

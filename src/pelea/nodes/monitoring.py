@@ -343,6 +343,7 @@ class Monitoring:
             else:
                 self.journal_write("start", problem=self.problem.name, domain=self.domain.name,
                                    mode="parallel" if self.parallel else "sequential")
+        self.hub.join_by_heartbeat = self.resumed is not None
         try:
             self.wait_for_network()
             self.record.mission_started = self.resumed.started if self.resumed else time.time()
