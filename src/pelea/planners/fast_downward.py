@@ -5,6 +5,7 @@ The drivers ship in the PyPI packages up-fast-downward (LAMA) and up-symk (SymK,
 P3DX_FAST_DOWNWARD / P3DX_SYMK may name other fast-downward.py files.
 """
 import importlib.util
+import math
 import os
 import signal
 import subprocess
@@ -98,7 +99,10 @@ def solve(domain_file, problem_file, search=LAMA_FIRST, time_limit=60.0, planner
     run_group."""
     with tempfile.TemporaryDirectory(prefix="p3dx-fd-") as work:
         plan_file = os.path.join(work, "plan")
-        command = [sys.executable, driver_path(planner), "--plan-file", plan_file]
+        # the driver's own limit too (CPU time of each component): a planner whose caller
+        # was killed (a Decision Support that died) does not run on for ever
+        command = [sys.executable, driver_path(planner), "--plan-file", plan_file,
+                   "--overall-time-limit", "%ds" % math.ceil(time_limit + 1)]
         if search and search[0] == "--alias":
             command += search[:2] + [os.path.abspath(domain_file), os.path.abspath(problem_file)]
             command += search[2:]
