@@ -118,11 +118,14 @@ class PoseFilter:
     def __init__(self, blocked, start: Pose, cell=0.5, settings=None,
                  sonar_poses=P3DX_SONAR_POSES):
         """blocked(cell) -> whether that (column, row) cell is a wall; start: the pose in the
-        map frame where the odometry's first reading is."""
+        map frame of the odometry's origin (the start cell: the driver's odometry begins there
+        at (0, 0, 0)). A filter started later (a respawned localizer) takes the robot to be
+        where its odometry says at its first reading."""
         self.blocked = blocked
         self.cell = cell
         self.s = settings or LocalizerSettings()
         self.sonar_poses = sonar_poses
+        self.odom_origin = tuple(start)
         self.pose = list(start)
         self.rotation_scale = 1.0
         self.translation_scale = 1.0
@@ -169,6 +172,7 @@ class PoseFilter:
     def predict(self, odom: Pose):
         if self.last_odom is None:
             self.last_odom = odom
+            self.pose = list(compose(self.odom_origin, odom))
             return
         step = compose(inverse(self.last_odom), odom)       # in the robot's previous frame
         self.last_odom = odom

@@ -152,3 +152,17 @@ def test_an_echo_from_something_off_the_map_is_dropped():
     # the echo the wall should give is used
     h, _, _ = f.expected(3)
     assert f.correct(3, h + 0.005) is True and f.echoes_used == 1
+
+
+def test_a_filter_started_late_finds_the_robot_where_its_odometry_says():
+    # a respawned localizer: the robot left its start cell (2.5, -1.0) and turned; the
+    # odometry, which began there at (0, 0, 0), now reads 1 m on and a quarter turn left
+    blocked = walls(CORRIDOR)
+    start = (2.5, -1.0, 0.0)
+    late = PoseFilter(blocked, start)
+    late.update((1.0, 0.0, math.pi / 2), 0.0, 0.0, 10.0, [])
+    assert late.pose == pytest.approx([3.5, -1.0, math.pi / 2])
+    # started with the odometry, it is the start pose itself
+    fresh = PoseFilter(blocked, start)
+    fresh.update((0.0, 0.0, 0.0), 0.0, 0.0, 0.0, [])
+    assert fresh.pose == pytest.approx(list(start))
