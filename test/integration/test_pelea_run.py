@@ -178,6 +178,18 @@ def test_an_injected_mismatch_triggers_a_replan_and_the_goals_are_still_reached(
             ("failed", "judging"), ("replan", "replanning"), ("result", "finishing")} <= phases
 
 
+def test_a_run_that_runs_out_of_replans_says_why_in_its_results(tmp_path):
+    config = write_config(tmp_path, "experiment-2.pddl", ["PLAYER-01", "PLAYER-02"],
+                          extra={"PLAYER-02": {"FAIL_ADVANCE": 2}},
+                          monitoring={"MAX_REPLANS": 0})
+    proc = launch(config)
+    out, _ = proc.communicate(timeout=240)
+    assert "[M1] result: DEADEND" in out, out[-3000:]
+    r = results(tmp_path)
+    assert r["MESSAGE"].startswith("giving up after 0 replans (MAX_REPLANS); the last reason "
+                                   "to replan: ") and "did not go as expected" in r["MESSAGE"]
+
+
 # The goal two cells ahead of the robot, in open floor: a false obstacle there leaves the
 # stone nowhere to go.
 GOAL_AHEAD = """#########

@@ -426,12 +426,14 @@ class Monitoring:
         return "homing" if self.homing and run.target is self.problem else "replanning"
 
     def phase_replanning(self, run):
+        why = run.why or "the plan ended without the goals"
         if run.replans >= self.max_replans:
-            self.log("giving up after %d replans" % run.replans)
+            self.record.message = "giving up after %d replans (MAX_REPLANS); the last " \
+                "reason to replan: %s" % (run.replans, why)
+            self.log(self.record.message)
             return DEADEND
         run.replans += 1
         run.target = self.target()
-        why = run.why or "the plan ended without the goals"
         self.log("replan %d from the observed state (%s)" % (run.replans, why))
         self.journal_write("replan", number=run.replans, why=why)
         run.plan_kind = Msg.REPAIRORREPLAN
