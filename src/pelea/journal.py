@@ -16,6 +16,9 @@ from dataclasses import dataclass, field
 from typing import Dict, List, Optional
 
 
+FILE_NAME = "journal.jsonl"       # in the run's OUTPUT_DIR
+
+
 class JournalError(ValueError):
     """A journal that is not one: a bad record before its last line."""
 

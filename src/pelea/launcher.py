@@ -43,7 +43,7 @@ def _mission_unfinished(config):
     """Whether the configuration's journal holds a mission without a result (a Monitoring
     started again resumes it)."""
     output = config.path_value("GENERAL", "OUTPUT_DIR")
-    path = os.path.join(output, "journal.jsonl") if output else None
+    path = os.path.join(output, journal.FILE_NAME) if output else None
     if not path or not os.path.exists(path):
         return False
     try:
@@ -62,10 +62,6 @@ def main(argv=None):
     args = parser.parse_args(argv)
     try:
         config = load(args.config)
-    except ConfigError as e:
-        print("pelea-launch: %s" % e, file=sys.stderr)
-        return 2
-    try:
         budget = config.integer("GENERAL", "RESTARTS", 3)
     except ConfigError as e:
         print("pelea-launch: %s" % e, file=sys.stderr)

@@ -334,7 +334,7 @@ class Monitoring:
     def run(self):
         if self.output:
             os.makedirs(self.output, exist_ok=True)
-            path = os.path.join(self.output, "journal.jsonl")
+            path = os.path.join(self.output, journal.FILE_NAME)
             if os.path.exists(path):
                 self.resumed = journal.unfinished(journal.read(path)[0])
             self.journal = journal.Journal(path)
