@@ -7,6 +7,10 @@ LAMA-first solved, its time against LAMA-first's (total, median and worst ratio)
 often its plan was shorter.
 
   source env.bash && python bench/portfolio.py [--ipc 1-20] [--generated 8] [--limit 60]
+      [--repeat 3]
+
+--repeat N runs each planner N times per problem, in turns, and keeps the run of median
+time: single problems take under a second, where one run's figure is mostly noise.
 """
 import argparse
 import os
@@ -44,25 +48,32 @@ def problems(ipc_range, generated):
     return out
 
 
+def median_run(results):
+    """The result of median time among runs of one planner on one problem."""
+    return sorted(results, key=lambda r: r.seconds)[len(results) // 2]
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--ipc", default="1-20", help="IPC instances, FIRST-LAST")
     parser.add_argument("--generated", type=int, default=8, help="generated maps")
     parser.add_argument("--limit", type=float, default=60.0, help="s per planner call")
+    parser.add_argument("--repeat", type=int, default=1, help="runs per planner and problem")
     args = parser.parse_args()
     lama, both = planner("lama-first"), planner("lama-first+symk")
     rows = []
     print("%-34s %16s %16s %s" % ("problem", "lama-first s/len", "portfolio s/len", "plan of"))
     for name, domain, problem in problems(args.ipc, args.generated):
-        alone = lama(domain, problem, args.limit)
-        raced = both(domain, problem, args.limit)
+        runs = [(lama(domain, problem, args.limit), both(domain, problem, args.limit))
+                for _ in range(args.repeat)]
+        alone, raced = (median_run([r[k] for r in runs]) for k in (0, 1))
         rows.append((name, alone, raced))
         show = lambda r: "%7.2f / %-5s" % (r.seconds, len(r.steps) if r.solved else r.status)
         print("%-34s %16s %16s %s" % (name, show(alone), show(raced), raced.planner or "-"),
               flush=True)
     solved_alone = [r for r in rows if r[1].solved]
-    print("== lama-first+symk against lama-first alone (limit %.0f s, %d problems)"
-          % (args.limit, len(rows)))
+    print("== lama-first+symk against lama-first alone (limit %.0f s, %d problems, median of "
+          "%d run(s) each)" % (args.limit, len(rows), args.repeat))
     print("solved: lama-first %d, portfolio %d; solved by lama-first but not by the portfolio: "
           "%s" % (len(solved_alone), sum(r[2].solved for r in rows),
                   ", ".join(r[0] for r in solved_alone if not r[2].solved) or "none"))

@@ -26,7 +26,9 @@ def test_experiment_plans_reach_the_goal(problem_name, domain_name):
         assert any(s.action.startswith("push-big") for s in result.steps)
 
 
-def test_unsolvable_problem_is_reported(tmp_path):
+@pytest.mark.parametrize("name", ["lama-first", "portfolio"])
+def test_unsolvable_problem_is_reported(tmp_path, name):
+    from pelea.planners import planner
     # the stone sits in a corner: no push can move it to the goal
     from pelea.sokoban import grid_to_problem, read_map
     from pelea.pddl import problem_to_pddl
@@ -34,16 +36,18 @@ def test_unsolvable_problem_is_reported(tmp_path):
                               "sokoban-sequential")
     path = tmp_path / "stuck.pddl"
     path.write_text(problem_to_pddl(problem))
-    result = fast_downward.solve(os.path.join(DOMAINS, "sokoban-sequential.pddl"), str(path))
+    result = planner(name)(os.path.join(DOMAINS, "sokoban-sequential.pddl"), str(path), 60)
     assert result.status == "unsolvable" and result.steps is None
 
 
-def test_planner_input_error_is_raised(tmp_path):
+@pytest.mark.parametrize("name", ["lama-first", "portfolio"])
+def test_planner_input_error_is_raised(tmp_path, name):
+    from pelea.planners import planner
     path = tmp_path / "broken.pddl"
     path.write_text("(define (problem broken) (:domain sokoban-sequential) (:objects x - nothing)"
                     " (:init) (:goal (clear x)))")
     with pytest.raises(fast_downward.PlannerError, match="Fast Downward failed"):
-        fast_downward.solve(os.path.join(DOMAINS, "sokoban-sequential.pddl"), str(path))
+        planner(name)(os.path.join(DOMAINS, "sokoban-sequential.pddl"), str(path), 60)
 
 
 @pytest.mark.parametrize("problem_name,domain_name", EXPERIMENTS)
@@ -80,3 +84,43 @@ def test_the_portfolio_plan_reaches_the_goal_and_is_no_longer_than_lama_firsts(p
     assert len(both.steps) <= len(lama.steps)
     domain = load_domain(domain_path)
     validate(domain, load_problem(problem_path, domain), both.steps)
+
+
+def test_the_portfolio_translates_once_and_both_searches_start_from_that_task(monkeypatch):
+    from pelea.planners import planner
+    translated, searched = [], []
+    real_translate, real_solve = fast_downward.translate, fast_downward.solve
+
+    def translate(*args, **kwargs):
+        ended, task = real_translate(*args, **kwargs)
+        translated.append(task)
+        return ended, task
+
+    def solve(*args, **kwargs):
+        searched.append(kwargs.get("task"))
+        return real_solve(*args, **kwargs)
+
+    monkeypatch.setattr(fast_downward, "translate", translate)
+    monkeypatch.setattr(fast_downward, "solve", solve)
+    domain_path = os.path.join(DOMAINS, "sokoban-twoplayer.pddl")
+    problem_path = os.path.join(DOMAINS, "experiment-2.pddl")
+    result = planner("portfolio")(domain_path, problem_path, 60)
+    assert result.solved
+    assert len(translated) == 1 and translated[0].endswith("output.sas")
+    assert searched == [translated[0]] * 2
+    domain = load_domain(domain_path)
+    validate(domain, load_problem(problem_path, domain), result.steps)
+
+
+def test_a_translated_task_is_solved_by_both_searches(tmp_path):
+    domain_path = os.path.join(DOMAINS, "sokoban-twoplayer.pddl")
+    problem_path = os.path.join(DOMAINS, "experiment-2.pddl")
+    ended, task = fast_downward.translate(domain_path, problem_path, str(tmp_path), 60)
+    assert ended is None and os.path.isfile(task)
+    domain = load_domain(domain_path)
+    problem = load_problem(problem_path, domain)
+    for search, driver in ((fast_downward.LAMA_FIRST, fast_downward.FAST_DOWNWARD),
+                           (fast_downward.SYMK_BIDIRECTIONAL, fast_downward.SYMK)):
+        result = fast_downward.solve(None, None, search, 60, driver, task=task)
+        assert result.solved
+        validate(domain, problem, result.steps)

@@ -63,6 +63,21 @@ def test_a_shorter_plan_within_the_grace_is_taken_a_longer_one_is_not():
     assert result.planner == "fast" and len(result.steps) == 9
 
 
+def test_the_grace_and_the_answers_time_count_the_time_spent_before_the_race():
+    # a shared translation took `spent` s: the fast planner's time is that plus its search,
+    # so the other's window is 10 % of both (here 0.5 s), and the answer's time includes it
+    go = threading.Event()
+    threading.Timer(0.2, go.set).start()
+    fast, other = FakePlanner(length=9, seconds=0.0), FakePlanner(length=6, go=go)
+    result = run(fast, other, other_optimal=False, spent=5.0)
+    assert result.planner == "other" and result.seconds >= 5.2
+    go = threading.Event()
+    threading.Timer(0.2, go.set).start()
+    fast, other = FakePlanner(length=9, seconds=0.0), FakePlanner(length=6, go=go)
+    result = run(fast, other, other_optimal=False)
+    assert result.planner == "fast" and result.seconds < 0.2
+
+
 def test_when_the_fast_planner_finds_no_plan_the_others_plan_is_the_answer():
     go = threading.Event()
     fast, other = FakePlanner(status="timeout"), FakePlanner(length=7, go=go)

@@ -1,5 +1,9 @@
 """The planners Decision Support can run, each through its own command line, by the names a
 configuration gives (PLANNER_CLASS; PELEA's Java class names are understood too)."""
+import dataclasses
+import tempfile
+import time
+
 from . import fast_downward, metric_ff, portfolio
 from .fast_downward import PlannerError, PlannerResult
 
@@ -19,13 +23,24 @@ def _metric_ff(domain_file, problem_file, time_limit):
 
 
 def _lama_and_symk(domain_file, problem_file, time_limit):
-    """Both cores: LAMA-first's plan, or SymK's optimal one when it is ready in time. SymK
-    runs at the lowest priority, so that on a busy machine it takes only what LAMA-first
-    leaves."""
-    symk = lambda d, p, t, cancel: fast_downward.solve(
-        d, p, fast_downward.SYMK_BIDIRECTIONAL, t, fast_downward.SYMK, cancel, nice=19)
-    return portfolio.race(_lama, symk, domain_file, problem_file, time_limit,
-                          names=("lama-first", "symk"))
+    """Both cores: LAMA-first's plan, or SymK's optimal one when it is ready in time. Fast
+    Downward translates the problem once and both searches start from its SAS+ task (two
+    translators at once, on two cores shared with the robots' nodes, made small problems up
+    to 1.8x slower). SymK runs at the lowest priority, so that on a busy machine it takes
+    only what LAMA-first leaves."""
+    start = time.monotonic()
+    with tempfile.TemporaryDirectory(prefix="p3dx-portfolio-") as folder:
+        ended, task = fast_downward.translate(domain_file, problem_file, folder, time_limit)
+        spent = time.monotonic() - start
+        if ended is not None:                 # unsolvable, or out of time, already
+            return dataclasses.replace(ended, seconds=spent, planner="lama-first")
+        lama = lambda d, p, t, cancel: fast_downward.solve(
+            d, p, fast_downward.LAMA_FIRST, t, fast_downward.FAST_DOWNWARD, cancel, task=task)
+        symk = lambda d, p, t, cancel: fast_downward.solve(
+            d, p, fast_downward.SYMK_BIDIRECTIONAL, t, fast_downward.SYMK, cancel, nice=19,
+            task=task)
+        return portfolio.race(lama, symk, domain_file, problem_file, time_limit - spent,
+                              names=("lama-first", "symk"), spent=spent)
 
 
 PLANNERS = {"lama-first": _lama, "symk": _symk, "metric-ff": _metric_ff,

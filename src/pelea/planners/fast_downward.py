@@ -93,10 +93,12 @@ def run_group(command, cwd, time_limit, cancel=None, nice=0):
 
 
 def solve(domain_file, problem_file, search=LAMA_FIRST, time_limit=60.0, planner=FAST_DOWNWARD,
-          cancel=None, nice=0):
+          cancel=None, nice=0, task=None):
     """Run FD (or SymK) on two PDDL files; returns a PlannerResult (raises PlannerError when
     the planner fails on its input). cancel: a threading.Event that stops the run; nice: see
-    run_group."""
+    run_group; task: a SAS+ file that translate() made of these files, so that only the
+    search runs."""
+    inputs = [task] if task else [os.path.abspath(domain_file), os.path.abspath(problem_file)]
     with tempfile.TemporaryDirectory(prefix="p3dx-fd-") as work:
         plan_file = os.path.join(work, "plan")
         # the driver's own limit too (CPU time of each component): a planner whose caller
@@ -104,27 +106,46 @@ def solve(domain_file, problem_file, search=LAMA_FIRST, time_limit=60.0, planner
         command = [sys.executable, driver_path(planner), "--plan-file", plan_file,
                    "--overall-time-limit", "%ds" % math.ceil(time_limit + 1)]
         if search and search[0] == "--alias":
-            command += search[:2] + [os.path.abspath(domain_file), os.path.abspath(problem_file)]
-            command += search[2:]
+            command += search[:2] + inputs + search[2:]
         else:
-            command += [os.path.abspath(domain_file), os.path.abspath(problem_file)] + list(search)
+            command += inputs + list(search)
         start = time.monotonic()
         code, output = run_group(command, work, time_limit, cancel, nice)
-        seconds = time.monotonic() - start
-        if code is None:
-            return PlannerResult("cancelled" if cancel is not None and cancel.is_set()
-                                 else "timeout", None, seconds, output or "")
-        if code in _PLAN_FOUND and not os.path.exists(plan_file) and os.path.exists(plan_file + ".1"):
-            plan_file += ".1"                       # anytime searches number their plans
-        if code in _PLAN_FOUND and os.path.exists(plan_file):
-            with open(plan_file) as f:
-                return PlannerResult("solved", parse_plan(f.read(), plan_file), seconds,
-                                     output)
-        if code in _UNSOLVABLE:
-            return PlannerResult("unsolvable", None, seconds, output)
-        if code in _OUT_OF_RESOURCES:
-            return PlannerResult("timeout", None, seconds, output)
-        if code in _INCOMPLETE:
-            return PlannerResult("unsolved", None, seconds, output)
-        tail = "\n".join(output.strip().splitlines()[-8:])
-        raise PlannerError("Fast Downward failed (exit %d):\n%s" % (code, tail))
+        return _result(code, output, time.monotonic() - start, plan_file, cancel)
+
+
+def translate(domain_file, problem_file, folder, time_limit=60.0, cancel=None):
+    """Fast Downward's translator alone, into folder: (None, the SAS+ file) for the searches
+    (solve's task), or (a PlannerResult, None) when translating ended it (the problem is
+    unsolvable, or time ran out). Raises PlannerError on bad input."""
+    sas_file = os.path.join(folder, "output.sas")
+    command = [sys.executable, driver_path(FAST_DOWNWARD), "--overall-time-limit",
+               "%ds" % math.ceil(time_limit + 1), "--translate",
+               os.path.abspath(domain_file), os.path.abspath(problem_file)]
+    start = time.monotonic()
+    code, output = run_group(command, folder, time_limit, cancel)
+    if code == 0 and os.path.exists(sas_file):
+        return None, sas_file
+    return _result(code, output, time.monotonic() - start, None, cancel), None
+
+
+def _result(code, output, seconds, plan_file, cancel):
+    """The PlannerResult of a driver run that ended with exit code (None: stopped by
+    run_group), or PlannerError."""
+    if code is None:
+        return PlannerResult("cancelled" if cancel is not None and cancel.is_set()
+                             else "timeout", None, seconds, output or "")
+    if plan_file and code in _PLAN_FOUND and not os.path.exists(plan_file) \
+            and os.path.exists(plan_file + ".1"):
+        plan_file += ".1"                       # anytime searches number their plans
+    if plan_file and code in _PLAN_FOUND and os.path.exists(plan_file):
+        with open(plan_file) as f:
+            return PlannerResult("solved", parse_plan(f.read(), plan_file), seconds, output)
+    if code in _UNSOLVABLE:
+        return PlannerResult("unsolvable", None, seconds, output)
+    if code in _OUT_OF_RESOURCES:
+        return PlannerResult("timeout", None, seconds, output)
+    if code in _INCOMPLETE:
+        return PlannerResult("unsolved", None, seconds, output)
+    tail = "\n".join(output.strip().splitlines()[-8:])
+    raise PlannerError("Fast Downward failed (exit %d):\n%s" % (code, tail))

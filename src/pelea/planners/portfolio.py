@@ -23,9 +23,11 @@ GRACE = 0.10
 
 
 def race(fast, other, domain_file, problem_file, time_limit, grace=GRACE, other_optimal=True,
-         names=("fast", "other")):
-    """fast, other: solve(domain_file, problem_file, time_limit, cancel) -> PlannerResult."""
-    start = time.monotonic()
+         names=("fast", "other"), spent=0.0):
+    """fast, other: solve(domain_file, problem_file, time_limit, cancel) -> PlannerResult.
+    spent: s already spent on the problem for both (a shared translation): the fast
+    planner's time includes it, for the grace and in the answer."""
+    start = time.monotonic() - spent
     cancel = {name: threading.Event() for name in names}
     with ThreadPoolExecutor(2) as pool:
         futures = {name: pool.submit(solve, domain_file, problem_file, time_limit, cancel[name])
@@ -39,8 +41,8 @@ def race(fast, other, domain_file, problem_file, time_limit, grace=GRACE, other_
                     return _answer(result, names[1], start)
             fast_result = fast_f.result()
             if fast_result.solved:
-                window = fast_result.seconds * grace
-                wait([other_f], timeout=max(0.0, start + fast_result.seconds + window
+                taken = spent + fast_result.seconds
+                wait([other_f], timeout=max(0.0, start + taken * (1 + grace)
                                             - time.monotonic()))
                 result = _result(other_f) if other_f.done() else None
                 if result is not None and result.solved and \
