@@ -83,6 +83,9 @@ class GridExecution(ClientNode):
                     self.yaw += sign * action.get("quarters", 1) * math.pi / 2
                     self.yaw = math.atan2(math.sin(self.yaw), math.cos(self.yaw))
                 elif action["kind"] == "advance":
+                    if action.get("clear_ahead"):       # what the Controller's guard would get
+                        self.log("guarded advance; boxes at %s" % " ".join(
+                            "%.2f,%.2f" % c for c in action.get("occupied", ())))
                     self.advances += 1
                     if self.advances == self.fail_advance:
                         self.log("injected fault: advance %d does not move" % self.advances)

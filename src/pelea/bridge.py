@@ -32,6 +32,7 @@ HANDSHAKE = ("hello", "auth")
 REQUESTS = ("advance", "turn", "stand_still", "finish")
 REPLIES = ("hello", "challenge", "sensors", "error")
 FAILURE_REASONS = ("stalled", "blocked", "timeout", "no_sensors", "motors_off")
+MAX_OCCUPIED = 256          # cells in an advance's 'occupied' list
 LIMITS = {"advance": ("distance", 0.0, 5.0, "speed", 0.0, 1.0),
           "turn": (None, None, None, "speed", 0.0, 2.0)}
 
@@ -123,12 +124,27 @@ def check_request(message):
         _number(message, speed_field, slo, shi, kind)
     if kind == "advance" and not isinstance(message.get("clear_ahead", False), bool):
         raise BridgeError("bad_request", "'advance': 'clear_ahead' must be true or false")
+    if kind == "advance" and "occupied" in message:
+        _check_occupied(message["occupied"])
     if kind == "turn" and message.get("direction") not in ("left", "right"):
         raise BridgeError("bad_request", "'turn' needs 'direction' \"left\" or \"right\"")
     quarters = message.get("quarters", 1)
     if kind == "turn" and (isinstance(quarters, bool) or quarters not in (1, 2)):
         raise BridgeError("bad_request", "'turn': 'quarters' must be 1 or 2 (right angles)")
     return message
+
+
+def _check_occupied(cells):
+    """An advance's 'occupied': a list of [x, y] cell centres (m, map frame)."""
+    if not isinstance(cells, list) or len(cells) > MAX_OCCUPIED:
+        raise BridgeError("bad_request", "'advance': 'occupied' must be a list of at most %d "
+                          "[x, y] cell centres" % MAX_OCCUPIED)
+    for k, cell in enumerate(cells):
+        if not (isinstance(cell, list) and len(cell) == 2 and all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                for v in cell)):
+            raise BridgeError("bad_request", "'advance': 'occupied' item %d is %s, not [x, y] "
+                              "(two numbers, m)" % (k, json.dumps(cell)[:40]))
 
 
 def _number(message, field, lo, hi, kind):
@@ -350,12 +366,15 @@ class BridgeClient:
                               % (report.id, message["id"]))
         return report
 
-    def advance(self, distance, speed, clear_ahead=False):
+    def advance(self, distance, speed, clear_ahead=False, occupied=()):
         """clear_ahead: the cell ahead should be empty (a move, not a push): the Controller
-        stops with 'blocked' when the sonar sees something in it."""
-        if clear_ahead:
-            return self.request("advance", distance=distance, speed=speed, clear_ahead=True)
-        return self.request("advance", distance=distance, speed=speed)
+        stops with 'blocked' when the sonar sees something in it. occupied: (x, y) centres
+        (m, map frame) of cells known to hold something (boxes), whose echoes are not in the
+        way."""
+        fields = {"clear_ahead": True} if clear_ahead else {}
+        if clear_ahead and occupied:
+            fields["occupied"] = [[round(x, 3), round(y, 3)] for x, y in occupied]
+        return self.request("advance", distance=distance, speed=speed, **fields)
 
     def turn(self, direction, speed, quarters=1):
         """quarters: 1 (90 degrees) or 2 (a half turn in one piece)."""

@@ -10,7 +10,7 @@ from lxml import etree
 
 from .core import OUTCOME_NAMES
 from .pddl.plan import ground
-from .sokoban import location_name
+from .sokoban import cell_centre, location_name, parse_location
 
 
 # --- comparisons (the intended semantics, not the LPELEA snapshot's crash) -------------------
@@ -272,3 +272,11 @@ def position_differences(predicted, observed):
         return {o: tuple(sorted(cells)) for o, cells in out.items()}
     seen, wanted = places(observed), places(predicted)
     return [(o, seen.get(o, ()), wanted[o]) for o in sorted(wanted) if seen.get(o, ()) != wanted[o]]
+
+
+def box_centres(state, boxes, cell=0.5):
+    """The map-frame centres (m) of the cells that hold a box in state (its at / big-at
+    facts); boxes: the names of the stones and big boxes. An advance's sonar guard leaves
+    out their echoes: boxes beside the way are no obstacle in it."""
+    return sorted(cell_centre(parse_location(a.args[1]), cell) for a in state
+                  if a.predicate in ("at", "big-at") and a.args[0] in boxes)

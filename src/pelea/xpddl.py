@@ -451,14 +451,18 @@ def low_actions_to_xml(groups):
     """groups: lists of low-level actions done together, each a dict
     {'robot', 'kind' (turn/advance/stand_still/finish), 'direction', 'quarters' (of a turn:
     1 or 2 right angles), 'distance', 'speed',
-    'clear_ahead' (an advance into a cell that should be empty)}."""
+    'clear_ahead' (an advance into a cell that should be empty), 'occupied' (of such an
+    advance: (x, y) centres, m, map frame, of the cells known to hold a box)}."""
     el = etree.Element("action-plan", level="l", num_actions=str(sum(len(g) for g in groups)))
     for t, group in enumerate(groups):
         for action in group:
-            _sub(el, "action", name=action["kind"], robot=action["robot"], start_time=t,
-                 direction=action.get("direction"), quarters=action.get("quarters"),
-                 distance=action.get("distance"), speed=action.get("speed"),
-                 clear_ahead="true" if action.get("clear_ahead") else None)
+            action_el = _sub(
+                el, "action", name=action["kind"], robot=action["robot"], start_time=t,
+                direction=action.get("direction"), quarters=action.get("quarters"),
+                distance=action.get("distance"), speed=action.get("speed"),
+                clear_ahead="true" if action.get("clear_ahead") else None)
+            for x, y in action.get("occupied", ()):
+                _sub(action_el, "occupied", x="%.3f" % x, y="%.3f" % y)
     return el
 
 
@@ -476,6 +480,12 @@ def low_actions_from_xml(el):
             action["quarters"] = int(_a(a, "quarters"))
         if _a(a, "clear_ahead") == "true":
             action["clear_ahead"] = True
+        occupied = [(_float(c, "x"), _float(c, "y")) for c in _children(a, "occupied")]
+        for c, (x, y) in zip(_children(a, "occupied"), occupied):
+            if x is None or y is None:
+                raise XpddlError("line %s: <occupied> needs x and y (m)" % c.sourceline)
+        if occupied:
+            action["occupied"] = occupied
         groups.setdefault(int(_a(a, "start_time", "0")), []).append(action)
     return [groups[t] for t in sorted(groups)]
 

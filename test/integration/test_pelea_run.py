@@ -11,6 +11,8 @@ import time
 import pytest
 from lxml import etree
 
+from pelea.pddl import load_domain, load_problem
+from pelea.sokoban import SokobanGrid
 from pelea.transport import free_port
 from support import DOMAINS, ROOT
 
@@ -88,6 +90,12 @@ def test_a_full_run_reaches_the_goals(tmp_path, problem, players):
     for name in players + ["DS1", "LLP", "L2H"]:
         assert "[%s] START" % name in out and "[%s] STOP" % name in out
     assert re.search(r"low level: .*player-01 advance.*player-02 advance", out)   # push-big
+    # every move's advance names the cells of every box (its sonar guard leaves them out)
+    domain = load_domain(os.path.join(DOMAINS, "sokoban-twoplayer.pddl"))
+    grid = SokobanGrid.from_problem(load_problem(os.path.join(DOMAINS, problem), domain), domain)
+    box_cells = len(grid.stones) + 2 * len(grid.bigs)
+    guarded = re.findall(r"guarded advance; boxes at (.*)", out)
+    assert guarded and all(len(g.split()) == box_cells for g in guarded), (box_cells, guarded)
     # the physical limit of this sequential run: every low-level group one after another,
     # as long as its slowest move; an advance of d >= 0.3 m at 0.3 m/s takes d / 0.3 s and
     # 1 s more for the ramps at 0.3 m/s^2, a turn of a (90 or 180 deg) at 0.8 rad/s a / 0.8 s

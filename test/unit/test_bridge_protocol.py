@@ -49,6 +49,14 @@ def test_half_a_frame_expires():
     ({"type": "advance", "id": 1, "distance": "far", "speed": 0.2}, "bad_request", "number"),
     ({"type": "advance", "id": 1, "distance": 0.5, "speed": 0.2, "clear_ahead": "yes"},
      "bad_request", "clear_ahead"),
+    ({"type": "advance", "id": 1, "distance": 0.5, "speed": 0.2, "occupied": {"x": 1}},
+     "bad_request", "'occupied' must be a list"),
+    ({"type": "advance", "id": 1, "distance": 0.5, "speed": 0.2, "occupied": [[0.0, 0.5]] * 257},
+     "bad_request", "at most 256"),
+    ({"type": "advance", "id": 1, "distance": 0.5, "speed": 0.2,
+      "occupied": [[1.0, -0.5], [1.0, "north"]]}, "bad_request", "'occupied' item 1"),
+    ({"type": "advance", "id": 1, "distance": 0.5, "speed": 0.2, "occupied": [[1.0]]},
+     "bad_request", "not [x, y]"),
     ({"type": "turn", "id": 1, "direction": "up", "speed": 0.5}, "bad_request", "direction"),
     ({"type": "turn", "id": True, "direction": "left", "speed": 0.5}, "bad_request", "'id'"),
     ({"type": "turn", "id": 1, "direction": "left", "speed": 0.5, "quarters": 3},
@@ -64,6 +72,8 @@ def test_request_validation(message, code, words):
 
 def test_valid_requests_pass():
     for m in ({"type": "advance", "id": 4, "distance": 0.5, "speed": 0.3},
+              {"type": "advance", "id": 4, "distance": 0.5, "speed": 0.3, "clear_ahead": True,
+               "occupied": [[3.0, -1.0], [3.5, -1.0]]},
               {"type": "turn", "id": 5, "direction": "left", "speed": 0.8},
               {"type": "turn", "id": 5, "direction": "right", "speed": 0.8, "quarters": 2},
               {"type": "stand_still", "id": 6}, {"type": "finish", "id": 7}):

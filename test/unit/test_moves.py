@@ -100,6 +100,42 @@ def test_a_wide_sonar_cone_hears_a_wall_beside_the_way_which_the_map_explains(ob
     assert (front_range(ranges, known) < run.free_ahead(1.5)) == blocked
 
 
+# The soak's map 6 (bench/soak.py --seed 1), where player-01 runs right along row 2 from
+# pos-5-2, beside the big box on pos-7-3 and pos-8-3 (row 3). On the p3dx profile a front
+# sonar's cone hears the box 0.65 m away, nearer than a run's guard looks (1 m), and the
+# guard, knowing only the walls, failed every try.
+BESIDE_A_BOX = "#########\n# # @   #\n#     BB#\n#     ..#\n#   ##  #\n#  #  @##\n#########"
+
+
+@pytest.mark.parametrize("stone_in_the_way", [False, True])
+def test_a_wide_sonar_cone_hears_a_box_beside_the_way_which_the_advance_names(stone_in_the_way):
+    from dataclasses import replace
+    from p3dx_sokoban.control.moves import guard_knows
+    from pelea.sokoban import cell_centre
+    layout = BESIDE_A_BOX.replace("# # @   #", "# # @$  #") if stone_in_the_way else BESIDE_A_BOX
+    grid = read_map(layout)
+    walls = lambda cell: cell not in grid.floor            # what the Controller's map says
+    box = [cell_centre(c) for c in grid.big_cells()["big-01"]]
+
+    def advance(occupied):
+        robot = LoopbackRobot(grid, "player-01", profile="p3dx")
+        # the p3dx profile's cone, without its noise and lost readings; odom() in the map frame
+        robot.world.sonar = replace(robot.world.sonar, noise=0.0, noise_rel=0.0, dropout=0.0)
+        robot.frame = (robot.robot.x, robot.robot.y, robot.robot.th)
+        robot.guard_knows = guard_knows(walls, occupied, 0.5)
+        move = Advance(robot.odom(), 1.5, 0.3, clear_ahead=True)
+        status, _ = robot.perform(move)
+        return status, move.reason, robot.robot.x
+
+    status, reason, _ = advance([])         # the walls alone: the box beside the way stops it
+    assert (status, reason) == ("failed", "blocked")
+    status, reason, x = advance(box)        # told where the box is
+    if stone_in_the_way:                    # a stone the advance was not told of still does
+        assert (status, reason) == ("failed", "blocked") and x < cell_centre((5, 2))[0] + 0.25
+    else:
+        assert status == "done" and x == pytest.approx(cell_centre((8, 2))[0], abs=0.02)
+
+
 def test_the_guard_looks_two_cells_ahead_at_most():
     advance = Advance(Odom(0.0, 0.0, 0.0, 0, 0, 0.0), 2.0, 0.3, clear_ahead=True)
     single = Advance(Odom(0.0, 0.0, 0.0, 0, 0, 0.0), 0.5, 0.3, clear_ahead=True)

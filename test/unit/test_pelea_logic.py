@@ -270,3 +270,21 @@ def test_forgetting_the_sonar_obstacles_clears_them_and_their_echoes(experiment_
     model.sightings[(5, 5)] = {("player-01", 3, 0.7)}
     assert model.forget_obstacles() == {(3, 3), (4, 4)}
     assert model.obstacles == set() and model.sightings == {}
+
+
+def test_the_box_centres_a_guarded_advance_gets_are_the_boxes_cells_and_nothing_else(
+        experiment_3):
+    from pelea.sokoban import cell_centre
+    domain, problem = experiment_3
+    grid = SokobanGrid.from_problem(problem, domain)
+    boxes = {n for n, _ in grid.stones} | {n for n, _ in grid.bigs}
+    cells = [c for _, c in grid.stones] + [c for _, pair in grid.bigs for c in pair]
+    assert grid.bigs and len(cells) >= 3
+    assert monitoring.box_centres(problem.init, boxes, 0.5) == sorted(cell_centre(c, 0.5)
+                                                                      for c in cells)
+    # a stone pushed one cell: where the state has it
+    stone, cell = grid.stones[0]
+    moved = (set(problem.init) - {Atom("at", (stone, "pos-%d-%d" % cell))}) | {
+        Atom("at", (stone, "pos-%d-%d" % (cell[0] + 1, cell[1])))}
+    assert cell_centre((cell[0] + 1, cell[1]), 0.5) in monitoring.box_centres(moved, boxes, 0.5)
+    assert cell_centre(cell, 0.5) not in monitoring.box_centres(moved, boxes, 0.5)

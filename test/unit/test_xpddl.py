@@ -67,7 +67,7 @@ def test_plans_action_plans_and_low_level_documents():
             {"robot": "player-02", "kind": "turn", "direction": "right", "quarters": 2,
              "speed": 0.8}],
            [{"robot": "player-01", "kind": "advance", "distance": 0.5, "speed": 0.3,
-             "clear_ahead": True},
+             "clear_ahead": True, "occupied": [(3.0, -1.0), (3.5, -1.0)]},
             {"robot": "player-02", "kind": "advance", "distance": 0.5, "speed": 0.3}]]
     assert xpddl.low_actions_from_xml(xpddl.low_actions_to_xml(low)) == low
     reports = {"player-01": {"ok": False, "reason": "stalled", "sensors": {
@@ -87,6 +87,14 @@ def test_a_number_attribute_that_is_not_a_number_is_named():
                        '</state></define>', "state")
     with pytest.raises(xpddl.XpddlError, match=r"line 1: <robot yaw='half'>: not a number"):
         xpddl.low_state_from_xml(state)
+
+
+def test_an_occupied_cell_without_both_coordinates_is_named():
+    plan = xpddl.item('<define><action-plan><action name="advance" robot="p1" distance="0.5" '
+                      'speed="0.3" clear_ahead="true"><occupied x="1.0"/></action></action-plan>'
+                      '</define>', "action-plan")
+    with pytest.raises(xpddl.XpddlError, match=r"line 1: <occupied> needs x and y"):
+        xpddl.low_actions_from_xml(plan)
 
 
 def test_errors_are_items_and_raise_when_expected():

@@ -25,12 +25,12 @@ import tf2_ros
 from geometry_msgs.msg import Twist
 from std_msgs.msg import String
 
-from pelea import bridge, keys, sonar
+from pelea import bridge, keys
 from pelea.pddl.reader import load_problem_and_domain
 from pelea.sokoban import SokobanGrid
 from p3dx_sokoban.localization import yaw_of
 from p3dx_sokoban.control.moves import (Advance, MoveSettings, Odom, Turn, backoff, front_range,
-                                        in_frame, refinement)
+                                        guard_knows, guarded_front, in_frame, refinement)
 from p3dx_sokoban.msg import MotorState, RobotConfig, SensorsData
 
 
@@ -144,16 +144,13 @@ class ControllerNode:
             floor = SokobanGrid.from_problem(world, domain).floor
             self.walls = lambda cell: cell not in floor
 
-    def odom(self, msg, frame, in_map, guarded):
-        """The robot's odometry in the move's frame. With the map's walls known, the frame
-        being map and the advance guarded by the sonar, its front range leaves out the
-        readings the walls explain."""
+    def odom(self, msg, frame, known=None):
+        """The robot's odometry in the move's frame; with known (guard_knows), its front
+        range leaves out the readings that the known cells explain."""
         odom = in_frame(odom_of(msg), frame)
-        if self.walls is None or not (in_map and guarded):
+        if known is None:
             return odom
-        explained = lambda i, r: sonar.explained(self.walls, odom.x, odom.y, odom.yaw,
-                                                 sonar.P3DX_SONAR_POSES[i], r, self.settings.cell)
-        return dataclasses.replace(odom, front=front_range(msg.sonar.ranges, explained))
+        return guarded_front(odom, msg.sonar.ranges, known, self.settings.cell)
 
     def map_to_odom(self, msg):
         """(x, y, yaw) of the transform map -> the odometry's frame as tf has it now, or None."""
@@ -397,11 +394,15 @@ class ControllerNode:
         # the whole move in one frame: the localiser's corrections wait for the next move
         in_map = self.map_to_odom(msg)
         frame = in_map or (0.0, 0.0, 0.0)
+        # a guarded advance in the map frame leaves out the echoes of the map's walls and of
+        # the boxes the request names (occupied)
         guarded = request["type"] == "advance" and request.get("clear_ahead", False)
-        odom = lambda msg: self.odom(msg, frame, in_map is not None, guarded)
+        known = (guard_knows(self.walls, request.get("occupied", ()), self.settings.cell)
+                 if guarded and in_map is not None else None)
+        odom = lambda msg: self.odom(msg, frame, known)
         if request["type"] == "advance":
             move = Advance(odom(msg), request["distance"], request["speed"],
-                           self.settings, guarded)
+                           self.settings, request.get("clear_ahead", False))
         else:
             move = Turn(odom(msg), request["direction"], request["speed"],
                         self.settings, request.get("quarters", 1))

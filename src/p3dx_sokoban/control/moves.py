@@ -12,6 +12,8 @@ import math
 from dataclasses import dataclass
 from typing import Optional, Tuple
 
+from pelea import sonar
+from pelea.sokoban import cell_at
 from pelea.sonar import P3DX_SONAR_MAX_RANGE, P3DX_SONAR_POSES
 from p3dx_sokoban.localization import compose
 
@@ -100,13 +102,32 @@ def backoff(move, odom, settings):
 
 def front_range(ranges, explained=None):
     """The nearer of the two front sonars' ranges (m), or None without sonar readings.
-    explained(index, range) -> True for a reading a known wall accounts for: a real sonar's
-    cone (+-12 deg and more) hears the corner of a wall beside the way ahead, which is no
-    obstacle; such a reading is left out (and with both left out, the front is clear: 5 m)."""
+    explained(index, range) -> True for a reading a known wall or box accounts for (see
+    guarded_front): such a reading is left out (and with both left out, the front is clear:
+    5 m)."""
     if len(ranges) <= max(FRONT_SONARS):
         return None
     return min([ranges[i] for i in FRONT_SONARS
                 if explained is None or not explained(i, ranges[i])] or [P3DX_SONAR_MAX_RANGE])
+
+
+def guard_knows(walls, occupied, cell):
+    """known(cell) for an advance's sonar guard: the known map's walls (walls(cell) -> True;
+    None without a map) and the cells whose centres (m, map frame) occupied lists (the boxes
+    the advance names); None when nothing is known."""
+    cells = {cell_at(x, y, cell) for x, y in occupied}
+    if walls is None and not cells:
+        return None
+    return lambda c: c in cells or (walls is not None and walls(c))
+
+
+def guarded_front(odom, ranges, known, cell):
+    """odom (map frame) with its front range leaving out the readings of the sonar ranges
+    that the known cells explain (known(cell) -> True): a real sonar's cone hears the corner
+    of a wall or a box beside the way ahead, which is no obstacle in it."""
+    explained = lambda i, r: sonar.explained(known, odom.x, odom.y, odom.yaw,
+                                             P3DX_SONAR_POSES[i], r, cell)
+    return dataclasses.replace(odom, front=front_range(ranges, explained))
 
 
 def wrap(a):

@@ -4,8 +4,11 @@ the move logic and for benchmarks that need many moves fast; the real thing (pty
 is tested in test/ros.
 
 With localize=True a PoseFilter follows the robot as the localizer node does, and localize()
-puts odom() in the map frame of its latest estimate, as the Controller does before each move."""
-from p3dx_sokoban.control.moves import Odom, backoff, front_range, in_frame, refinement
+puts odom() in the map frame of its latest estimate, as the Controller does before each move.
+With guard_knows set (moves.guard_knows), odom()'s front range leaves out the echoes of the
+cells it knows, as the Controller's does for a guarded advance (frame: the map's)."""
+from p3dx_sokoban.control.moves import (Odom, backoff, front_range, guarded_front, in_frame,
+                                        refinement)
 from p3dx_sokoban.localization import PoseFilter
 from p3dx_sokoban.p2os import codec
 from p3dx_sokoban.p2os.driver_core import DriverCore, DriverSettings
@@ -24,6 +27,7 @@ class LoopbackRobot:
         self.arcos = ArcosRobot(self.robot, self.world, heading_step=robot_profile.heading_step,
                                 motors_start_enabled=robot_profile.motors_start_enabled)
         self.frame = (0.0, 0.0, 0.0)         # odom() is in this frame's parent
+        self.guard_knows = None
         self.filter = (PoseFilter(self.world.is_wall, (self.robot.x, self.robot.y, self.robot.th),
                                   self.world.cell) if localize else None)
         self.core = DriverCore(P3DX_SH, DriverSettings(cmd_vel_timeout=0))
@@ -67,8 +71,11 @@ class LoopbackRobot:
 
     def odom(self):
         r = self.reading
-        return in_frame(Odom(r.x, r.y, r.yaw, r.linear, r.angular, self.reading_time,
+        odom = in_frame(Odom(r.x, r.y, r.yaw, r.linear, r.angular, self.reading_time,
                              front_range(r.sonar_ranges)), self.frame)
+        if self.guard_knows is None:
+            return odom
+        return guarded_front(odom, r.sonar_ranges, self.guard_knows, self.world.cell)
 
     def perform(self, move, period=0.02):
         """Run a move to its end, stepping it every period, as the Controller's loop does: with

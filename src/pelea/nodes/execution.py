@@ -59,7 +59,8 @@ class Execution(ClientNode):
         kind = action["kind"]
         if kind == "advance":
             return self.request(lambda b: b.advance(action["distance"], action["speed"],
-                                                    action.get("clear_ahead", False)))
+                                                    action.get("clear_ahead", False),
+                                                    action.get("occupied", ())))
         if kind == "turn":
             return self.request(lambda b: b.turn(action["direction"], action["speed"],
                                                  action.get("quarters", 1)))

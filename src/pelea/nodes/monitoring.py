@@ -81,6 +81,8 @@ class Monitoring:
                                   % (config.where(execution, "HOME"), execution, home,
                                      self.problem.name))
             self.homes[execution.lower()] = cell
+        self.cell = config.number("GENERAL", "CELL_SIZE", 0.5)
+        self.boxes = {n for n, _ in grid.stones} | {n for n, _ in grid.bigs}
         self.homing = None                   # (robot, voltage, home cell name)
         self.failures = monitoring.FailureMemory(n for n, _ in grid.players)
         # the physical limit of what is executed, from each robot's reported limits
@@ -280,6 +282,11 @@ class Monitoring:
         group = job.groups[job.cursor]
         self.log("    low level: %s (action %d)" % (", ".join(lowlevel.describe(a) for a in group),
                                                      job.indices[0] + 1))
+        # a move's sonar guard hears boxes beside the way (a real sonar's cone is wide):
+        # it gets where the model has them
+        boxes = monitoring.box_centres(self.known, self.boxes, self.cell)
+        group = [dict(a, occupied=boxes) if a.get("clear_ahead") and boxes else a
+                 for a in group]
         self.record.low_level_moves += len(group)
         self.bound.dispatched(job.indices, group, self.limits)
         if self.parallel:
