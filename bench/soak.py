@@ -8,10 +8,11 @@ late the robots' reports reached Monitoring after their moves ended (the worst r
 and the median run's), and each failure with its class and work folder.
 
   source env.bash && python bench/soak.py [--maps 40] [--seed 1] [--modes sequential parallel]
-      [--no-six] [--out DIR] [--no-record]
+      [--no-six] [--out DIR] [--no-record] [--profile ideal|p3dx]
 
 The maps (pelea-pddl generate, reproducible from --seed) are kept in --out (default: a new
-temporary folder), so a failing one can be run again by hand.
+temporary folder), so a failing one can be run again by hand. --profile P runs only the maps
+that run on profile P (the same maps, numbers and seeds as the whole soak).
 """
 import argparse
 import collections
@@ -82,6 +83,8 @@ def main():
     parser.add_argument("--out", help="folder for the maps (default: a new temporary one)")
     parser.add_argument("--no-record", action="store_true")
     parser.add_argument("--timeout", type=float, default=600.0, help="s per run")
+    parser.add_argument("--profile", choices=["ideal", "p3dx"],
+                        help="only the maps that run on this simulator profile")
     args = parser.parse_args()
     out = args.out or tempfile.mkdtemp(prefix="soak-")
     os.makedirs(out, exist_ok=True)
@@ -92,6 +95,8 @@ def main():
         path = os.path.join(out, "map-%02d.pddl" % number)
         with open(path, "w") as f:
             f.write(generated_problem(spec, map_seed, DOMAIN))
+        if args.profile and profile != args.profile:
+            continue
         for mode in args.modes:
             options = ["--sim-profile", profile, "--timeout", str(args.timeout)]
             options += ["--parallel"] if mode == "parallel" else []

@@ -7,6 +7,7 @@ P3DX_FAST_DOWNWARD / P3DX_SYMK may name other fast-downward.py files.
 import importlib.util
 import math
 import os
+import resource
 import signal
 import subprocess
 import sys
@@ -63,15 +64,20 @@ def driver_path(planner=FAST_DOWNWARD):
     return os.path.join(list(spec.submodule_search_locations)[0], folder, "fast-downward.py")
 
 
-def run_group(command, cwd, time_limit, cancel=None, nice=0):
+def run_group(command, cwd, time_limit, cancel=None, nice=0, cpu_limit=None):
     """Run a command in a process group of its own: (exit code or None, output). None when
     it ran out of time_limit or cancel (a threading.Event) was set: then the whole group
     (FD's driver and its translate and search children) is killed. nice: the niceness added
-    (a portfolio's second planner yields the CPU to the first)."""
+    (a portfolio's second planner yields the CPU to the first); cpu_limit: s of CPU after
+    which the process is killed even when its caller is gone (RLIMIT_CPU)."""
     if nice:
         command = ["nice", "-n", str(nice)] + list(command)
+    limit = None
+    if cpu_limit:
+        limit = lambda: resource.setrlimit(resource.RLIMIT_CPU, (cpu_limit, cpu_limit + 1))
     proc = subprocess.Popen(command, cwd=cwd, stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True, start_new_session=True)
+                            stderr=subprocess.STDOUT, text=True, start_new_session=True,
+                            preexec_fn=limit)
     done, stopped = threading.Event(), []
 
     def watch():
@@ -115,15 +121,16 @@ def solve(domain_file, problem_file, search=LAMA_FIRST, time_limit=60.0, planner
 
 
 def translate(domain_file, problem_file, folder, time_limit=60.0, cancel=None):
-    """Fast Downward's translator alone, into folder: (None, the SAS+ file) for the searches
-    (solve's task), or (a PlannerResult, None) when translating ended it (the problem is
-    unsolvable, or time ran out). Raises PlannerError on bad input."""
+    """Fast Downward's translator alone (its PyPI package fast-downward.translate, as the
+    driver runs it, without the driver's own start-up), into folder: (None, the SAS+ file)
+    for the searches (solve's task), or (a PlannerResult, None) when translating ended it
+    (out of time or memory). Raises PlannerError on bad input."""
     sas_file = os.path.join(folder, "output.sas")
-    command = [sys.executable, driver_path(FAST_DOWNWARD), "--overall-time-limit",
-               "%ds" % math.ceil(time_limit + 1), "--translate",
-               os.path.abspath(domain_file), os.path.abspath(problem_file)]
+    command = [sys.executable, "-m", "fast_downward.translate", os.path.abspath(domain_file),
+               os.path.abspath(problem_file), "--sas-file", sas_file]
     start = time.monotonic()
-    code, output = run_group(command, folder, time_limit, cancel)
+    code, output = run_group(command, folder, time_limit, cancel,
+                             cpu_limit=math.ceil(time_limit + 1))
     if code == 0 and os.path.exists(sas_file):
         return None, sas_file
     return _result(code, output, time.monotonic() - start, None, cancel), None
