@@ -110,7 +110,9 @@ class GridModel:
         own = self.robots[name]
         known = lambda c: c != own and (c not in self.grid.floor or c in occupied)
         new = set()
-        for hit, crossed, index, r in echoes(mx, my, yaw, ranges, self.cell, known=known):
+        things = lambda c: c != own and c in occupied       # boxes and robots
+        for hit, crossed, index, r in echoes(mx, my, yaw, ranges, self.cell, known=known,
+                                             things=things):
             self.obstacles -= crossed
             for c in crossed:
                 self.sightings.pop(c, None)

@@ -30,6 +30,8 @@ P3DX_SONAR_MIN_RANGE = 0.1      # m
 TRUSTED_RANGE = 2.0     # m: farther echoes are not used (a real sonar's cone grows with range)
 EXPLAIN_HALF_WIDTH = math.radians(15)   # a cone at least as wide as a real transducer's
 EXPLAIN_INCIDENCE = math.radians(60)    # surfaces struck this obliquely may still echo
+EXPLAIN_CORNER = 0.05   # m: a ray this near a corner may have struck either face (the pose's
+                        # error moves it across): the face that echoes counts
 EXPLAIN_MARGIN = 0.05   # m, and EXPLAIN_MARGIN_REL of the range: an echo this much shorter
 EXPLAIN_MARGIN_REL = 0.05   # than the known things is still theirs (noise, the pose's error)
 BEYOND = 0.02           # m past the echo point: inside the reflector
@@ -38,18 +40,20 @@ SAMPLE = 0.05           # m between the points checked along a ray for the cells
 
 
 def echoes(x, y, yaw, ranges, cell=0.5, poses=P3DX_SONAR_POSES, trusted=TRUSTED_RANGE,
-           known=None):
+           known=None, things=None):
     """For each usable reading, (cell of the reflector, cells the ray crossed empty, sonar
     index, range), from the robot's pose (x, y, yaw) in the map frame and its sonar ranges
     (m, in sonar order).
     known(cell) -> whether something is known to be in that cell: a reading that what is known
-    explains gives None for the reflector (the crossed cells are still empty)."""
+    explains gives None for the reflector (the crossed cells are still empty); things(cell)
+    -> True for the known cells that hold a box or a robot (see explained)."""
     out = []
     c, s = math.cos(yaw), math.sin(yaw)
     for index, ((sx, sy, sth), r) in enumerate(zip(poses, ranges)):
         if not (P3DX_SONAR_MIN_RANGE < r <= trusted):
             continue            # nothing within range, or too close to place (min range)
-        is_known = known is not None and explained(known, x, y, yaw, (sx, sy, sth), r, cell)
+        is_known = known is not None and explained(known, x, y, yaw, (sx, sy, sth), r, cell,
+                                                   things)
         ox, oy = x + c * sx - s * sy, y + s * sx + c * sy
         dx, dy = math.cos(yaw + sth), math.sin(yaw + sth)
         px, py = ox + dx * r, oy + dy * r
@@ -66,14 +70,37 @@ def echoes(x, y, yaw, ranges, cell=0.5, poses=P3DX_SONAR_POSES, trusted=TRUSTED_
     return out
 
 
-def explained(known, x, y, yaw, pose, r, cell=0.5):
+def explained(known, x, y, yaw, pose, r, cell=0.5, things=None):
     """Whether what is known (known(cell) -> True) could have returned the reading r of the
     sonar at pose (robot frame) of a robot at (x, y, yaw) in the map frame: its first echo
     within a real transducer's cone is not farther than r (with a margin for noise and the
-    pose's error)."""
-    echo = first_echo(known, x, y, yaw, pose, cell, EXPLAIN_HALF_WIDTH, 7, EXPLAIN_INCIDENCE,
-                      r + 1.0)
+    pose's error). things(cell) -> True for the known cells that hold a box or a robot: they
+    are smaller than their cells, so a ray that grazes one (no echo) passes it by."""
+    echo = first_echo(known, x, y, yaw, pose, cell, EXPLAIN_HALF_WIDTH, 9, EXPLAIN_INCIDENCE,
+                      r + 1.0, corner=EXPLAIN_CORNER, things=things)
     return echo is not None and r >= echo.range - EXPLAIN_MARGIN - EXPLAIN_MARGIN_REL * r
+
+
+def _corner_face(blocked, x, y, dx, dy, axis, cell, distance):
+    """Whether a ray along (dx, dy) that struck a face of a blocked cell at (x, y) (axis 0: a
+    face normal to x, 1: to y) did so within distance of a corner of that cell where the
+    cell's other face is open to the ray (the cell beyond that face is free, and the ray
+    comes from its side)."""
+    # the coordinate along the face, in grid units of the cell's frame (columns along +x,
+    # rows along -y) and the ray's direction along it
+    along, d_along = (-y / cell, -dy) if axis == 0 else (x / cell, dx)
+    boundary = math.floor(along + 0.5) + 0.5 if along + 0.5 - math.floor(along + 0.5) > 0.5 \
+        else math.floor(along + 0.5) - 0.5
+    if abs(boundary - along) * cell >= distance:
+        return False
+    # the struck cell: just past the hit point along the ray
+    hit = cell_at(x + dx * 1e-6, y + dy * 1e-6, cell)
+    centre = hit[1] - 1 if axis == 0 else hit[0] - 1        # the cell's centre, grid units
+    side = 1 if boundary > centre else -1                   # the other face's normal
+    if d_along * side >= 0:
+        return False                                        # the ray comes from behind it
+    beyond = (hit[0], hit[1] + side) if axis == 0 else (hit[0] + side, hit[1])
+    return not blocked(beyond)
 
 
 def _near_corner(x, y, cell):
@@ -129,11 +156,17 @@ class Echo:
 
 
 def first_echo(blocked, x, y, yaw, pose, cell=0.5, half_width=math.radians(10), rays=5,
-               incidence_max=math.radians(25), max_range=P3DX_SONAR_MAX_RANGE):
+               incidence_max=math.radians(25), max_range=P3DX_SONAR_MAX_RANGE, corner=0.0,
+               things=None):
     """What a sonar at pose (x, y, heading in the robot frame) of a robot at (x, y, yaw) in
     the map frame should hear from the grid's blocked cells: the nearest echo among rays
     across its cone (and the faces' normals, where the cone holds them) from a face hit within
-    incidence_max of its normal; None if no such echo within max_range (a specular miss)."""
+    incidence_max of its normal; None if no such echo within max_range (a specular miss).
+    corner (m): a ray that strikes a face this near its corner echoes as from the other face
+    there too, when that one is within incidence_max (where the pose is uncertain by that
+    much, which face a ray meets first is not known). things(cell) -> True for blocked cells
+    whose contents are smaller than the cell (boxes, robots): a ray that grazes one passes on
+    to what lies beyond."""
     sx, sy, sth = pose
     c, s = math.cos(yaw), math.sin(yaw)
     ox, oy = x + c * sx - s * sy, y + s * sx + c * sy
@@ -147,11 +180,25 @@ def first_echo(blocked, x, y, yaw, pose, cell=0.5, half_width=math.radians(10), 
     best = None
     for angle, is_normal in candidates:
         dx, dy = math.cos(angle), math.sin(angle)
-        t, axis = ray_to_cells(blocked, ox, oy, dx, dy, cell, max_range)
-        if axis is None:
-            continue
-        incidence = math.acos(min(1.0, abs(dx if axis == 0 else dy)))
-        if incidence > incidence_max:
+        passed = set()                  # the things this ray grazed and went past
+        while True:
+            t, axis = ray_to_cells(lambda c: c not in passed and blocked(c), ox, oy, dx, dy,
+                                   cell, max_range)
+            if axis is None:
+                break
+            incidence = math.acos(min(1.0, abs(dx if axis == 0 else dy)))
+            if incidence > incidence_max and corner > 0 and _corner_face(
+                    blocked, ox + dx * t, oy + dy * t, dx, dy, axis, cell, corner):
+                axis, incidence = 1 - axis, math.acos(min(1.0, abs(dy if axis == 0 else dx)))
+            hit = cell_at(ox + dx * (t + 1e-6), oy + dy * (t + 1e-6), cell)
+            # past a grazed thing, the face it shares with the next cell of the same box (or
+            # a box beside it) is hidden: the ray goes on along them
+            hidden = any(abs(hit[0] - c[0]) + abs(hit[1] - c[1]) == 1 for c in passed)
+            if things is None or not things(hit) or len(passed) >= 4 or not (
+                    incidence > incidence_max or hidden):
+                break
+            passed.add(hit)
+        if axis is None or incidence > incidence_max:
             continue
         # the perpendicular must land on the face the axis is normal to
         if is_normal and (axis != (0 if abs(dx) > 0.5 else 1)):

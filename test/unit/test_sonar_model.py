@@ -114,3 +114,53 @@ def test_one_echo_is_no_obstacle_two_different_readings_are():
     assert model.see("player-01", 0.0, 0.0, 0.0, one) == set()     # the same reading again
     one[index] = r + 0.004                                          # the sonar fired again
     assert model.see("player-01", 0.0, 0.0, 0.0, one) == {(4, 2)}
+
+
+# The soak's map 27 (bench/soak.py --seed 1): a slot pos-8-3 between the wall pos-7-3 and the
+# big box on pos-9-3 and pos-9-4, where a p3dx run placed a false obstacle.
+SLOT = ("###########\n# @  #    #\n#  @  # B.#\n#   #   B.#\n#@       ##\n#  $     .#\n"
+        "##  #.$   #\n###########")
+
+
+def _observations(count, obstacle=None, seed=1):
+    """count observations of player-02 on column 8 (rows 4-6, any heading) under the p3dx
+    sonar model, its pose as the model believes it off by a localiser's error (1.5 cm, 1
+    degree, Gaussian); yields (the model after seeing, the robot's true cell, its yaw)."""
+    import random
+    from pelea.sokoban import cell_centre, read_map
+    from p3dx_sokoban.sim.build import make_world
+    from p3dx_sokoban.sim.profiles import profile
+    grid = read_map(SLOT)
+    rng = random.Random(seed)
+    for trial in range(count):
+        row, yaw = rng.choice([4, 5, 6]), rng.choice([0.0, math.pi / 2, math.pi, -math.pi / 2])
+        world = make_world(grid, profile("p3dx"), extra_walls=[obstacle] if obstacle else ())
+        world.sonar_rng.seed(trial)
+        robot = world.robots["player-02"]
+        robot.x, robot.y = cell_centre((8, row))
+        robot.th = yaw
+        model = GridModel.from_grid(grid)
+        model.robots["player-02"] = (8, row)
+        believed = (robot.x + rng.gauss(0, 0.015), robot.y + rng.gauss(0, 0.015),
+                    yaw + rng.gauss(0, math.radians(1)))
+        model.see("player-02", *believed, ranges(world, "player-02"), frame="map")
+        yield model, row, yaw
+
+
+def test_cone_echoes_from_corners_and_past_boxes_are_explained_beside_a_big_box():
+    # a cone edge meets the wall's corner through the face that a pose 2 cm off would not
+    # (so the model's first echo came through the other, grazing one), and rays that graze a
+    # box cell pass the smaller box itself: before both were explained, 37 sightings came of
+    # these 1500 observations; now 2
+    sightings = sum(len(seen) for model, _, _ in _observations(1500)
+                    for seen in model.sightings.values())
+    assert sightings <= 4
+
+
+def test_an_obstacle_in_the_slot_beside_the_big_box_is_still_seen():
+    # explaining more must not explain real things away: facing up the column from pos-8-5,
+    # the front sonars see an obstacle in pos-8-3 nearly as often as before (59 %, was 64 %)
+    looks = [model for model, row, yaw in _observations(600, obstacle=(8, 3), seed=2)
+             if yaw == math.pi / 2 and row == 5]
+    seen = sum((8, 3) in model.sightings for model in looks)
+    assert len(looks) > 40 and seen >= 0.5 * len(looks)

@@ -10,7 +10,7 @@ grid line, and when the robot has settled outside the tolerance it creeps to the
 import dataclasses
 import math
 from dataclasses import dataclass
-from typing import Optional, Tuple
+from typing import Callable, Optional, Tuple
 
 from pelea import sonar
 from pelea.sokoban import cell_at
@@ -111,22 +111,32 @@ def front_range(ranges, explained=None):
                 if explained is None or not explained(i, ranges[i])] or [P3DX_SONAR_MAX_RANGE])
 
 
+@dataclass(frozen=True)
+class KnownCells:
+    """What an advance's sonar guard knows: blocked(cell) -> True for the map's walls and
+    the boxes, things(cell) -> True for the boxes alone (smaller than their cells: a ray
+    that grazes one passes it by)."""
+    blocked: Callable[[Tuple[int, int]], bool]
+    things: Callable[[Tuple[int, int]], bool]
+
+
 def guard_knows(walls, occupied, cell):
-    """known(cell) for an advance's sonar guard: the known map's walls (walls(cell) -> True;
-    None without a map) and the cells whose centres (m, map frame) occupied lists (the boxes
-    the advance names); None when nothing is known."""
-    cells = {cell_at(x, y, cell) for x, y in occupied}
+    """The KnownCells of an advance's sonar guard: the known map's walls (walls(cell) ->
+    True; None without a map) and the cells whose centres (m, map frame) occupied lists (the
+    boxes the advance names); None when nothing is known."""
+    cells = frozenset(cell_at(x, y, cell) for x, y in occupied)
     if walls is None and not cells:
         return None
-    return lambda c: c in cells or (walls is not None and walls(c))
+    return KnownCells(lambda c: c in cells or (walls is not None and walls(c)),
+                      lambda c: c in cells)
 
 
 def guarded_front(odom, ranges, known, cell):
     """odom (map frame) with its front range leaving out the readings of the sonar ranges
-    that the known cells explain (known(cell) -> True): a real sonar's cone hears the corner
-    of a wall or a box beside the way ahead, which is no obstacle in it."""
-    explained = lambda i, r: sonar.explained(known, odom.x, odom.y, odom.yaw,
-                                             P3DX_SONAR_POSES[i], r, cell)
+    that the KnownCells explain: a real sonar's cone hears the corner of a wall or a box
+    beside the way ahead, which is no obstacle in it."""
+    explained = lambda i, r: sonar.explained(known.blocked, odom.x, odom.y, odom.yaw,
+                                             P3DX_SONAR_POSES[i], r, cell, known.things)
     return dataclasses.replace(odom, front=front_range(ranges, explained))
 
 
