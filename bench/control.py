@@ -2,7 +2,9 @@
 """Benchmark of the control module (not a test): a real simulator + robot.launch stack driven
 over the bridge by PELEA's client. Prints per-move position and heading error against the
 grid target (mean, max; in odometry and in the simulator's ground truth), time per move
-against the ideal at the commanded speed, and the CPU of one idle robot stack.
+against its physical limit (rest to rest at the commanded speed under the robot's own
+accelerations, as its reports give them: pelea.bound), how many moves crept to their
+target after the stop, and the CPU of one idle robot stack.
 
   source env.bash && python bench/control.py [--moves 30] [--speed 0.3] [--turn-speed 45]
       [--profile ideal|maker-p3dx|slow-brake]     the simulated robot (sim/profiles.py)
@@ -38,6 +40,7 @@ def main():
     args = parser.parse_args()
     import rospy
     from p3dx_sokoban.msg import GroundTruth
+    from pelea import bound
     from pelea.bridge import BridgeClient
 
     master = start_master()
@@ -96,6 +99,9 @@ def main():
             with lock:
                 p = truth.get("pose")
             s = report.sensors
+            move = ({"kind": "advance", "distance": 0.5, "speed": args.speed} if kind == "advance"
+                    else {"kind": "turn", "speed": w})
+            limit = bound.move_time(move, bound.Limits.from_sensors(s))
             tx, ty = (cell[0] - START[0]) * 0.5, -(cell[1] - START[1]) * 0.5
             yaw = heading * math.pi / 2
             rows[kind].append({
@@ -103,7 +109,8 @@ def main():
                 "true_pos": math.hypot(p.x - start.x - tx, p.y - start.y - ty) if start else None,
                 "odom_yaw": abs(math.degrees(math.atan2(math.sin(s["yaw"] - yaw),
                                                         math.cos(s["yaw"] - yaw)))),
-                "seconds": report.move_seconds, "ideal": ideal, "ok": report.ok})
+                "seconds": report.move_seconds, "ideal": ideal, "limit": limit,
+                "crept": report.corrections > 0, "ok": report.ok})
         client.finish()
     finally:
         stop_launches(launches)
@@ -123,9 +130,12 @@ def main():
         if items[0]["true_pos"] is not None:
             print("    position error, true:        mean %.1f mm, max %.1f mm" % tuple(1000 * v for v in f("true_pos")))
         print("    heading error, odometry:     mean %.2f deg, max %.2f deg" % f("odom_yaw"))
-        print("    time per move: mean %.2f s (max %.2f s) against %.2f s ideal at the "
-              "commanded speed (x%.2f)" % (f("seconds") + (items[0]["ideal"],
-                                            f("seconds")[0] / items[0]["ideal"])))
+        print("    time per move: mean %.2f s (max %.2f s) against its physical limit %.2f s "
+              "(x%.2f; %.2f s at the commanded speed alone)" % (
+                  f("seconds") + (f("limit")[0], f("seconds")[0] / f("limit")[0],
+                                  items[0]["ideal"])))
+        print("    moves that crept to the target after the stop: %d of %d"
+              % (sum(i["crept"] for i in items), len(items)))
     print("== one idle robot stack, %.0f s, CPU %% of one core: %s; total %.1f %%"
           % (args.idle_seconds, ", ".join("%s %.1f" % (n, v) for n, v in idle.items()),
              sum(idle.values())))

@@ -266,6 +266,7 @@ class Report:
     sensors: dict
     move_seconds: float = 0.0
     ended: Optional[float] = None     # wall-clock s (epoch) when the move ended, if told
+    corrections: int = 0              # how often the robot crept to its target after the stop
 
     @classmethod
     def from_message(cls, message):
@@ -275,7 +276,8 @@ class Report:
         ended = message.get("ended")
         return cls(message.get("id"), message.get("status") == "ok", message.get("reason"),
                    message.get("sensors") or {}, float(message.get("move_seconds") or 0.0),
-                   float(ended) if ended is not None else None)
+                   float(ended) if ended is not None else None,
+                   int(message.get("corrections") or 0))
 
 
 class BridgeClient:

@@ -3,6 +3,7 @@ Controller) on a private master; PELEA's bridge client over real TCP."""
 import json
 import math
 import random
+import re
 import socket
 import subprocess
 import time
@@ -153,6 +154,30 @@ def test_the_stop_uses_the_robots_own_deceleration(ros_node, launch, tmp_path, w
     assert report.sensors["decel"] == pytest.approx(0.2)
     assert report.sensors["accel"] == pytest.approx(0.3)
     assert report.sensors["rot_decel"] == pytest.approx(math.radians(100), abs=0.01)
+    client.finish()
+
+
+def test_the_controller_learns_the_braking_lag_of_a_robot_that_reacts_late(
+        ros_node, launch, tmp_path, world_file, listen):
+    """On a robot whose commands act 0.15 s late (profile maker-p3dx; the default lag is
+    0.06 s) the Controller learns the lag from its stops, for advances and turns, and then
+    stops on its targets without rolling past them."""
+    stack = start_stack(launch, tmp_path, world_file(OPEN), listen, ("profile:=maker-p3dx",))
+    log = lambda: open(stack["launch"].log.name).read()
+    client = connect(stack["port"])
+    for _ in range(8):                           # twice round a square of one cell
+        assert client.advance(0.5, 0.3).ok and client.turn("left", 0.8).ok
+    for kind in ("braking lag", "rot braking lag"):
+        learnt = re.findall(r"bridge player_01: %s (\d+\.\d+) s" % kind, log())
+        assert learnt and float(learnt[-1]) == pytest.approx(0.15, abs=0.02), (kind, learnt)
+    start = robot_truth(stack["truth"].get(), "player-01").pose.x
+    asked = time.monotonic()
+    report = client.advance(0.5, 0.3)
+    assert report.ok and report.corrections == 0      # no creep: the stop landed
+    travelled = [m.pose.pose.position.x - start for t, m in stack["truth_odom"].history
+                 if t > asked]
+    assert abs(travelled[-1] - 0.5) < 0.01 and max(travelled) < 0.5 + 0.01, (
+        travelled[-1], max(travelled))
     client.finish()
 
 

@@ -83,3 +83,11 @@ def test_valid_requests_pass():
 def test_nan_cannot_be_sent():
     with pytest.raises(ValueError):
         bridge.encode({"type": "advance", "id": 1, "distance": float("nan"), "speed": 0.2})
+
+
+def test_a_report_says_how_often_the_robot_crept_and_an_older_one_says_nothing():
+    report = bridge.Report.from_message({"type": "sensors", "id": 3, "status": "ok",
+                                         "move_seconds": 2.9, "corrections": 2, "sensors": {}})
+    assert report.ok and report.corrections == 2 and report.move_seconds == 2.9
+    older = bridge.Report.from_message({"type": "sensors", "id": 3, "status": "ok"})
+    assert older.corrections == 0 and older.ended is None

@@ -128,9 +128,13 @@ def test_on_a_p3dx_the_estimate_follows_the_truth_and_odometry_alone_does_not():
     assert sum(position) / len(position) < 0.012 and max(position) < 0.03
     assert sum(heading) / len(heading) < 1.0 and max(heading) < 3.0
     assert max(t for t, _, _ in rows) < 0.04
-    _, blind = tour("p3dx", False, seed=4)     # the same moves on odometry alone
+    # the same moves on odometry alone: its error grows, the localised one does not. Over
+    # five seeded tours (one tour's ratio depends on its path: 1.6 to 5.7 here), the
+    # second half's error is well over twice the localised one
     later = lambda r: sum(t for t, _, _ in r[20:]) / len(r[20:])
-    assert later(blind) > 3 * later(rows)     # its error grows; the localised one does not
+    blind = sum(later(tour("p3dx", False, seed=k)[1]) for k in range(1, 6))
+    localised = sum(later(tour("p3dx", True, seed=k)[1]) for k in range(1, 6))
+    assert blind > 2.5 * localised
 
 
 def test_the_filter_learns_that_the_wheels_slip_on_turns():

@@ -288,3 +288,51 @@ def test_after_a_stall_the_robot_backs_off_to_the_grid_point_behind_it():
     robot.run(0.3)
     assert status == "done" and robot.robot.x == pytest.approx(1.0 - 0.04, abs=0.006)
     assert robot.odom().front is not None and robot.odom().front < 0.2     # sees the stone
+
+
+def _moves_on(profile_name, settings, learn, count=10):
+    """count advances of one cell, each followed by a left turn, on a loopback robot of that
+    profile: (the settings in the end, the corrections of each move)."""
+    from p3dx_sokoban.control.moves import learned_braking
+    robot = LoopbackRobot(read_map(OPEN), profile=profile_name)
+    corrections = []
+    for _ in range(count):
+        for make in (lambda s: Advance(robot.odom(), 0.5, 0.3, s),
+                     lambda s: Turn(robot.odom(), "left", 0.8, s)):
+            move = make(settings)
+            status, _ = robot.perform(move)
+            assert status == "done", move.reason
+            robot.run(0.2)
+            corrections.append(move.corrections)
+            if learn:
+                settings = learned_braking(settings, move)
+    return settings, corrections
+
+
+@pytest.mark.parametrize("profile_name, decel, latency", [("maker-p3dx", 0.6, 0.15),
+                                                          ("ideal", 0.3, 0.05)])
+def test_the_braking_lag_is_learnt_from_the_robots_own_stops(profile_name, decel, latency):
+    from p3dx_sokoban.sim.profiles import profile
+    assert profile(profile_name).motion.get("latency", 0.05) == latency
+    # starting from the default lag (0.06 s), with the deceleration the robot's CONFIG says
+    start = MoveSettings(braking_decel=decel)
+    settings, corrections = _moves_on(profile_name, start, learn=True)
+    assert settings.braking_lag == pytest.approx(latency, abs=0.015)
+    assert settings.rot_braking_lag == pytest.approx(latency, abs=0.015)
+    # then its stops land on the target: at most one of the last ten moves creeps
+    assert sum(c > 0 for c in corrections[-10:]) <= 1, corrections
+
+
+def test_without_the_learnt_lag_a_robot_that_reacts_late_overshoots_and_creeps_back():
+    _, corrections = _moves_on("maker-p3dx", MoveSettings(braking_decel=0.6), learn=False)
+    assert sum(c > 0 for c in corrections[-10:]) >= 5, corrections
+
+
+def test_a_correction_creeps_slower_on_a_robot_that_reacts_late():
+    odom = Odom(0.0, 0.0, 0.0, 0, 0, 0.0)
+    quick = Advance(odom, 0.5, 0.3, MoveSettings(braking_lag=0.05, braking_decel=0.3))
+    late = Advance(odom, 0.5, 0.3, MoveSettings(braking_lag=0.15, braking_decel=0.6))
+    assert quick.creep_for(0.02) == pytest.approx(0.04)           # the creep itself
+    v = late.creep_for(0.006)                # rolls at most half the way after its stop
+    assert 0.01 <= v < 0.04 and v * 0.15 + v * v / 1.2 == pytest.approx(0.003, abs=1e-6)
+    assert late.creep_for(0.0001) == pytest.approx(0.01)          # a quarter of the creep

@@ -30,7 +30,8 @@ from pelea.pddl.reader import load_problem_and_domain
 from pelea.sokoban import SokobanGrid
 from p3dx_sokoban.localization import yaw_of
 from p3dx_sokoban.control.moves import (Advance, MoveSettings, Odom, Turn, backoff, front_range,
-                                        guard_knows, guarded_front, in_frame, refinement)
+                                        guard_knows, guarded_front, in_frame,
+                                        learned_braking, refinement)
 from p3dx_sokoban.msg import MotorState, RobotConfig, SensorsData
 
 
@@ -118,11 +119,15 @@ class ControllerNode:
         defaults = MoveSettings()
         self.settings = MoveSettings(**{k: float(p(k, v)) if isinstance(v, float) else int(p(k, v))
                                         for k, v in vars(defaults).items()})
+        self.settings = dataclasses.replace(self.settings, step_period=1.0 / self.control_rate)
         # the robot's own accelerations and decelerations (its CONFIG packet, which the
         # driver publishes) are used for the stop prediction and reported, unless the launch
         # sets them
         self.limits_from_launch = {k for k in ("braking_decel", "rot_braking_decel", "accel",
                                                 "rot_accel") if rospy.has_param("~" + k)}
+        # the braking lag (s from the stop command to the brakes acting) starts at
+        # ~braking_lag and is learnt from every stop, unless ~learn_braking is false
+        self.learn = bool(p("learn_braking", True))
         self.robot = rospy.get_namespace().strip("/") or "robot"
         self.lock = threading.Lock()
         self.latest = None
@@ -175,6 +180,18 @@ class ControllerNode:
                               self.robot, self.settings.braking_decel,
                               math.degrees(self.settings.rot_braking_decel),
                               self.settings.accel, math.degrees(self.settings.rot_accel)))
+
+    def learn_braking(self, move):
+        """The braking lag as this move's stop showed it (moves.learned_braking), for the
+        next moves' stop predictions; unless the launch fixed it (~learn_braking false)."""
+        if not self.learn:
+            return
+        before = getattr(self.settings, move.lag_field)
+        self.settings = learned_braking(self.settings, move)
+        after = getattr(self.settings, move.lag_field)
+        if abs(after - before) >= 0.005:
+            rospy.loginfo("bridge %s: %s %.3f s (this stop showed %.3f s)" % (
+                self.robot, move.lag_field.replace("_", " "), after, move.lag_shown))
 
     def on_sensors(self, msg):
         with self.lock:
@@ -359,9 +376,10 @@ class ControllerNode:
             msg = self.fresh_sensors(wait=0.5) or msg
         return msg
 
-    def report(self, request_id, msg, reason, seconds=0.0, ended=None):
+    def report(self, request_id, msg, reason, seconds=0.0, ended=None, corrections=0):
         """ended: the wall-clock time the move ended (default now): Monitoring measures how
-        late the report reaches it (docs/bridge-protocol.md)."""
+        late the report reaches it (docs/bridge-protocol.md); corrections: how often the
+        robot crept to its target after the stop."""
         sensors = {}
         if msg is not None:
             settings = self.settings
@@ -370,7 +388,8 @@ class ControllerNode:
                            rot_decel=settings.rot_braking_decel)
         return {"type": "sensors", "id": request_id, "status": "failed" if reason else "ok",
                 "reason": reason, "move_seconds": round(seconds, 3),
-                "ended": round(time.time() if ended is None else ended, 3), "sensors": sensors}
+                "ended": round(time.time() if ended is None else ended, 3),
+                "corrections": corrections, "sensors": sensors}
 
     def serve(self, session):
         while not rospy.is_shutdown():
@@ -406,6 +425,7 @@ class ControllerNode:
         else:
             move = Turn(odom(msg), request["direction"], request["speed"],
                         self.settings, request.get("quarters", 1))
+        first = move
         period = 1.0 / self.control_rate
         status = "running"
         refined = False
@@ -446,9 +466,11 @@ class ControllerNode:
                 raise SessionEnded("shutting down")
         self.stop_robot()
         ended = time.time()
+        self.learn_braking(first)
         reason = stalled.reason if stalled else (move.reason if status == "failed" else None)
         return self.report(request["id"], self.fresh_sensors(wait=0.5) or msg, reason,
-                           time.monotonic() - start, ended)
+                           time.monotonic() - start, ended,
+                           first.corrections + (move.corrections if move is not first else 0))
 
 
 def main():

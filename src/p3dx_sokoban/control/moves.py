@@ -62,6 +62,7 @@ class MoveSettings:
     clear_margin: float = 0.08                # m: an echo this much nearer than the far
                                               # side of the target cell is in the way
     time_slack: float = 10.0
+    step_period: float = 0.02                 # s between the Controller's control steps
     refine_position: float = 0.01             # m: a finished move that a fresher estimate
     refine_yaw: float = math.radians(0.8)     # puts this far off its target is corrected
 
@@ -167,6 +168,9 @@ class _Move:
         self.reason = None
         self.direction = 1.0
         self.contact_tolerance = 0.0
+        self.stop_called = None         # (distance still to go, speed) when the drive stopped
+        self.correction_speed = 0.0
+        self.lag_shown = None           # s: the braking lag this move's stop showed
 
     def _still(self, odom):
         if abs(odom.linear) < self.s.still_linear and abs(odom.angular) < self.s.still_angular:
@@ -193,6 +197,17 @@ class _Move:
     def _blocked(self, odom, error):
         return None
 
+    def braking_lag_shown(self, error):
+        """The braking lag (s) that the drive's stop showed, now that the robot is still
+        `error` from its target: it rolled d from where the stop was called at speed v, and
+        d = v^2 / 2a + v lag with the robot's deceleration a. None for a stop too slow to
+        tell (a creep, a short move that never reached speed)."""
+        remaining, v = self.stop_called
+        if v < 2 * self.creep or v < 0.5 * self.speed:
+            return None
+        rolled = remaining - error * self.direction
+        return (rolled - v * v / (2 * self.decel())) / v
+
     def _fail(self, reason):
         self.phase = FAILED
         self.reason = reason
@@ -206,10 +221,15 @@ class _Move:
             return 0.0, 0.0, self.phase
         error = self.error(odom)
         if self.phase in ("drive", "correct"):
-            speed = self.speed if self.phase == "drive" else self.creep
+            speed = self.speed if self.phase == "drive" else self.correction_speed
             age = 0.0 if now is None else max(0.0, now - odom.stamp)
             remaining = error * self.direction - abs(self.rate(odom)) * age
-            if remaining <= self.stop_distance(speed):
+            # the stop is called at the control step nearest to the right moment, not the
+            # first one after it (at 0.3 m/s a 50 Hz step is 6 mm)
+            early = abs(self.rate(odom)) * self.s.step_period / 2 if self.phase == "drive" else 0
+            if remaining <= self.stop_distance(speed) + early:
+                if self.phase == "drive":
+                    self.stop_called = (remaining, abs(self.rate(odom)))
                 self.phase = "settle"
                 self.still_since = None
                 self.no_motion_since = None
@@ -228,6 +248,8 @@ class _Move:
             return self._fail(failure)
         if not self._still(odom):
             return self.hold(odom, 0.0) + (RUNNING,)
+        if self.stop_called is not None and self.lag_shown is None:
+            self.lag_shown = self.braking_lag_shown(error)
         if abs(error) <= self.tolerance:
             self.phase = DONE
             return 0.0, 0.0, DONE
@@ -237,8 +259,19 @@ class _Move:
         self.corrections += 1
         self.phase = "correct"
         self.direction = 1.0 if error > 0 else -1.0
+        self.correction_speed = self.creep_for(abs(error))
         self.no_motion_since = None
-        return self.command(odom, self.direction * self.creep) + (RUNNING,)
+        return self.command(odom, self.direction * self.correction_speed) + (RUNNING,)
+
+    def creep_for(self, distance):
+        """The speed of a correction of distance: the creep, or slower when the robot's
+        braking lag would roll it more than half the distance after the stop (a robot that
+        reacts late would otherwise overshoot back and forth), but not below a quarter of
+        the creep."""
+        lag, decel = getattr(self.s, self.lag_field), self.decel()
+        # v lag + v^2 / 2 decel = distance / 2
+        v = decel * (math.sqrt(lag * lag + distance / decel) - lag)
+        return max(self.creep / 4, min(self.creep, v))
 
 
 class Advance(_Move):
@@ -290,6 +323,11 @@ class Advance(_Move):
         s = self.s
         return speed * speed / (2 * s.braking_decel) + speed * s.braking_lag
 
+    lag_field = "braking_lag"
+
+    def decel(self):
+        return self.s.braking_decel
+
     @staticmethod
     def rate(odom):
         return odom.linear
@@ -333,6 +371,11 @@ class Turn(_Move):
         s = self.s
         return speed * speed / (2 * s.rot_braking_decel) + speed * s.rot_braking_lag
 
+    lag_field = "rot_braking_lag"
+
+    def decel(self):
+        return self.s.rot_braking_decel
+
     @staticmethod
     def rate(odom):
         return odom.angular
@@ -342,3 +385,20 @@ class Turn(_Move):
 
     def hold(self, odom, v):
         return 0.0, 0.0
+
+
+LAG_WEIGHT = 0.5        # of each stop in the braking lag's running average
+MAX_LAG = 0.4           # s: a stop that shows more (a robot held, a wheel caught) is clipped
+
+
+def learned_braking(settings, move):
+    """settings with the braking lag of the move's kind (translation or rotation) moved
+    towards what the move's stop showed: a running average, since the robot's braking
+    changes with its load, floor and battery, and no robot says its command lag. The
+    deceleration is the robot's own (its CONFIG); at the few speeds the moves use, the lag
+    also takes up any error in it."""
+    if move.lag_shown is None:
+        return settings
+    old = getattr(settings, move.lag_field)
+    shown = min(max(move.lag_shown, 0.0), MAX_LAG)
+    return dataclasses.replace(settings, **{move.lag_field: old + LAG_WEIGHT * (shown - old)})
