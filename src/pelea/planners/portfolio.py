@@ -19,7 +19,9 @@ from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 
 from .fast_downward import PlannerError, PlannerResult
 
-GRACE = 0.10
+# The issue's bound is LAMA-first's time + 10 %: half of it is the grace, half is left for
+# sharing the machine (two processes at once on two cores are each a little slower)
+GRACE = 0.05
 
 
 def race(fast, other, domain_file, problem_file, time_limit, grace=GRACE, other_optimal=True,
@@ -29,35 +31,36 @@ def race(fast, other, domain_file, problem_file, time_limit, grace=GRACE, other_
     planner's time includes it, for the grace and in the answer."""
     start = time.monotonic() - spent
     cancel = {name: threading.Event() for name in names}
-    with ThreadPoolExecutor(2) as pool:
-        futures = {name: pool.submit(solve, domain_file, problem_file, time_limit, cancel[name])
-                   for name, solve in zip(names, (fast, other))}
-        fast_f, other_f = futures[names[0]], futures[names[1]]
-        try:
-            wait([fast_f, other_f], return_when=FIRST_COMPLETED)
-            if not fast_f.done():                 # the other finished first
-                result = _result(other_f)
-                if result is not None and result.solved and other_optimal:
-                    return _answer(result, names[1], start)
-            fast_result = fast_f.result()
-            if fast_result.solved:
-                taken = spent + fast_result.seconds
-                wait([other_f], timeout=max(0.0, start + taken * (1 + grace)
-                                            - time.monotonic()))
-                result = _result(other_f) if other_f.done() else None
-                if result is not None and result.solved and \
-                        len(result.steps) < len(fast_result.steps):
-                    return _answer(result, names[1], start)
-                return _answer(fast_result, names[0], start)
-            if fast_result.status == "unsolvable":
-                return _answer(fast_result, names[0], start)
-            result = _result(other_f, wait_for_it=True)
-            if result is not None and result.solved:
+    pool = ThreadPoolExecutor(2)
+    futures = {name: pool.submit(solve, domain_file, problem_file, time_limit, cancel[name])
+               for name, solve in zip(names, (fast, other))}
+    fast_f, other_f = futures[names[0]], futures[names[1]]
+    try:
+        wait([fast_f, other_f], return_when=FIRST_COMPLETED)
+        if not fast_f.done():                 # the other finished first
+            result = _result(other_f)
+            if result is not None and result.solved and other_optimal:
+                return _answer(result, names[1], start)
+        fast_result = fast_f.result()
+        if fast_result.solved:
+            taken = spent + fast_result.seconds
+            wait([other_f], timeout=max(0.0, start + taken * (1 + grace)
+                                        - time.monotonic()))
+            result = _result(other_f) if other_f.done() else None
+            if result is not None and result.solved and \
+                    len(result.steps) < len(fast_result.steps):
                 return _answer(result, names[1], start)
             return _answer(fast_result, names[0], start)
-        finally:
-            for event in cancel.values():         # whatever still runs is stopped
-                event.set()
+        if fast_result.status == "unsolvable":
+            return _answer(fast_result, names[0], start)
+        result = _result(other_f, wait_for_it=True)
+        if result is not None and result.solved:
+            return _answer(result, names[1], start)
+        return _answer(fast_result, names[0], start)
+    finally:
+        for event in cancel.values():         # whatever still runs is stopped, in the
+            event.set()                       # background: the answer does not wait
+        pool.shutdown(wait=False)
 
 
 def _result(future, wait_for_it=False):
