@@ -9,7 +9,9 @@ other readings hear nothing within range. The robot outlives its Execution, as a
 does: its pose is kept in TEMP_DIR/stand-in-NAME.json, which a restarted stand-in takes up;
 CRASH_ON_ADVANCE = k makes the process die (exit 3) in its k-th advance, after the robot
 moved and before the report (once: a restarted stand-in goes on); CRASH_ON_START = 1 makes
-it die (exit 3) as it starts, every time. Loaded through the block's CLASS."""
+it die (exit 3) as it starts, every time. STOP_RUN = 1 makes its first advance of more than
+one cell (a run) stop after one cell and fail as blocked, as the Controller's sonar guard
+stops a run at something it sees mid-way. Loaded through the block's CLASS."""
 import json
 import math
 import os
@@ -34,6 +36,7 @@ class GridExecution(ClientNode):
         self.phantom_range = config.number(name, "PHANTOM_RANGE", 0.0)
         self.phantom_reports = config.integer(name, "PHANTOM_REPORTS", 1)
         self.crash_on_advance = config.integer(name, "CRASH_ON_ADVANCE", 0)
+        self.stop_run = config.integer(name, "STOP_RUN", 0)
         if config.integer(name, "CRASH_ON_START", 0):
             self.log("injected crash at start")
             os._exit(3)
@@ -73,7 +76,7 @@ class GridExecution(ClientNode):
             return self.state()
         if message.type != Msg.EXECUTEPLAN:
             return None, None
-        ok = True
+        reason = None
         for group in xpddl.low_actions_from_xml(xpddl.item(message.content, "action-plan")):
             for action in group:
                 if action["robot"].lower() != self.robot:
@@ -89,10 +92,15 @@ class GridExecution(ClientNode):
                     self.advances += 1
                     if self.advances == self.fail_advance:
                         self.log("injected fault: advance %d does not move" % self.advances)
-                        ok = False
+                        reason = "stalled"
                         continue
-                    self.x += action["distance"] * math.cos(self.yaw)
-                    self.y += action["distance"] * math.sin(self.yaw)
+                    distance = action["distance"]
+                    if self.stop_run and distance > 0.5 + 1e-6:
+                        self.log("injected: the run of %.2f m stops after 0.50 m (blocked)"
+                                 % distance)
+                        self.stop_run, distance, reason = 0, 0.5, "blocked"
+                    self.x += distance * math.cos(self.yaw)
+                    self.y += distance * math.sin(self.yaw)
                     self.battery -= self.battery_drop
                 self.keep_robot()
                 self.log("%s -> x %.2f y %.2f yaw %.0f" % (action["kind"], self.x, self.y,
@@ -100,4 +108,4 @@ class GridExecution(ClientNode):
                 if action["kind"] == "advance" and self.advances == self.crash_on_advance:
                     self.log("injected crash in advance %d, before its report" % self.advances)
                     os._exit(3)
-        return self.state(ok, None if ok else "stalled")
+        return self.state(reason is None, reason)

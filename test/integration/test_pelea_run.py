@@ -186,6 +186,38 @@ def test_an_injected_mismatch_triggers_a_replan_and_the_goals_are_still_reached(
             ("failed", "judging"), ("replan", "replanning"), ("result", "finishing")} <= phases
 
 
+def test_a_run_stopped_mid_way_counts_its_first_cell_and_replans_from_where_it_stopped(
+        tmp_path):
+    # a robot's first run (one advance across several cells) is stopped after one cell, as
+    # the sonar guard stops at something mid-way: the run's first action is verified from
+    # the report, once, and the replan starts from the cell where the robot stopped
+    config = write_config(tmp_path, "experiment-3.pddl", ["PLAYER-01", "PLAYER-02"],
+                          extra={p: {"STOP_RUN": 1} for p in ("PLAYER-01", "PLAYER-02")})
+    proc = launch(config)
+    out, _ = proc.communicate(timeout=240)
+    assert proc.returncode == 0, out[-3000:]
+    stops = re.findall(r"\[(PLAYER-0\d)\] injected: the run of", out)
+    assert stops, out[-3000:]
+    for player in stops:
+        # the run's actions as dispatched, the first one verified, the next one failed
+        run = re.search(r"\[M1\] action (\d+) of \d+: (\(\w+ %s [^)]*\))\n\[M1\] action (\d+) "
+                        r"of \d+: (\([^)]*\)) \(in one run with action \1\)"
+                        % player.lower(), out)
+        assert run, out[-4000:]
+        first, second = run.group(1), run.group(3)
+        after = out[run.end():]
+        assert "[M1]     action %s done" % first in after.split("replan")[0]
+        assert re.search(r"\[M1\]     action %s: the world is not as expected \(%s blocked\)"
+                         % (second, player.lower()), after)
+    assert "[M1] result: SOLVED" in out
+    r = results(tmp_path)
+    assert 1 <= int(r["REPLANING"]) <= len(stops) + 1
+    from pelea.journal import read
+    records, _ = read(str(tmp_path / "out" / "journal.jsonl"))
+    done = [a for x in records if x["event"] == "done" for a in x["actions"]]
+    assert len(done) == int(r["EXECUTEDACTIONS"])
+
+
 def test_a_run_that_runs_out_of_replans_says_why_in_its_results(tmp_path):
     config = write_config(tmp_path, "experiment-2.pddl", ["PLAYER-01", "PLAYER-02"],
                           extra={"PLAYER-02": {"FAIL_ADVANCE": 2}},

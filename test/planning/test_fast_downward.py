@@ -102,6 +102,8 @@ def test_the_portfolio_translates_once_and_both_searches_start_from_that_task(mo
 
     monkeypatch.setattr(fast_downward, "translate", translate)
     monkeypatch.setattr(fast_downward, "solve", solve)
+    from pelea.planners import portfolio
+    monkeypatch.setattr(portfolio, "OTHER_DELAY", 0.0)      # both searches at once
     domain_path = os.path.join(DOMAINS, "sokoban-twoplayer.pddl")
     problem_path = os.path.join(DOMAINS, "experiment-2.pddl")
     result = planner("portfolio")(domain_path, problem_path, 60)
@@ -124,3 +126,16 @@ def test_a_translated_task_is_solved_by_both_searches(tmp_path):
         result = fast_downward.solve(None, None, search, 60, driver, task=task)
         assert result.solved
         validate(domain, problem, result.steps)
+
+
+def test_a_problem_lama_first_solves_within_the_delay_never_starts_symk(monkeypatch):
+    from pelea.planners import planner, portfolio
+    monkeypatch.setattr(portfolio, "OTHER_DELAY", 5.0)      # far more than its search takes
+    started = []
+    real_solve = fast_downward.solve
+    monkeypatch.setattr(fast_downward, "solve", lambda *a, **k: started.append(a[4]) or
+                        real_solve(*a, **k))
+    result = planner("portfolio")(os.path.join(DOMAINS, "sokoban-twoplayer.pddl"),
+                                  os.path.join(DOMAINS, "experiment-2.pddl"), 60)
+    assert result.solved and result.planner == "lama-first"
+    assert started == [fast_downward.FAST_DOWNWARD]         # SymK's search never ran

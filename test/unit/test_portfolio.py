@@ -20,8 +20,10 @@ class FakePlanner:
         if go is None:
             self.go.set()
         self.cancelled = threading.Event()
+        self.started = False
 
     def __call__(self, domain_file, problem_file, time_limit, cancel):
+        self.started = True
         start = time.monotonic()
         while not self.go.wait(0.01):
             if cancel.is_set():
@@ -76,6 +78,21 @@ def test_the_grace_and_the_answers_time_count_the_time_spent_before_the_race():
     fast, other = FakePlanner(length=9, seconds=0.0), FakePlanner(length=6, go=go)
     result = run(fast, other, other_optimal=False)
     assert result.planner == "fast" and result.seconds < 0.2
+
+
+def test_with_a_delay_a_fast_answer_comes_before_the_other_ever_starts():
+    fast, other = FakePlanner(length=9), FakePlanner(length=4)
+    result = run(fast, other, delay=5.0)
+    assert result.planner == "fast" and result.seconds < 1.0 and not other.started
+
+
+def test_with_a_delay_the_other_starts_when_the_fast_one_is_slow():
+    go = threading.Event()
+    fast, other = FakePlanner(length=9, go=go), FakePlanner(length=4)
+    threading.Timer(2.0, go.set).start()
+    result = run(fast, other, delay=0.2)
+    assert result.planner == "other" and len(result.steps) == 4      # optimal, first
+    assert 0.2 <= result.seconds < 1.5 and fast.cancelled.wait(5)
 
 
 def test_when_the_fast_planner_finds_no_plan_the_others_plan_is_the_answer():

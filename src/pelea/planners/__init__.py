@@ -26,7 +26,8 @@ def _lama_and_symk(domain_file, problem_file, time_limit):
     """Both cores: LAMA-first's plan, or SymK's optimal one when it is ready in time. Fast
     Downward translates the problem once and both searches start from its SAS+ task (two
     translators at once, on two cores shared with the robots' nodes, made small problems up
-    to 1.8x slower). SymK runs at the lowest priority, so that on a busy machine it takes
+    to 1.8x slower). SymK starts only when LAMA-first has not answered within
+    portfolio.OTHER_DELAY, and runs at the lowest priority, so that on a busy machine it takes
     only what LAMA-first leaves."""
     start = time.monotonic()
     with tempfile.TemporaryDirectory(prefix="p3dx-portfolio-") as folder:
@@ -40,7 +41,8 @@ def _lama_and_symk(domain_file, problem_file, time_limit):
             d, p, fast_downward.SYMK_BIDIRECTIONAL, t, fast_downward.SYMK, cancel, nice=19,
             task=task)
         return portfolio.race(lama, symk, domain_file, problem_file, time_limit - spent,
-                              names=("lama-first", "symk"), spent=spent)
+                              names=("lama-first", "symk"), spent=spent,
+                              delay=portfolio.OTHER_DELAY)
 
 
 PLANNERS = {"lama-first": _lama, "symk": _symk, "metric-ff": _metric_ff,

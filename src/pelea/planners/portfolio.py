@@ -12,6 +12,7 @@ when to answer:
 - it finds no plan (time, memory): the other's answer, within the same time limit.
 So the race solves whatever the fast planner solves, in its time plus `grace` at most (plus
 the cost of sharing the machine), and returns the shorter plan when both finish by then.
+With a delay, the other starts only if the fast one has not answered by then.
 """
 import threading
 import time
@@ -22,20 +23,31 @@ from .fast_downward import PlannerError, PlannerResult
 # The issue's bound is LAMA-first's time + 10 %: half of it is the grace, half is left for
 # sharing the machine (two processes at once on two cores are each a little slower)
 GRACE = 0.05
+# s LAMA-first runs alone first: most problems here take it less (then SymK, which could
+# not have been faster by much, never starts), and two planners starting at once fight over
+# the cores at their dearest moment (the Python start, reading the task)
+OTHER_DELAY = 0.5
 
 
 def race(fast, other, domain_file, problem_file, time_limit, grace=GRACE, other_optimal=True,
-         names=("fast", "other"), spent=0.0):
+         names=("fast", "other"), spent=0.0, delay=0.0):
     """fast, other: solve(domain_file, problem_file, time_limit, cancel) -> PlannerResult.
     spent: s already spent on the problem for both (a shared translation): the fast
-    planner's time includes it, for the grace and in the answer."""
+    planner's time includes it, for the grace and in the answer. delay: s the fast planner
+    runs alone before the other starts (a fast answer by then is the answer)."""
     start = time.monotonic() - spent
     cancel = {name: threading.Event() for name in names}
     pool = ThreadPoolExecutor(2)
-    futures = {name: pool.submit(solve, domain_file, problem_file, time_limit, cancel[name])
-               for name, solve in zip(names, (fast, other))}
-    fast_f, other_f = futures[names[0]], futures[names[1]]
+    fast_f = pool.submit(fast, domain_file, problem_file, time_limit, cancel[names[0]])
+    other_f = None
     try:
+        if delay > 0:
+            done, _ = wait([fast_f], timeout=delay)
+            if done and (fast_f.result().solved or fast_f.result().status == "unsolvable"):
+                return _answer(fast_f.result(), names[0], start)
+        other_f = pool.submit(other, domain_file, problem_file,
+                              max(0.0, time_limit - (time.monotonic() - start - spent)),
+                              cancel[names[1]])
         wait([fast_f, other_f], return_when=FIRST_COMPLETED)
         if not fast_f.done():                 # the other finished first
             result = _result(other_f)
