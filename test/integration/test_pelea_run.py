@@ -200,7 +200,7 @@ def test_a_run_stopped_mid_way_counts_its_first_cell_and_replans_from_where_it_s
     assert stops, out[-3000:]
     for player in stops:
         # the run's actions as dispatched, the first one verified, the next one failed
-        run = re.search(r"\[M1\] action (\d+) of \d+: (\(\w+ %s [^)]*\))\n\[M1\] action (\d+) "
+        run = re.search(r"\[M1\] action (\d+) of \d+: (\([\w-]+ %s [^)]*\))\n\[M1\] action (\d+) "
                         r"of \d+: (\([^)]*\)) \(in one run with action \1\)"
                         % player.lower(), out)
         assert run, out[-4000:]

@@ -472,32 +472,30 @@ class Monitoring:
         before_job, run.state = run.state, observed
         if not failed and self.compare(expected, observed, monitoring.preconditions(
                 self.domain, self.problem, schedule.successors(job.indices[-1]))):
-            for i, step in zip(job.indices, job.steps):
-                schedule.finish(i)
-                self.record.executed_actions += 1
-                self.record.pushes += step.action.startswith("push")
-                self.log("    action %d done" % (i + 1))
-            # what a restart needs: the boxes are remembered, not sensed
-            self.journal_write("done", indices=job.indices, actions=[str(s) for s in job.steps],
-                               positions=journal.positions(run.state), headings=self.headings,
-                               **self.totals())
+            self.verified(schedule, job.indices, job.steps, run.state)
             problem = self.rest_of_plan_fails(schedule, run.state, run.target)
             if problem and run.why is None:
                 self.log("    the rest of the plan no longer applies: %s" % problem)
                 run.why = problem
             return "dispatching"
+        # the action that did not happen: the first of the run whose effects are missing;
+        # the run's actions before it happened (a run stopped mid-way: the sonar guard saw
+        # something), and count
+        action = job.failed_action(before_job, observed)
+        reached = job.actions.index(action)
+        if reached:
+            self.verified(schedule, job.indices[:reached], job.steps[:reached], run.state,
+                          " (the run stopped after it)")
         missing = sorted(str(a) for a in set(expected) - set(observed))[:4]
         extra = sorted(str(a) for a in set(observed) - set(expected))[:4]
         self.log("    action %d: the world is not as expected%s: missing %s; unexpected %s%s"
-                 % (job.indices[0] + 1, " (%s)" % "; ".join(failed) if failed else "",
+                 % (job.indices[reached] + 1, " (%s)" % "; ".join(failed) if failed else "",
                     missing, extra, " (the run of %s)" % job.names
                     if len(job.indices) > 1 else ""))
         run.why = run.why or "%s did not go as expected" % job.names
-        self.journal_write("failed", indices=job.indices, reasons=failed, missing=missing,
-                           unexpected=extra, positions=journal.positions(run.state),
-                           **self.totals())
-        # the action that did not happen: the first of the run whose effects are missing
-        action = job.failed_action(before_job, observed)
+        self.journal_write("failed", indices=job.indices[reached:], reasons=failed,
+                           missing=missing, unexpected=extra,
+                           positions=journal.positions(run.state), **self.totals())
         for hold in self.failures.failed(action, failed or ["the world was not as expected"],
                                          observed):
             self.log("    %s failed twice the same way (%s): %s is held blocked, so the "
@@ -505,6 +503,18 @@ class Monitoring:
                                                   hold.cell_fact.args[0]))
             run.state = run.state - {hold.cell_fact}
         return "dispatching"
+
+    def verified(self, schedule, indices, steps, state, note=""):
+        """These actions of the schedule happened: counted, logged and journalled (what a
+        restart needs: the boxes are remembered, not sensed)."""
+        for i, step in zip(indices, steps):
+            schedule.finish(i)
+            self.record.executed_actions += 1
+            self.record.pushes += step.action.startswith("push")
+            self.log("    action %d done%s" % (i + 1, note))
+        self.journal_write("done", indices=list(indices), actions=[str(s) for s in steps],
+                           positions=journal.positions(state), headings=self.headings,
+                           **self.totals())
 
     def totals(self):
         """The run's running totals a resumed Monitoring takes up (journal.Resumption)."""
