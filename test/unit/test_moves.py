@@ -295,7 +295,7 @@ def _moves_on(profile_name, settings, learn, count=10):
     profile: (the settings in the end, the corrections of each move)."""
     from p3dx_sokoban.control.moves import learned_braking
     robot = LoopbackRobot(read_map(OPEN), profile=profile_name)
-    corrections = []
+    corrections, learnt = [], set()
     for _ in range(count):
         for make in (lambda s: Advance(robot.odom(), 0.5, 0.3, s),
                      lambda s: Turn(robot.odom(), "left", 0.8, s)):
@@ -304,8 +304,10 @@ def _moves_on(profile_name, settings, learn, count=10):
             assert status == "done", move.reason
             robot.run(0.2)
             corrections.append(move.corrections)
-            if learn:
-                settings = learned_braking(settings, move)
+            if learn:                      # as the Controller does: the first stop of a kind
+                first = move.lag_field not in learnt         # replaces the starting guess
+                settings = learned_braking(settings, move, first)
+                learnt.add(move.lag_field)
     return settings, corrections
 
 

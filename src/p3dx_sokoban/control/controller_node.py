@@ -128,6 +128,7 @@ class ControllerNode:
         # the braking lag (s from the stop command to the brakes acting) starts at
         # ~braking_lag and is learnt from every stop, unless ~learn_braking is false
         self.learn = bool(p("learn_braking", True))
+        self.lags_learnt = set()             # the kinds of stop (lag fields) seen so far
         self.robot = rospy.get_namespace().strip("/") or "robot"
         self.lock = threading.Lock()
         self.latest = None
@@ -187,7 +188,10 @@ class ControllerNode:
         if not self.learn:
             return
         before = getattr(self.settings, move.lag_field)
-        self.settings = learned_braking(self.settings, move)
+        first = move.lag_field not in self.lags_learnt
+        self.settings = learned_braking(self.settings, move, first)
+        if move.lag_shown is not None:
+            self.lags_learnt.add(move.lag_field)
         after = getattr(self.settings, move.lag_field)
         if abs(after - before) >= 0.005:
             rospy.loginfo("bridge %s: %s %.3f s (this stop showed %.3f s)" % (

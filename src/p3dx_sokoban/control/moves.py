@@ -391,14 +391,16 @@ LAG_WEIGHT = 0.5        # of each stop in the braking lag's running average
 MAX_LAG = 0.4           # s: a stop that shows more (a robot held, a wheel caught) is clipped
 
 
-def learned_braking(settings, move):
+def learned_braking(settings, move, first=False):
     """settings with the braking lag of the move's kind (translation or rotation) moved
     towards what the move's stop showed: a running average, since the robot's braking
-    changes with its load, floor and battery, and no robot says its command lag. The
+    changes with its load, floor and battery, and no robot says its command lag; the first
+    stop of its kind (first=True) replaces the starting value, which is only a guess. The
     deceleration is the robot's own (its CONFIG); at the few speeds the moves use, the lag
     also takes up any error in it."""
     if move.lag_shown is None:
         return settings
     old = getattr(settings, move.lag_field)
     shown = min(max(move.lag_shown, 0.0), MAX_LAG)
-    return dataclasses.replace(settings, **{move.lag_field: old + LAG_WEIGHT * (shown - old)})
+    weight = 1.0 if first else LAG_WEIGHT
+    return dataclasses.replace(settings, **{move.lag_field: old + weight * (shown - old)})
