@@ -104,6 +104,9 @@ class Session:
         return self.pending.pop(0)
 
 
+STOP_TIMING = 0.002     # s: how finely the loop can time a stop (a poll's resolution)
+
+
 class ControllerNode:
     def __init__(self):
         p = lambda name, default: rospy.get_param("~" + name, default)
@@ -119,7 +122,8 @@ class ControllerNode:
         defaults = MoveSettings()
         self.settings = MoveSettings(**{k: float(p(k, v)) if isinstance(v, float) else int(p(k, v))
                                         for k, v in vars(defaults).items()})
-        self.settings = dataclasses.replace(self.settings, step_period=1.0 / self.control_rate)
+        # the loop wakes when a stop is due (moves' stop_due): timed to a few milliseconds
+        self.settings = dataclasses.replace(self.settings, step_period=STOP_TIMING)
         # the robot's own accelerations and decelerations (its CONFIG packet, which the
         # driver publishes) are used for the stop prediction and reported, unless the launch
         # sets them
@@ -464,8 +468,11 @@ class ControllerNode:
             twist.linear.x, twist.angular.z = v, w
             self.move_pub.publish(twist)
             # the client must stay quiet during a move: anything it sends (or its going away)
-            # is handled now, stopping the robot if it is an error
-            session.poll(period)
+            # is handled now, stopping the robot if it is an error. The next step comes
+            # after a period, or when the stop is due if that is sooner: at 45 deg/s a 50 Hz
+            # step is 0.9 deg, more than a turn's tolerance
+            due = move.stop_due
+            session.poll(period if due is None else min(period, max(STOP_TIMING, due)))
             if rospy.is_shutdown():
                 raise SessionEnded("shutting down")
         self.stop_robot()

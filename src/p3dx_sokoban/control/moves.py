@@ -62,7 +62,8 @@ class MoveSettings:
     clear_margin: float = 0.08                # m: an echo this much nearer than the far
                                               # side of the target cell is in the way
     time_slack: float = 10.0
-    step_period: float = 0.02                 # s between the Controller's control steps
+    step_period: float = 0.01                 # s: how finely the control loop times a stop
+                                              # (it wakes when the stop is due)
     refine_position: float = 0.01             # m: a finished move that a fresher estimate
     refine_yaw: float = math.radians(0.8)     # puts this far off its target is corrected
 
@@ -170,6 +171,7 @@ class _Move:
         self.contact_tolerance = 0.0
         self.stop_called = None         # (distance still to go, speed) when the drive stopped
         self.correction_speed = 0.0
+        self.stop_due = None            # s from now until the drive's stop is due, if known
         self.lag_shown = None           # s: the braking lag this move's stop showed
 
     def _still(self, odom):
@@ -225,8 +227,11 @@ class _Move:
             age = 0.0 if now is None else max(0.0, now - odom.stamp)
             remaining = error * self.direction - abs(self.rate(odom)) * age
             # the stop is called at the control step nearest to the right moment, not the
-            # first one after it (at 0.3 m/s a 50 Hz step is 6 mm)
-            early = abs(self.rate(odom)) * self.s.step_period / 2 if self.phase == "drive" else 0
+            # first one after it; the loop wakes when the stop is due (stop_due), so a step
+            # is only as long as its timing's resolution
+            rate = abs(self.rate(odom))
+            early = rate * self.s.step_period / 2 if self.phase == "drive" else 0
+            self.stop_due = None
             if remaining <= self.stop_distance(speed) + early:
                 if self.phase == "drive":
                     self.stop_called = (remaining, abs(self.rate(odom)))
@@ -241,6 +246,8 @@ class _Move:
                 return 0.0, 0.0, DONE
             if failure:
                 return self._fail(failure)
+            if self.phase == "drive" and rate > 0:
+                self.stop_due = (remaining - self.stop_distance(speed)) / rate
             return self.command(odom, self.direction * speed) + (RUNNING,)
         # settle: stopped on purpose; wait until still, then judge
         failure = self._watch_progress(odom, False)

@@ -102,4 +102,6 @@ class LoopbackRobot:
             self.drive(v, w)
             if status != "running":
                 return status, self.now - start
-            self.run(period)
+            # as the Controller: the next step when the stop is due, if sooner
+            due = move.stop_due
+            self.run(period if due is None else min(period, max(self.dt, due)))
