@@ -89,8 +89,8 @@ def _corner_face(blocked, x, y, dx, dy, axis, cell, distance):
     # the coordinate along the face, in grid units of the cell's frame (columns along +x,
     # rows along -y) and the ray's direction along it
     along, d_along = (-y / cell, -dy) if axis == 0 else (x / cell, dx)
-    boundary = math.floor(along + 0.5) + 0.5 if along + 0.5 - math.floor(along + 0.5) > 0.5 \
-        else math.floor(along + 0.5) - 0.5
+    nearest = math.floor(along + 0.5)                       # the nearest cell centre
+    boundary = nearest + 0.5 if along > nearest else nearest - 0.5
     if abs(boundary - along) * cell >= distance:
         return False
     # the struck cell: just past the hit point along the ray

@@ -234,7 +234,7 @@ class _Move:
             self.stop_due = None
             if remaining <= self.stop_distance(speed) + early:
                 if self.phase == "drive":
-                    self.stop_called = (remaining, abs(self.rate(odom)))
+                    self.stop_called = (remaining, rate)
                 self.phase = "settle"
                 self.still_since = None
                 self.no_motion_since = None
