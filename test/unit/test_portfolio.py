@@ -67,12 +67,13 @@ def test_a_shorter_plan_within_the_grace_is_taken_a_longer_one_is_not():
 
 def test_the_grace_and_the_answers_time_count_the_time_spent_before_the_race():
     # a shared translation took `spent` s: the fast planner's time is that plus its search,
-    # so the other's window is 10 % of both (here 0.5 s), and the answer's time includes it
+    # so the other's window is 5 % of both (here 0.5 s: the other's plan, 0.2 s in, is
+    # taken), and the answer's time includes it
     go = threading.Event()
     threading.Timer(0.2, go.set).start()
     fast, other = FakePlanner(length=9, seconds=0.0), FakePlanner(length=6, go=go)
-    result = run(fast, other, other_optimal=False, spent=5.0)
-    assert result.planner == "other" and result.seconds >= 5.2
+    result = run(fast, other, other_optimal=False, spent=10.0)
+    assert result.planner == "other" and 10.1 < result.seconds < 10.5
     go = threading.Event()
     threading.Timer(0.2, go.set).start()
     fast, other = FakePlanner(length=9, seconds=0.0), FakePlanner(length=6, go=go)
