@@ -39,7 +39,6 @@ def race(fast, other, domain_file, problem_file, time_limit, grace=GRACE, other_
     cancel = {name: threading.Event() for name in names}
     pool = ThreadPoolExecutor(2)
     fast_f = pool.submit(fast, domain_file, problem_file, time_limit, cancel[names[0]])
-    other_f = None
     try:
         if delay > 0:
             done, _ = wait([fast_f], timeout=delay)
