@@ -1,6 +1,8 @@
 """Localisation on the known map, pure: an extended Kalman filter over a robot's pose in the
 map frame (x, y, yaw), driven by its odometry and corrected by its sonar echoes against the
-map's walls. The ROS shell is p3dx_sokoban.localizer_node.
+map's walls and the boxes that stand still (where Monitoring's model has them: a box is a
+landmark as good as a wall, 2 cm smaller than its cell on each side). The ROS shell is
+p3dx_sokoban.localizer_node.
 
 Why an EKF and not a particle filter (AMCL): the robot starts on a known cell (the problem
 says which), so its pose only has to be tracked, never found; on a grid of straight walls a
@@ -9,8 +11,8 @@ it to millimetres for a few dozen operations per echo, while a particle filter n
 of particles times 16 rays for the same precision in pure Python, and its estimate jitters
 (which a Controller that stops on millimetres would chase). The EKF's weak point, which echo
 belongs to which wall, is small here: an echo is used only when it agrees with the one the
-map predicts (an innovation gate), so echoes from boxes, other robots, specular misses and
-the cone's edges are dropped, not believed.
+map predicts (an innovation gate), so echoes from the box being pushed, other robots,
+specular misses and the cone's edges are dropped, not believed.
 
 Systematic odometry error: a robot's wheels slip, or their diameters differ from the
 calibration, in the same way on every turn (Borenstein and Feng's UMBmark), and on a P3-DX
@@ -58,6 +60,8 @@ class LocalizerSettings:
     half_width: float = math.radians(10)
     rays: int = 5
     incidence_max: float = math.radians(25)
+    box_inset: float = 0.02            # m: a box is this much smaller than its cell on each
+                                       # side (the simulator's: 0.46 m in a 0.5 m cell)
     max_range: float = 3.0             # m: farther echoes are not used
     max_beam_spread: float = 0.01      # m: nor those a narrow beam and the cone would read
                                        # this differently (the beam's width is not known, and
@@ -116,12 +120,14 @@ class PoseFilter:
     """The pose of one robot in the map frame, from its odometry and sonar."""
 
     def __init__(self, blocked, start: Pose, cell=0.5, settings=None,
-                 sonar_poses=P3DX_SONAR_POSES):
-        """blocked(cell) -> whether that (column, row) cell is a wall; start: the pose in the
+                 sonar_poses=P3DX_SONAR_POSES, boxes=()):
+        """blocked(cell) -> whether that (column, row) cell is a wall; boxes: the (column,
+        row) cells of the boxes that stand still (set_boxes changes them); start: the pose in the
         map frame of the odometry's origin (the start cell: the driver's odometry begins there
         at (0, 0, 0)). A filter started later (a respawned localizer) takes the robot to be
         where its odometry says at its first reading."""
-        self.blocked = blocked
+        self.walls = blocked
+        self.boxes = frozenset(boxes)
         self.cell = cell
         self.s = settings or LocalizerSettings()
         self.sonar_poses = sonar_poses
@@ -143,6 +149,17 @@ class PoseFilter:
         self.used_at = [-math.inf] * len(sonar_poses)
         self.echoes_used = 0
         self.echoes_dropped = 0
+
+    def set_boxes(self, cells):
+        """The cells of the boxes that stand still while the robot moves next (Monitoring's
+        model, without the boxes that moves under way push): landmarks like the walls."""
+        self.boxes = frozenset(cells)
+
+    def blocked(self, cell):
+        return cell in self.boxes or self.walls(cell)
+
+    def _is_box(self, cell):
+        return cell in self.boxes
 
     # --- the two steps --------------------------------------------------------------------
     def update(self, odom: Pose, linear, angular, stamp, ranges: Sequence[float]) -> int:
@@ -244,12 +261,15 @@ class PoseFilter:
         x, y, th = pose or self.pose
         s = self.s
         sx, sy, sth = self.sonar_poses[i]
+        # a box's face is box_inset inside its cell's; whether a ray that meets it obliquely
+        # grazed it or struck it is not known here: such a ray is no echo (graze=False)
+        boxes = dict(things=self._is_box, inset=s.box_inset, graze=False)
         along_axis = first_echo(self.blocked, x, y, th, self.sonar_poses[i], self.cell, 0.0, 1,
-                                s.incidence_max, s.max_range)
+                                s.incidence_max, s.max_range, **boxes)
         if along_axis is None:
             return None
         echo = first_echo(self.blocked, x, y, th, self.sonar_poses[i], self.cell,
-                          s.half_width, s.rays, math.pi / 2, s.max_range)
+                          s.half_width, s.rays, math.pi / 2, s.max_range, **boxes)
         if echo is None or echo.axis != along_axis.axis:
             return None                 # the cone's first echo is another face: a corner
         c, sn = math.cos(th), math.sin(th)

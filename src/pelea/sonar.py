@@ -157,7 +157,7 @@ class Echo:
 
 def first_echo(blocked, x, y, yaw, pose, cell=0.5, half_width=math.radians(10), rays=5,
                incidence_max=math.radians(25), max_range=P3DX_SONAR_MAX_RANGE, corner=0.0,
-               things=None):
+               things=None, inset=0.0, graze=True):
     """What a sonar at pose (x, y, heading in the robot frame) of a robot at (x, y, yaw) in
     the map frame should hear from the grid's blocked cells: the nearest echo among rays
     across its cone (and the faces' normals, where the cone holds them) from a face hit within
@@ -166,7 +166,8 @@ def first_echo(blocked, x, y, yaw, pose, cell=0.5, half_width=math.radians(10), 
     there too, when that one is within incidence_max (where the pose is uncertain by that
     much, which face a ray meets first is not known). things(cell) -> True for blocked cells
     whose contents are smaller than the cell (boxes, robots): a ray that grazes one passes on
-    to what lies beyond."""
+    to what lies beyond (graze=False: it does not; whether it grazed or struck is not known),
+    and one that strikes one echoes from its face, inset (m) inside the cell's."""
     sx, sy, sth = pose
     c, s = math.cos(yaw), math.sin(yaw)
     ox, oy = x + c * sx - s * sy, y + s * sx + c * sy
@@ -194,12 +195,14 @@ def first_echo(blocked, x, y, yaw, pose, cell=0.5, half_width=math.radians(10), 
             # past a grazed thing, the face it shares with the next cell of the same box (or
             # a box beside it) is hidden: the ray goes on along them
             hidden = any(abs(hit[0] - c[0]) + abs(hit[1] - c[1]) == 1 for c in passed)
-            if things is None or not things(hit) or len(passed) >= 4 or not (
+            if things is None or not things(hit) or not graze or len(passed) >= 4 or not (
                     incidence > incidence_max or hidden):
                 break
             passed.add(hit)
         if axis is None or incidence > incidence_max:
             continue
+        if inset and things is not None and things(hit):
+            t += inset / max(abs(dx if axis == 0 else dy), 1e-6)
         # the perpendicular must land on the face the axis is normal to
         if is_normal and (axis != (0 if abs(dx) > 0.5 else 1)):
             continue

@@ -18,6 +18,11 @@ CORRIDOR = "\n".join(["#############", "#####   #####", "#.   @      #", "#### #
                       "#############"])
 
 
+STONES = "\n".join(["############", "#          #", "#  $   $   #", "# @        #",
+                    "#     $  $ #", "#          #", "#   $    $ #", "#          #",
+                    "############"])
+
+
 def walls(text):
     grid = read_map(text)
     return lambda c: c not in grid.floor
@@ -88,10 +93,14 @@ def test_a_wrong_initial_pose_converges_over_a_few_stops():
     assert f.echoes_used > used_first_stop + 20
 
 
-def tour(profile, localize, seed, moves=40, text=ROOMS):
+def tour(profile, localize, seed, moves=40, text=ROOMS, boxes_known=False):
     """Random moves between free cells; after each, (truth's distance from its cell centre,
-    the estimate's position and heading error)."""
+    the estimate's position and heading error). boxes_known: the filter has the boxes'
+    cells as landmarks."""
     robot = LoopbackRobot(read_map(text), profile=profile, localize=localize)
+    boxes = {cell_at(b.x, b.y) for b in robot.world.boxes.values()}
+    if boxes_known:
+        robot.filter.set_boxes(boxes)
     robot.world.rng.seed(seed)
     robot.world.sonar_rng.seed(seed + 1)
     robot.frame = (robot.robot.x, robot.robot.y, 0.0)      # odometry from the start cell
@@ -104,7 +113,8 @@ def tour(profile, localize, seed, moves=40, text=ROOMS):
         quarter = round(o.yaw / (math.pi / 2)) % 4
         dx, dy = [(1, 0), (0, -1), (-1, 0), (0, 1)][quarter]
         c = cell_at(o.x, o.y)
-        if rng.random() < 0.6 and not robot.world.is_wall((c[0] + dx, c[1] + dy)):
+        ahead = (c[0] + dx, c[1] + dy)
+        if rng.random() < 0.6 and not robot.world.is_wall(ahead) and ahead not in boxes:
             robot.perform(Advance(o, 0.5, 0.3))
         else:
             robot.perform(Turn(o, rng.choice(["left", "right"]), 0.8))
@@ -135,6 +145,32 @@ def test_on_a_p3dx_the_estimate_follows_the_truth_and_odometry_alone_does_not():
     blind = sum(later(tour("p3dx", False, seed=k)[1]) for k in range(1, 6))
     localised = sum(later(tour("p3dx", True, seed=k)[1]) for k in range(1, 6))
     assert blind > 2.5 * localised
+
+
+def test_a_box_is_a_landmark_whose_face_is_inside_its_cell():
+    # a robot on pos-3-3 of STONES (1.0, -1.0), facing east: the stone on pos-4-3 right ahead
+    grid = read_map(STONES)
+    stones = {c for _, c in grid.stones}
+    f = PoseFilter(walls(STONES), (1.0, -1.0, 0.0), boxes=stones)
+    f.predict((0.0, 0.0, 0.0))
+    h, _, _ = f.expected(3)              # front sonar, 0.166 m ahead of the centre
+    # the stone's face: 0.5 - 0.23 m from the robot's centre (the cell's face is at 0.25)
+    assert h == pytest.approx(0.27 - 0.166, abs=0.002)
+    f.set_boxes(())
+    assert f.expected(3) is None or f.expected(3)[0] > 1.0     # without it: the far wall
+
+
+def test_boxes_that_stand_still_make_the_estimate_better():
+    # the same seeded tours among six stones, the filter told where they are or not: in open
+    # rooms most walls are out of reach or struck obliquely, and the stones are the
+    # landmarks a sonar hears (walls only: 50 mm summed over the six tours' means, boxes
+    # known: 40 mm, when this test was written)
+    known = [tour("p3dx", True, k, text=STONES, boxes_known=True)[1] for k in range(1, 7)]
+    unknown = [tour("p3dx", True, k, text=STONES)[1] for k in range(1, 7)]
+    mean = lambda rows: sum(p for _, p, _ in rows) / len(rows)
+    assert sum(map(mean, known)) < 0.9 * sum(map(mean, unknown))
+    assert max(p for rows in known for _, p, _ in rows) < 0.025
+    assert max(math.degrees(h) for rows in known for _, _, h in rows) < 4.0
 
 
 def test_the_filter_learns_that_the_wheels_slip_on_turns():
