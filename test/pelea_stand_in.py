@@ -89,6 +89,10 @@ class GridExecution(ClientNode):
                     if action.get("clear_ahead"):       # what the Controller's guard would get
                         self.log("guarded advance; boxes at %s" % " ".join(
                             "%.2f,%.2f" % c for c in action.get("occupied", ())))
+                    # and what the localizer would get
+                    self.log("%s advance; landmarks %d" % (
+                        "guarded" if action.get("clear_ahead") else "pushing",
+                        len(action.get("landmarks", ()))))
                     self.advances += 1
                     if self.advances == self.fail_advance:
                         self.log("injected fault: advance %d does not move" % self.advances)

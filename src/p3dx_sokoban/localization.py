@@ -62,6 +62,10 @@ class LocalizerSettings:
     incidence_max: float = math.radians(25)
     box_inset: float = 0.02            # m: a box is this much smaller than its cell on each
                                        # side (the simulator's: 0.46 m in a 0.5 m cell)
+    box_noise: float = 0.005           # m: and it stands this far (std-dev) from where the
+                                       # model has it: where its pusher left it, to that
+                                       # robot's own error (1 cm here widened the gate more
+                                       # than it helped, in test_localization's stone tours)
     max_range: float = 3.0             # m: farther echoes are not used
     max_beam_spread: float = 0.01      # m: nor those a narrow beam and the cone would read
                                        # this differently (the beam's width is not known, and
@@ -155,12 +159,6 @@ class PoseFilter:
         model, without the boxes that moves under way push): landmarks like the walls."""
         self.boxes = frozenset(cells)
 
-    def blocked(self, cell):
-        return cell in self.boxes or self.walls(cell)
-
-    def _is_box(self, cell):
-        return cell in self.boxes
-
     # --- the two steps --------------------------------------------------------------------
     def update(self, odom: Pose, linear, angular, stamp, ranges: Sequence[float]) -> int:
         """One odometry reading (pose in the odom frame, velocities, time) and the sonar
@@ -249,7 +247,8 @@ class PoseFilter:
                 and stamp - self.used_at[i] >= s.ring_period]
 
     def expected(self, i, pose=None) -> Optional[Tuple[float, List[float], float]]:
-        """(range, its gradient over x, y, yaw, the variance of not knowing the beam) that
+        """(range, its gradient over x, y, yaw, the variance of not knowing the beam and, for
+        a box, where it stands) that
         sonar i should read from pose (default: the estimate), or None when the map predicts
         no echo that is safe to use.
 
@@ -263,12 +262,15 @@ class PoseFilter:
         sx, sy, sth = self.sonar_poses[i]
         # a box's face is box_inset inside its cell's; whether a ray that meets it obliquely
         # grazed it or struck it is not known here: such a ray is no echo (graze=False)
-        boxes = dict(things=self._is_box, inset=s.box_inset, graze=False)
-        along_axis = first_echo(self.blocked, x, y, th, self.sonar_poses[i], self.cell, 0.0, 1,
+        boxes_now = self.boxes           # set_boxes may replace it from another thread
+        is_box = boxes_now.__contains__
+        blocked = lambda c: c in boxes_now or self.walls(c)
+        boxes = dict(things=is_box, inset=s.box_inset, graze=False)
+        along_axis = first_echo(blocked, x, y, th, self.sonar_poses[i], self.cell, 0.0, 1,
                                 s.incidence_max, s.max_range, **boxes)
         if along_axis is None:
             return None
-        echo = first_echo(self.blocked, x, y, th, self.sonar_poses[i], self.cell,
+        echo = first_echo(blocked, x, y, th, self.sonar_poses[i], self.cell,
                           s.half_width, s.rays, math.pi / 2, s.max_range, **boxes)
         if echo is None or echo.axis != along_axis.axis:
             return None                 # the cone's first echo is another face: a corner
@@ -287,7 +289,8 @@ class PoseFilter:
         spread = along_axis.range - echo.range
         if spread > s.max_beam_spread:
             return None
-        return echo.range + spread / 2, grad, (spread / 2) ** 2
+        return (echo.range + spread / 2, grad,
+                (spread / 2) ** 2 + (s.box_noise ** 2 if echo.thing else 0.0))
 
     def correct(self, i, measured, pose=None, extra_var=0.0) -> bool:
         """One echo of sonar i: a Kalman update if it agrees with the map's prediction from

@@ -4,21 +4,24 @@ odometry and sonar), in the robot's namespace, the way AMCL runs beside a ROS ro
 Parameters: ~problem (the Sokoban PDDL problem: its walls are the map, the robot's start cell
 the initial pose), ~domain, ~robot (the PDDL player; default: from the namespace), ~cell_size,
 ~odom_frame_id (default ROBOT/odom), and the filter's settings by their names in
-LocalizerSettings (e.g. ~sonar_noise). Subscribes `sensors` (SensorsData: odometry and sonar
-together). Publishes the transform map -> ROBOT/odom with every reading, so that odom stays
+LocalizerSettings (e.g. ~sonar_noise, ~box_inset). Subscribes `sensors` (SensorsData:
+odometry and sonar together) and `known_boxes` (geometry_msgs/PoseArray in map: the boxes that
+stand still during the move under way, which the Controller gets from Monitoring's model;
+until the first, the problem's boxes): the walls and those boxes are the map. Publishes the transform map -> ROBOT/odom with every reading, so that odom stays
 continuous and map -> base_link is the estimate; `map_pose`
 (geometry_msgs/PoseWithCovarianceStamped in map, as AMCL's amcl_pose); and `localization`
-(std_msgs/String, latched, every 5 s: echoes used and dropped).
+(std_msgs/String, latched, every 5 s and when the boxes change: echoes used and dropped,
+landmark boxes).
 """
 import dataclasses
 import math
 
 import rospy
 import tf2_ros
-from geometry_msgs.msg import PoseWithCovarianceStamped
+from geometry_msgs.msg import PoseArray, PoseWithCovarianceStamped
 from std_msgs.msg import String
 
-from pelea.sokoban import cell_centre
+from pelea.sokoban import cell_at, cell_centre
 from p3dx_sokoban.frames import transform_message
 from p3dx_sokoban.localization import LocalizerSettings, PoseFilter, yaw_of
 from p3dx_sokoban.msg import SensorsData
@@ -50,7 +53,9 @@ def main():
         raise SystemExit(2)
     odom_frame = rospy.get_param("~odom_frame_id", "%s/odom" % ros_name(robot))
     start = cell_centre(starts[robot], cell) + (0.0,)
-    pose_filter = PoseFilter(lambda c: c not in grid.floor, start, cell, settings_from_params())
+    boxes = [c for _, c in grid.stones] + [c for _, cells in grid.bigs for c in cells]
+    pose_filter = PoseFilter(lambda c: c not in grid.floor, start, cell, settings_from_params(),
+                             boxes=boxes)
     broadcaster = tf2_ros.TransformBroadcaster()
     pose_pub = rospy.Publisher("map_pose", PoseWithCovarianceStamped, queue_size=10)
     state_pub = rospy.Publisher("localization", String, queue_size=1, latch=True)
@@ -78,10 +83,22 @@ def main():
         pose_pub.publish(pose)
         if stamp.to_sec() - last_state[0] >= 5.0:
             last_state[0] = stamp.to_sec()
-            state_pub.publish(String(data="echoes used %d, dropped %d" % (
-                pose_filter.echoes_used, pose_filter.echoes_dropped)))
+            publish_state()
+
+    def publish_state():
+        state_pub.publish(String(data="echoes used %d, dropped %d; landmark boxes %d" % (
+            pose_filter.echoes_used, pose_filter.echoes_dropped, len(pose_filter.boxes))))
+
+    def on_boxes(msg):
+        if msg.header.frame_id not in ("map", "/map"):
+            rospy.logerr("localizer %s: known_boxes in frame '%s', not map: ignored"
+                         % (robot, msg.header.frame_id))
+            return
+        pose_filter.set_boxes(cell_at(p.position.x, p.position.y, cell) for p in msg.poses)
+        publish_state()
 
     rospy.Subscriber("sensors", SensorsData, on_sensors, queue_size=10)
+    rospy.Subscriber("known_boxes", PoseArray, on_boxes, queue_size=1)
     rospy.loginfo("localizer %s: on %s from %s, start %.2f %.2f" % (robot, problem, odom_frame,
                                                                     start[0], start[1]))
     rospy.spin()

@@ -32,7 +32,7 @@ HANDSHAKE = ("hello", "auth")
 REQUESTS = ("advance", "turn", "stand_still", "finish")
 REPLIES = ("hello", "challenge", "sensors", "error")
 FAILURE_REASONS = ("stalled", "blocked", "timeout", "no_sensors", "motors_off")
-MAX_OCCUPIED = 256          # cells in an advance's 'occupied' list
+MAX_CELLS = 256             # cells in a request's 'occupied' or 'landmarks' list
 LIMITS = {"advance": ("distance", 0.0, 5.0, "speed", 0.0, 1.0),
           "turn": (None, None, None, "speed", 0.0, 2.0)}
 
@@ -125,7 +125,9 @@ def check_request(message):
     if kind == "advance" and not isinstance(message.get("clear_ahead", False), bool):
         raise BridgeError("bad_request", "'advance': 'clear_ahead' must be true or false")
     if kind == "advance" and "occupied" in message:
-        _check_occupied(message["occupied"])
+        _check_cells(kind, "occupied", message["occupied"])
+    if kind in ("advance", "turn") and "landmarks" in message:
+        _check_cells(kind, "landmarks", message["landmarks"])
     if kind == "turn" and message.get("direction") not in ("left", "right"):
         raise BridgeError("bad_request", "'turn' needs 'direction' \"left\" or \"right\"")
     quarters = message.get("quarters", 1)
@@ -134,17 +136,18 @@ def check_request(message):
     return message
 
 
-def _check_occupied(cells):
-    """An advance's 'occupied': a list of [x, y] cell centres (m, map frame)."""
-    if not isinstance(cells, list) or len(cells) > MAX_OCCUPIED:
-        raise BridgeError("bad_request", "'advance': 'occupied' must be a list of at most %d "
-                          "[x, y] cell centres" % MAX_OCCUPIED)
+def _check_cells(kind, field, cells):
+    """A request's list of cells ('occupied', 'landmarks'): [x, y] cell centres (m, map
+    frame)."""
+    if not isinstance(cells, list) or len(cells) > MAX_CELLS:
+        raise BridgeError("bad_request", "'%s': '%s' must be a list of at most %d [x, y] cell "
+                          "centres" % (kind, field, MAX_CELLS))
     for k, cell in enumerate(cells):
         if not (isinstance(cell, list) and len(cell) == 2 and all(
                 isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
                 for v in cell)):
-            raise BridgeError("bad_request", "'advance': 'occupied' item %d is %s, not [x, y] "
-                              "(two numbers, m)" % (k, json.dumps(cell)[:40]))
+            raise BridgeError("bad_request", "'%s': '%s' item %d is %s, not [x, y] (two "
+                              "numbers, m)" % (kind, field, k, json.dumps(cell)[:40]))
 
 
 def _number(message, field, lo, hi, kind):
@@ -154,6 +157,10 @@ def _number(message, field, lo, hi, kind):
     if not lo < value <= hi:
         raise BridgeError("bad_request", "'%s': %s = %s is outside (%s, %s]"
                           % (kind, field, value, lo, hi))
+
+
+def _cells(cells):
+    return [[round(x, 3), round(y, 3)] for x, y in cells]
 
 
 def is_loopback(address):
@@ -368,21 +375,25 @@ class BridgeClient:
                               % (report.id, message["id"]))
         return report
 
-    def advance(self, distance, speed, clear_ahead=False, occupied=()):
+    def advance(self, distance, speed, clear_ahead=False, occupied=(), landmarks=()):
         """clear_ahead: the cell ahead should be empty (a move, not a push): the Controller
         stops with 'blocked' when the sonar sees something in it. occupied: (x, y) centres
         (m, map frame) of cells known to hold something (boxes), whose echoes are not in the
-        way."""
+        way. landmarks: those of the boxes that stand still during the move (the robot's
+        localiser uses them as it uses the walls)."""
         fields = {"clear_ahead": True} if clear_ahead else {}
         if clear_ahead and occupied:
-            fields["occupied"] = [[round(x, 3), round(y, 3)] for x, y in occupied]
+            fields["occupied"] = _cells(occupied)
+        if landmarks:
+            fields["landmarks"] = _cells(landmarks)
         return self.request("advance", distance=distance, speed=speed, **fields)
 
-    def turn(self, direction, speed, quarters=1):
-        """quarters: 1 (90 degrees) or 2 (a half turn in one piece)."""
-        if quarters == 1:
-            return self.request("turn", direction=direction, speed=speed)
-        return self.request("turn", direction=direction, speed=speed, quarters=quarters)
+    def turn(self, direction, speed, quarters=1, landmarks=()):
+        """quarters: 1 (90 degrees) or 2 (a half turn in one piece); landmarks: as advance's."""
+        fields = {"quarters": quarters} if quarters != 1 else {}
+        if landmarks:
+            fields["landmarks"] = _cells(landmarks)
+        return self.request("turn", direction=direction, speed=speed, **fields)
 
     def stand_still(self):
         return self.request("stand_still")

@@ -274,6 +274,11 @@ def position_differences(predicted, observed):
     return [(o, seen.get(o, ()), wanted[o]) for o in sorted(wanted) if seen.get(o, ()) != wanted[o]]
 
 
+def moved_boxes(jobs, boxes):
+    """The boxes (of the names boxes) that the jobs' actions push."""
+    return {o for job in jobs for step in job.steps for o in step.args if o in boxes}
+
+
 def box_centres(state, boxes, cell=0.5):
     """The map-frame centres (m) of the cells that hold a box in state (its at / big-at
     facts); boxes: the names of the stones and big boxes. An advance's sonar guard leaves

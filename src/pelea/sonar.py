@@ -148,11 +148,13 @@ def ray_to_cells(blocked, ox, oy, dx, dy, cell=0.5, max_range=P3DX_SONAR_MAX_RAN
 class Echo:
     """The first echo in a sonar's cone: its range (m), the axis of the face that returned it
     (0: normal to x, 1: to y), and the direction (rad, map frame) of the ray that found it;
-    normal=True when that ray is the face's normal (the cone holds the perpendicular)."""
+    normal=True when that ray is the face's normal (the cone holds the perpendicular);
+    thing=True when that face is a thing's (first_echo's things), not a wall's."""
     range: float
     axis: int
     angle: float
     normal: bool
+    thing: bool = False
 
 
 def first_echo(blocked, x, y, yaw, pose, cell=0.5, half_width=math.radians(10), rays=5,
@@ -201,11 +203,12 @@ def first_echo(blocked, x, y, yaw, pose, cell=0.5, half_width=math.radians(10), 
             passed.add(hit)
         if axis is None or incidence > incidence_max:
             continue
-        if inset and things is not None and things(hit):
+        thing = things is not None and things(hit)
+        if thing and inset:
             t += inset / max(abs(dx if axis == 0 else dy), 1e-6)
         # the perpendicular must land on the face the axis is normal to
         if is_normal and (axis != (0 if abs(dx) > 0.5 else 1)):
             continue
         if best is None or t < best.range:
-            best = Echo(t, axis, angle, is_normal)
+            best = Echo(t, axis, angle, is_normal, thing)
     return best

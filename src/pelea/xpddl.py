@@ -447,12 +447,17 @@ def plan_attributes(el) -> Dict[str, str]:
 
 # --- low-level actions ------------------------------------------------------------------------
 
+# a low-level action's lists of cell centres: its key, and the tag of each <TAG x y/> child
+CELL_LISTS = (("occupied", "occupied"), ("landmarks", "landmark"))
+
+
 def low_actions_to_xml(groups):
     """groups: lists of low-level actions done together, each a dict
     {'robot', 'kind' (turn/advance/stand_still/finish), 'direction', 'quarters' (of a turn:
     1 or 2 right angles), 'distance', 'speed',
     'clear_ahead' (an advance into a cell that should be empty), 'occupied' (of such an
-    advance: (x, y) centres, m, map frame, of the cells known to hold a box)}."""
+    advance: (x, y) centres, m, map frame, of the cells known to hold a box), 'landmarks' (of
+    an advance or a turn: those of the boxes that stand still meanwhile)}."""
     el = etree.Element("action-plan", level="l", num_actions=str(sum(len(g) for g in groups)))
     for t, group in enumerate(groups):
         for action in group:
@@ -461,8 +466,9 @@ def low_actions_to_xml(groups):
                 direction=action.get("direction"), quarters=action.get("quarters"),
                 distance=action.get("distance"), speed=action.get("speed"),
                 clear_ahead="true" if action.get("clear_ahead") else None)
-            for x, y in action.get("occupied", ()):
-                _sub(action_el, "occupied", x="%.3f" % x, y="%.3f" % y)
+            for key, tag in CELL_LISTS:
+                for x, y in action.get(key, ()):
+                    _sub(action_el, tag, x="%.3f" % x, y="%.3f" % y)
     return el
 
 
@@ -480,12 +486,13 @@ def low_actions_from_xml(el):
             action["quarters"] = int(_a(a, "quarters"))
         if _a(a, "clear_ahead") == "true":
             action["clear_ahead"] = True
-        occupied = [(_float(c, "x"), _float(c, "y")) for c in _children(a, "occupied")]
-        for c, (x, y) in zip(_children(a, "occupied"), occupied):
-            if x is None or y is None:
-                raise XpddlError("line %s: <occupied> needs x and y (m)" % c.sourceline)
-        if occupied:
-            action["occupied"] = occupied
+        for key, tag in CELL_LISTS:
+            cells = [(_float(c, "x"), _float(c, "y")) for c in _children(a, tag)]
+            for c, (x, y) in zip(_children(a, tag), cells):
+                if x is None or y is None:
+                    raise XpddlError("line %s: <%s> needs x and y (m)" % (c.sourceline, tag))
+            if cells:
+                action[key] = cells
         groups.setdefault(int(_a(a, "start_time", "0")), []).append(action)
     return [groups[t] for t in sorted(groups)]
 

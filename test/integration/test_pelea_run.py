@@ -96,6 +96,13 @@ def test_a_full_run_reaches_the_goals(tmp_path, problem, players):
     box_cells = len(grid.stones) + 2 * len(grid.bigs)
     guarded = re.findall(r"guarded advance; boxes at (.*)", out)
     assert guarded and all(len(g.split()) == box_cells for g in guarded), (box_cells, guarded)
+    # and every advance names the boxes that stand still meanwhile, for the localizer: in
+    # this sequential run all of them, but for the box a push moves (a stone's cell, or a
+    # big box's two)
+    landmarks = re.findall(r"(guarded|pushing) advance; landmarks (\d+)", out)
+    assert {int(n) for kind, n in landmarks if kind == "guarded"} == {box_cells}
+    pushes = {int(n) for kind, n in landmarks if kind == "pushing"}
+    assert pushes and pushes <= {box_cells - 1, box_cells - 2}, (box_cells, pushes)
     # the physical limit of this sequential run: every low-level group one after another,
     # as long as its slowest move; an advance of d >= 0.3 m at 0.3 m/s takes d / 0.3 s and
     # 1 s more for the ramps at 0.3 m/s^2, a turn of a (90 or 180 deg) at 0.8 rad/s a / 0.8 s

@@ -288,6 +288,29 @@ def test_finish_closes_the_socket(ros_node, stack):
     wait_until(lambda: stack["state"].get().data == "closed", 10, "bridge_state closed")
 
 
+def test_the_boxes_a_move_names_as_landmarks_reach_the_localizer(ros_node, launch, tmp_path,
+                                                                  world_file, listen):
+    from geometry_msgs.msg import PoseArray
+    problem = world_file("#######\n#@  $.#\n#######")           # one stone, on pos-5-2
+    topics = start_stack(launch, tmp_path, problem, listen, stack_args=("problem:=" + problem,))
+    boxes = listen("/player_01/known_boxes", PoseArray)
+    status = listen("/player_01/localization", String)
+    wait_until(lambda: status.get() and "landmark boxes 1" in status.get().data, 30,
+               "the localizer to start with the problem's stone")
+    client = connect(topics["port"])
+    try:
+        # as if Monitoring had the stone on pos-5-2 and a big box on pos-6-2 and pos-7-2
+        cells = [(2.0, -0.5), (2.5, -0.5), (3.0, -0.5)]
+        assert client.turn("left", 0.8, landmarks=cells).ok
+        msg = wait_until(boxes.get, 10, "known_boxes")
+        assert msg.header.frame_id == "map"
+        assert [(p.position.x, p.position.y) for p in msg.poses] == cells
+        wait_until(lambda: "landmark boxes 3" in status.get().data, 10,
+                   lambda: "the localizer to take them (%s)" % status.get().data)
+    finally:
+        client.close()
+
+
 def test_an_advance_into_a_cell_that_should_be_free_stops_at_what_is_there(
         ros_node, launch, tmp_path, world_file, listen):
     # player-01 faces one free cell, then a wall

@@ -57,6 +57,10 @@ def test_half_a_frame_expires():
       "occupied": [[1.0, -0.5], [1.0, "north"]]}, "bad_request", "'occupied' item 1"),
     ({"type": "advance", "id": 1, "distance": 0.5, "speed": 0.2, "occupied": [[1.0]]},
      "bad_request", "not [x, y]"),
+    ({"type": "advance", "id": 1, "distance": 0.5, "speed": 0.2, "landmarks": [[1.0, None]]},
+     "bad_request", "'advance': 'landmarks' item 0"),
+    ({"type": "turn", "id": 1, "direction": "left", "speed": 0.5, "landmarks": "all"},
+     "bad_request", "'turn': 'landmarks' must be a list"),
     ({"type": "turn", "id": 1, "direction": "up", "speed": 0.5}, "bad_request", "direction"),
     ({"type": "turn", "id": True, "direction": "left", "speed": 0.5}, "bad_request", "'id'"),
     ({"type": "turn", "id": 1, "direction": "left", "speed": 0.5, "quarters": 3},
@@ -74,7 +78,11 @@ def test_valid_requests_pass():
     for m in ({"type": "advance", "id": 4, "distance": 0.5, "speed": 0.3},
               {"type": "advance", "id": 4, "distance": 0.5, "speed": 0.3, "clear_ahead": True,
                "occupied": [[3.0, -1.0], [3.5, -1.0]]},
+              {"type": "advance", "id": 4, "distance": 0.5, "speed": 0.3,
+               "landmarks": [[3.0, -1.0]]},
               {"type": "turn", "id": 5, "direction": "left", "speed": 0.8},
+              {"type": "turn", "id": 5, "direction": "left", "speed": 0.8,
+               "landmarks": [[3.0, -1.0], [3.5, -1.0]]},
               {"type": "turn", "id": 5, "direction": "right", "speed": 0.8, "quarters": 2},
               {"type": "stand_still", "id": 6}, {"type": "finish", "id": 7}):
         assert bridge.check_request(m) is m

@@ -288,3 +288,15 @@ def test_the_box_centres_a_guarded_advance_gets_are_the_boxes_cells_and_nothing_
         Atom("at", (stone, "pos-%d-%d" % (cell[0] + 1, cell[1])))}
     assert cell_centre((cell[0] + 1, cell[1]), 0.5) in monitoring.box_centres(moved, boxes, 0.5)
     assert cell_centre(cell, 0.5) not in monitoring.box_centres(moved, boxes, 0.5)
+
+
+def test_the_boxes_that_jobs_under_way_push_are_no_landmarks():
+    boxes = {"stone-01", "stone-02", "big-01"}
+    push = monitoring.Job([3], [Step("push", ("player-01", "stone-01", "pos-2-2", "pos-3-2",
+                                             "pos-4-2", "dir-right"))], [], [])
+    joint = monitoring.Job([4], [Step("push-big", ("player-02", "player-03", "big-01", "a",
+                                                  "b", "c", "d", "e", "f", "dir-up"))], [], [])
+    walk = monitoring.Job([5], [Step("move", ("player-04", "pos-5-5", "pos-5-4", "dir-up"))],
+                          [], [])
+    assert monitoring.moved_boxes([push, joint, walk], boxes) == {"stone-01", "big-01"}
+    assert monitoring.moved_boxes([walk], boxes) == set()

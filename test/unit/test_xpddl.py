@@ -63,11 +63,13 @@ def test_plans_action_plans_and_low_level_documents():
     el = xpddl.item(xpddl.document(xpddl.plans_to_xml("sokoban-twoplayer", steps, time="0.3")),
                     "plans")
     assert xpddl.plans_from_xml(el) == steps and xpddl.plan_attributes(el)["time"] == "0.3"
-    low = [[{"robot": "player-01", "kind": "turn", "direction": "left", "speed": 0.8},
+    low = [[{"robot": "player-01", "kind": "turn", "direction": "left", "speed": 0.8,
+             "landmarks": [(3.0, -1.0)]},
             {"robot": "player-02", "kind": "turn", "direction": "right", "quarters": 2,
              "speed": 0.8}],
            [{"robot": "player-01", "kind": "advance", "distance": 0.5, "speed": 0.3,
-             "clear_ahead": True, "occupied": [(3.0, -1.0), (3.5, -1.0)]},
+             "clear_ahead": True, "occupied": [(3.0, -1.0), (3.5, -1.0)],
+             "landmarks": [(3.5, -1.0)]},
             {"robot": "player-02", "kind": "advance", "distance": 0.5, "speed": 0.3}]]
     assert xpddl.low_actions_from_xml(xpddl.low_actions_to_xml(low)) == low
     reports = {"player-01": {"ok": False, "reason": "stalled", "sensors": {
@@ -94,6 +96,14 @@ def test_an_occupied_cell_without_both_coordinates_is_named():
                       'speed="0.3" clear_ahead="true"><occupied x="1.0"/></action></action-plan>'
                       '</define>', "action-plan")
     with pytest.raises(xpddl.XpddlError, match=r"line 1: <occupied> needs x and y"):
+        xpddl.low_actions_from_xml(plan)
+
+
+def test_a_landmark_without_both_coordinates_is_named():
+    plan = xpddl.item('<define><action-plan><action name="turn" robot="p1" direction="left" '
+                      'speed="0.8">\n<landmark y="-1.0"/></action></action-plan></define>',
+                      "action-plan")
+    with pytest.raises(xpddl.XpddlError, match=r"line 2: <landmark> needs x and y"):
         xpddl.low_actions_from_xml(plan)
 
 

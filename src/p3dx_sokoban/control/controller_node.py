@@ -11,7 +11,10 @@ frame as that transform stands when the move starts, and reports give the pose i
 finished move is judged once more in the newest estimate (and corrected); after an advance
 that stalls, the robot backs off to the grid point behind it before it reports. Any protocol error,
 a dropped connection or silence stops the robot at once. `bridge_state` (latched
-std_msgs/String) says "listening", "connected CLIENT", "closed" or "error CODE".
+std_msgs/String) says "listening", "connected CLIENT", "closed" or "error CODE";
+`known_boxes` (latched geometry_msgs/PoseArray in map) the centres of the boxes that stand
+still during the move under way, as the request's `landmarks` names them (the localizer's
+landmarks).
 """
 import dataclasses
 import math
@@ -22,7 +25,7 @@ import time
 
 import rospy
 import tf2_ros
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import Pose, PoseArray, Twist
 from std_msgs.msg import String
 
 from pelea import bridge, keys
@@ -141,6 +144,7 @@ class ControllerNode:
         self.move_pub = rospy.Publisher("move", Twist, queue_size=1)
         self.motor_pub = rospy.Publisher("cmd_motor_state", MotorState, queue_size=1)
         self.state_pub = rospy.Publisher("bridge_state", String, queue_size=1, latch=True)
+        self.boxes_pub = rospy.Publisher("known_boxes", PoseArray, queue_size=1, latch=True)
         rospy.Subscriber("sensors", SensorsData, self.on_sensors, queue_size=1)
         rospy.Subscriber("robot_config", RobotConfig, self.on_robot_config, queue_size=1)
         self.tf = tf2_ros.Buffer()
@@ -413,8 +417,20 @@ class ControllerNode:
                 continue
             session.send(self.perform(session, request))
 
+    def publish_boxes(self, cells):
+        """The boxes that stand still during this move, for the localizer (and rviz)."""
+        boxes = PoseArray()
+        boxes.header.stamp, boxes.header.frame_id = rospy.Time.now(), "map"
+        for x, y in cells:
+            pose = Pose()
+            pose.position.x, pose.position.y, pose.orientation.w = x, y, 1.0
+            boxes.poses.append(pose)
+        self.boxes_pub.publish(boxes)
+
     def perform(self, session, request):
         start = time.monotonic()
+        if "landmarks" in request:
+            self.publish_boxes(request["landmarks"])
         msg = self.fresh_sensors(wait=2.0)
         if msg is None:
             return self.report(request["id"], None, "no_sensors")

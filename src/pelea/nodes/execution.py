@@ -60,10 +60,12 @@ class Execution(ClientNode):
         if kind == "advance":
             return self.request(lambda b: b.advance(action["distance"], action["speed"],
                                                     action.get("clear_ahead", False),
-                                                    action.get("occupied", ())))
+                                                    action.get("occupied", ()),
+                                                    action.get("landmarks", ())))
         if kind == "turn":
             return self.request(lambda b: b.turn(action["direction"], action["speed"],
-                                                 action.get("quarters", 1)))
+                                                 action.get("quarters", 1),
+                                                 action.get("landmarks", ())))
         if kind == "finish":
             return self.request(lambda b: b.finish())
         raise ValueError("unknown low-level action %r" % kind)

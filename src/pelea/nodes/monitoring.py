@@ -254,9 +254,10 @@ class Monitoring:
             raise RuntimeError("no Execution node for %s" % ", ".join(missing))
         return [names[r] for r in sorted(robots)]
 
-    def start_job(self, schedule, j):
+    def start_job(self, schedule, j, in_flight):
         """Action j, with the actions that go straight on from it (a run, done in one
-        advance), to the Low-level planner and its first group to the robots."""
+        advance), to the Low-level planner and its first group to the robots; in_flight: the
+        jobs under way."""
         run = schedule.run_from(j, lowlevel.continues, self.max_run)
         steps = [schedule.steps[i] for i in run]
         for i, step in zip(run, steps):
@@ -272,20 +273,26 @@ class Monitoring:
                              xpddl.low_actions_from_xml(xpddl.item(reply.content,
                                                                    "action-plan")))
         self.journal_write("dispatch", indices=run, actions=[str(s) for s in steps])
-        self.send_group(job)
+        self.send_group(job, in_flight)
         return job
 
-    def send_group(self, job):
+    def send_group(self, job, in_flight):
         """The job's next low-level group to its robots' Executions, one send after the other
         (a joint push starts both robots together: nothing waits between the two sends). In
-        the sequential mode every Execution gets it, as in the thesis; the others stand still."""
+        the sequential mode every Execution gets it, as in the thesis; the others stand still.
+        in_flight: the jobs under way (with or without this one)."""
         group = job.groups[job.cursor]
         self.log("    low level: %s (action %d)" % (", ".join(lowlevel.describe(a) for a in group),
                                                      job.indices[0] + 1))
         # a move's sonar guard hears boxes beside the way (a real sonar's cone is wide):
-        # it gets where the model has them
+        # it gets where the model has them; every move's localiser gets the boxes that
+        # stand still meanwhile (not those that this job or another under way pushes)
         boxes = monitoring.box_centres(self.known, self.boxes, self.cell)
+        still = monitoring.box_centres(self.known, self.boxes - monitoring.moved_boxes(
+            list(in_flight) + [job], self.boxes), self.cell)
         group = [dict(a, occupied=boxes) if a.get("clear_ahead") and boxes else a
+                 for a in group]
+        group = [dict(a, landmarks=still) if a["kind"] in ("advance", "turn") and still else a
                  for a in group]
         self.record.low_level_moves += len(group)
         self.bound.dispatched(job.indices, group, self.limits)
@@ -423,7 +430,7 @@ class Monitoring:
             run.why = "low battery"
         if run.why is None:
             for j in run.schedule.ready():
-                run.jobs.append(self.start_job(run.schedule, j))
+                run.jobs.append(self.start_job(run.schedule, j, run.jobs))
         if run.jobs:
             return "judging"
         if run.target.goal_holds(run.state):
@@ -462,7 +469,7 @@ class Monitoring:
             # the sonar may now see an obstacle in a cell the robot goes to
             unsatisfied = job.applicable(observed)
             if not unsatisfied:
-                self.send_group(job)
+                self.send_group(job, run.jobs)
                 return "judging"
             failed = ["its way is blocked: %s does not hold" % ", ".join(
                 str(a) for a in unsatisfied)]
