@@ -17,6 +17,11 @@
   <arg name="serial_drop" default="0.0"/>
   <!-- e.g. sync,first_sip,sonar,tcp_close,bad_checksums: protocol-breaking packets, once each (docs/robot-link.md) -->
   <arg name="malformed_packets" default=""/>
+  <!-- the world unlike the problem (docs/localization.md): e.g. stone-01:0.05:0 (m, map
+       frame), stone-01:2 (pushes it refuses), pos-5-4 (walls the map does not have) -->
+  <arg name="box_offsets" default=""/>
+  <arg name="stuck_boxes" default=""/>
+  <arg name="extra_walls" default=""/>
   <node pkg="p3dx_sokoban" type="p3dx_sim" name="p3dx_sim" output="screen" required="true">
     <param name="problem" value="$(arg problem)"/>
     <param name="domain" value="$(arg domain)"/>
@@ -30,5 +35,8 @@
     <param name="serial_corrupt" value="$(arg serial_corrupt)"/>
     <param name="serial_drop" value="$(arg serial_drop)"/>
     <param name="malformed_packets" value="$(arg malformed_packets)"/>
+    <param name="box_offsets" value="$(arg box_offsets)"/>
+    <param name="stuck_boxes" value="$(arg stuck_boxes)"/>
+    <param name="extra_walls" value="$(arg extra_walls)"/>
   </node>
 </launch>

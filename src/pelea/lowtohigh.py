@@ -5,7 +5,7 @@ The grid model: cell 1,1 at x = 0, y = 0 of the map frame, cells of the configur
 heading along +x (dir-right). A robot's cell is where its report puts it: a pose in the map
 frame (frame "map": a localised robot) as it is, odometry from its start cell; a box is assumed
 pushed on to the next cell, in the direction the robot came from, when a robot enters its
-cell (a big box moves as a whole). Static facts (IS-GOAL, IS-NONGOAL, MOVE-DIR) come from the
+cell (a big box moves as a whole), also when the robot then backed off from a stall. Static facts (IS-GOAL, IS-NONGOAL, MOVE-DIR) come from the
 problem; clear, at, at-goal, big-at and big-at-goal from the model.
 
 The sonar adds what the map does not know: echoes from a floor cell the model holds empty make
@@ -70,9 +70,14 @@ class GridModel:
         """The cell that the reported position (x, y) puts the robot in."""
         return cell_at(*self.in_map(name, x, y, frame), self.cell)
 
-    def observe(self, name, x, y, yaw, frame=None):
+    def observe(self, name, x, y, yaw, frame=None, stalled_at=None):
         """Move robot name to where its report says; push what it entered. A straight run of
-        several cells (one advance across them) pushes cell by cell."""
+        several cells (one advance across them) pushes cell by cell. stalled_at: (x, y) where
+        its advance stalled before it backed off to (x, y): the box it pushed went as far as
+        the robot got (a push that stalls against the wall beyond its target cell has put
+        the box there, although the robot's estimate was short of the target)."""
+        if stalled_at is not None:
+            self.observe(name, stalled_at[0], stalled_at[1], yaw, frame)
         new = self.robot_cell(name, x, y, frame)
         old = self.robots[name]
         self.headings[name] = heading_of(yaw)

@@ -346,7 +346,9 @@ def state_from_xml(el):
 # --- low-level state: robot sensor reports --------------------------------------------------
 
 # the robot's acceleration limits too (bound.LIMIT_FIELDS), where its Controller reports them
-SENSOR_FIELDS = ("x", "y", "yaw", "linear", "angular", "battery", "stamp") + LIMIT_FIELDS
+# stalled_x, stalled_y: where an advance stalled before the robot backed off
+SENSOR_FIELDS = ("x", "y", "yaw", "linear", "angular", "battery", "stamp", "stalled_x",
+                 "stalled_y") + LIMIT_FIELDS
 
 
 def low_state_to_xml(reports: Dict[str, dict], forget_obstacles=False):

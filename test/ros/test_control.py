@@ -311,6 +311,27 @@ def test_the_boxes_a_move_names_as_landmarks_reach_the_localizer(ros_node, launc
         client.close()
 
 
+def test_a_stalled_advance_reports_where_it_stalled_before_it_backed_off(
+        ros_node, launch, tmp_path, world_file, listen):
+    # the stone stands 0.3 m further on than the problem says, and refuses to move: the push
+    # meets it after 0.3 m of the 0.5, stalls, and backs off to the start
+    problem = world_file("######\n#@$ .#\n######")
+    topics = start_stack(launch, tmp_path, problem, listen,
+                         sim_args=("box_offsets:=stone-01:0.3:0", "stuck_boxes:=stone-01:5"))
+    client = connect(topics["port"])
+    try:
+        report = client.advance(0.5, 0.3)
+        assert not report.ok and report.reason == "stalled", report
+        assert report.sensors["stalled_x"] == pytest.approx(0.3, abs=0.015)
+        assert abs(report.sensors["stalled_y"]) < 0.01
+        assert abs(report.sensors["x"]) < 0.015                  # backed off to the start
+        # a move that did not stall says nothing of it
+        report = client.turn("left", 0.8)
+        assert report.ok and "stalled_x" not in report.sensors
+    finally:
+        client.close()
+
+
 def test_an_advance_into_a_cell_that_should_be_free_stops_at_what_is_there(
         ros_node, launch, tmp_path, world_file, listen):
     # player-01 faces one free cell, then a wall

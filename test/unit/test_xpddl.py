@@ -74,7 +74,8 @@ def test_plans_action_plans_and_low_level_documents():
     assert xpddl.low_actions_from_xml(xpddl.low_actions_to_xml(low)) == low
     reports = {"player-01": {"ok": False, "reason": "stalled", "sensors": {
         "x": 0.5, "y": -0.001, "yaw": 1.5707, "linear": 0.0, "angular": 0.0, "battery": 12.5,
-        "stamp": 17.25, "motors": 1, "frame": "player_01/odom", "sonar": [0.114, 5.0]}}}
+        "stamp": 17.25, "motors": 1, "frame": "player_01/odom", "sonar": [0.114, 5.0],
+        "stalled_x": 0.93, "stalled_y": -0.002}}}
     state = xpddl.item(xpddl.document(xpddl.low_state_to_xml(reports)), "state")
     assert state.get("level") == "l"
     assert xpddl.low_state_from_xml(state) == reports

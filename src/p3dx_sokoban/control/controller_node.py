@@ -388,16 +388,20 @@ class ControllerNode:
             msg = self.fresh_sensors(wait=0.5) or msg
         return msg
 
-    def report(self, request_id, msg, reason, seconds=0.0, ended=None, corrections=0):
+    def report(self, request_id, msg, reason, seconds=0.0, ended=None, corrections=0,
+               stalled_at=None):
         """ended: the wall-clock time the move ended (default now): Monitoring measures how
         late the report reaches it (docs/bridge-protocol.md); corrections: how often the
-        robot crept to its target after the stop."""
+        robot crept to its target after the stop; stalled_at: where an advance stalled
+        before the robot backed off (as far as it pushed its box)."""
         sensors = {}
         if msg is not None:
             settings = self.settings
             sensors = dict(sensors_dict(msg, self.map_to_odom(msg)), accel=settings.accel,
                            decel=settings.braking_decel, rot_accel=settings.rot_accel,
                            rot_decel=settings.rot_braking_decel)
+            if stalled_at is not None:
+                sensors.update(stalled_x=stalled_at.x, stalled_y=stalled_at.y)
         return {"type": "sensors", "id": request_id, "status": "failed" if reason else "ok",
                 "reason": reason, "move_seconds": round(seconds, 3),
                 "ended": round(time.time() if ended is None else ended, 3),
@@ -454,6 +458,7 @@ class ControllerNode:
         status = "running"
         refined = False
         stalled = None                   # the move that stalled, while the robot backs off
+        stalled_at = None                # and where it was then
         while status == "running":
             msg = self.fresh_sensors()
             if msg is None:
@@ -480,6 +485,7 @@ class ControllerNode:
                     rospy.loginfo("bridge %s: stalled; backing off to the grid point behind"
                                   % self.robot)
                     stalled, move, status = move, back, "running"
+                    stalled_at = odom(msg)
             twist = Twist()
             twist.linear.x, twist.angular.z = v, w
             self.move_pub.publish(twist)
@@ -497,7 +503,8 @@ class ControllerNode:
         reason = stalled.reason if stalled else (move.reason if status == "failed" else None)
         return self.report(request["id"], self.fresh_sensors(wait=0.5) or msg, reason,
                            time.monotonic() - start, ended,
-                           first.corrections + (move.corrections if move is not first else 0))
+                           first.corrections + (move.corrections if move is not first else 0),
+                           stalled_at)
 
 
 def main():

@@ -34,7 +34,8 @@ class LowToHighNode(ClientNode):
         poses = {robot.lower(): r["sensors"] for robot, r in reports.items()
                  if "x" in r["sensors"]}
         for robot, s in poses.items():
-            self.model.observe(robot, s["x"], s["y"], s["yaw"], s.get("frame"))
+            stalled_at = (s["stalled_x"], s["stalled_y"]) if "stalled_x" in s else None
+            self.model.observe(robot, s["x"], s["y"], s["yaw"], s.get("frame"), stalled_at)
         for robot, s in poses.items():           # after every robot is in its new cell
             for cell in sorted(self.model.see(robot, s["x"], s["y"], s["yaw"],
                                               s.get("sonar") or (), s.get("frame"))):
