@@ -7,8 +7,9 @@ the initial pose), ~domain, ~robot (the PDDL player; default: from the namespace
 LocalizerSettings (e.g. ~sonar_noise, ~box_inset). Subscribes `sensors` (SensorsData:
 odometry and sonar together) and `known_boxes` (geometry_msgs/PoseArray in map: the boxes that
 stand still during the move under way, which the Controller gets from Monitoring's model;
-until the first, the problem's boxes): the walls and those boxes are the map. Publishes the transform map -> ROBOT/odom with every reading, so that odom stays
-continuous and map -> base_link is the estimate; `map_pose`
+until the first, the problem's boxes): the walls and those boxes are the map. Publishes the
+transform map -> ROBOT/odom with every reading, so that odom stays continuous and
+map -> base_link is the estimate; `map_pose`
 (geometry_msgs/PoseWithCovarianceStamped in map, as AMCL's amcl_pose); and `localization`
 (std_msgs/String, latched, every 5 s and when the boxes change: echoes used and dropped,
 landmark boxes).
