@@ -5,7 +5,8 @@ The grid model: cell 1,1 at x = 0, y = 0 of the map frame, cells of the configur
 heading along +x (dir-right). A robot's cell is where its report puts it: a pose in the map
 frame (frame "map": a localised robot) as it is, odometry from its start cell; a box is assumed
 pushed on to the next cell, in the direction the robot came from, when a robot enters its
-cell (a big box moves as a whole), also when the robot then backed off from a stall. Static
+cell (a big box moves as a whole), also when the robot stalled near the centre of the cell it
+entered and then backed off. Static
 facts (IS-GOAL, IS-NONGOAL, MOVE-DIR) come from the problem; clear, at, at-goal, big-at and
 big-at-goal from the model.
 
@@ -28,6 +29,11 @@ from .sokoban import (SokobanGrid, cell_at, cell_centre, direction_between, loca
 
 DYNAMIC = ("at", "clear", "at-goal", "big-at", "big-at-goal")
 CONFIRMING_ECHOES = 2       # different readings (robot, sonar, range) that make an obstacle
+# m: a push that stalled this near the centre of the cell the robot had entered put its box
+# in the next cell (it overlaps the cell behind by 2-4 cm at most); one that stalled farther
+# back left its box across two cells, and the model keeps it where it was (the replan pushes
+# it again from behind, which puts it on its cell centre)
+STALL_NEAR_CENTRE = 0.05
 HEADING_OF_YAW = ("dir-right", "dir-up", "dir-left", "dir-down")   # yaw 0, 90, 180, 270 deg
 
 
@@ -75,10 +81,14 @@ class GridModel:
         """Move robot name to where its report says; push what it entered. A straight run of
         several cells (one advance across them) pushes cell by cell. stalled_at: (x, y) where
         its advance stalled before it backed off to (x, y): the box it pushed went as far as
-        the robot got (a push that stalls against the wall beyond its target cell has put
-        the box there, although the robot's estimate was short of the target)."""
+        the robot got, when it had nearly reached a cell centre (STALL_NEAR_CENTRE: a push
+        that stalls against the wall beyond its target cell has put the box there, although
+        the robot's estimate was short of the target)."""
         if stalled_at is not None:
-            self.observe(name, stalled_at[0], stalled_at[1], yaw, frame)
+            sx, sy = self.in_map(name, stalled_at[0], stalled_at[1], frame)
+            cx, cy = cell_centre(cell_at(sx, sy, self.cell), self.cell)
+            if math.hypot(sx - cx, sy - cy) <= STALL_NEAR_CENTRE:
+                self.observe(name, stalled_at[0], stalled_at[1], yaw, frame)
         new = self.robot_cell(name, x, y, frame)
         old = self.robots[name]
         self.headings[name] = heading_of(yaw)

@@ -303,15 +303,19 @@ def test_the_boxes_that_jobs_under_way_push_are_no_landmarks():
 
 
 def test_a_push_that_stalled_past_the_cell_border_moved_its_box_on():
-    # a robot on pos-2-2 pushes the stone on pos-3-2 right; it stalls 0.45 m on (its
+    # a robot on pos-2-2 pushes the stone on pos-3-2 right; it stalls 0.46 m on (its
     # estimate short of the target: the stone met the wall beyond pos-4-2) and backs off
     from pelea.sokoban import read_map
     grid = read_map("######\n#@$.##\n######")
-    model = GridModel.from_grid(grid)
-    model.observe("player-01", 0.5, -0.5, 0.0, "map", stalled_at=(0.95, -0.5))
-    assert model.stones["stone-01"] == (4, 2) and model.robots["player-01"] == (2, 2)
-    # a stall 0.2 m on: the robot never entered the stone's cell, nor did the stone move on
-    model = GridModel.from_grid(grid)
-    model.observe("player-01", 0.5, -0.5, 0.0, "map", stalled_at=(0.7, -0.5))
-    assert model.stones["stone-01"] == (3, 2) and model.robots["player-01"] == (2, 2)
+    for stall_x, stone in ((0.96, (4, 2)),
+                           # 0.2 m on: the robot never entered the stone's cell
+                           (0.7, (3, 2)),
+                           # 0.3 m on: the stone is across pos-3-2 and pos-4-2; pos-3-2 is
+                           # not free, and the model keeps the stone there (pushed again
+                           # from behind, it goes onto pos-4-2's centre)
+                           (0.8, (3, 2))):
+        model = GridModel.from_grid(grid)
+        model.observe("player-01", 0.5, -0.5, 0.0, "map", stalled_at=(stall_x, -0.5))
+        assert model.stones["stone-01"] == stone and model.robots["player-01"] == (2, 2), \
+            stall_x
 
