@@ -6,9 +6,8 @@ heading along +x (dir-right). A robot's cell is where its report puts it: a pose
 frame (frame "map": a localised robot) as it is, odometry from its start cell; a box is assumed
 pushed on to the next cell, in the direction the robot came from, when a robot enters its
 cell (a big box moves as a whole), also when the robot stalled near the centre of the cell it
-entered and then backed off. Static
-facts (IS-GOAL, IS-NONGOAL, MOVE-DIR) come from the problem; clear, at, at-goal, big-at and
-big-at-goal from the model.
+entered and then backed off. Static facts (IS-GOAL, IS-NONGOAL, MOVE-DIR) come from the
+problem; clear, at, at-goal, big-at and big-at-goal from the model.
 
 The sonar adds what the map does not know: echoes from a floor cell the model holds empty make
 that cell an obstacle (not clear, so the planner goes around it) once two different readings
