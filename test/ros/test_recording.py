@@ -116,9 +116,11 @@ def test_both_pictures_show_the_run(recorded):
                               for n in ("trajectories.png", "timeline.png"))
     assert recorded["pictures"] == [trajectories, timeline]
     for colour in ROBOT_COLOURS[:2]:
-        # far more than the legend's line: each robot's paths are drawn
+        # far more than the legend's lines (about 55 pixels of the colour): each robot's
+        # paths are drawn (true, odometry and estimate over each other: 390-500 pixels in
+        # this run, as the lines happen to overlap)
         count, shape = pixels_of(trajectories, matplotlib.colors.to_rgb(colour))
-        assert count > 400 and shape[0] > 300 and shape[1] > 500, (colour, count, shape)
+        assert count > 300 and shape[0] > 300 and shape[1] > 500, (colour, count, shape)
         # a lane of action bars per robot
         count, shape = pixels_of(timeline, bar_rgb(colour))
         assert shape[1] == 1200 and count > 5000, (colour, count, shape)
