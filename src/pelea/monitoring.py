@@ -197,9 +197,13 @@ class FailureMemory:
     enter, is held blocked (its clear fact withheld from the observed states, so the planner
     goes another way), until one of the action's non-robot objects (its box) has moved, or
     something is seen in the cell (or Monitoring, finding no plan, takes a second look:
-    release)."""
+    release). A robot that failed for want of sensor readings or motors says nothing about
+    the way, and those failures hold nothing (NOT_ABOUT_THE_WAY)."""
 
     REPEATS = 2
+    # failure reasons that say nothing about the way (the robot had no sensor readings, or
+    # its motors were off): however often they repeat, they hold no cell
+    NOT_ABOUT_THE_WAY = ("no_sensors", "motors_off")
 
     def __init__(self, robots=()):
         self.robots = set(robots)
@@ -214,6 +218,8 @@ class FailureMemory:
     def failed(self, action, reasons, state):
         """An action (GroundAction) failed for reasons (strings) and the world is now state.
         Returns the holds this begins (a list, usually empty)."""
+        if reasons and all(r.split()[-1] in self.NOT_ABOUT_THE_WAY for r in reasons):
+            return []
         key = (str(action.step), tuple(sorted(reasons)))
         self.counts[key] = self.counts.get(key, 0) + 1
         if self.counts[key] < self.REPEATS:

@@ -224,6 +224,10 @@ def test_a_push_that_fails_twice_the_same_way_holds_its_cell_blocked(experiment_
                                                                          "pos-5-2"))}
     held, dropped = memory.apply(moved)
     assert clear in held and dropped == [hold] and memory.holds == []
+    # a robot without sensor readings or motors says nothing about the way: no hold
+    for reason in ("player-01 no_sensors", "player-01 motors_off"):
+        assert [memory.failed(push, [reason], state) for _ in range(3)] == [[], [], []]
+    assert memory.holds == []
 
 
 def test_holds_can_be_released_by_what_made_them(experiment_3):
