@@ -9,12 +9,24 @@
   <!-- output: screen, or log (files in ROS_LOG_DIR); required: a node that dies ends the launch -->
   <arg name="output" default="screen"/>
   <arg name="required" default="false"/>
+  <!-- respawn: start the driver again respawn_delay s after it dies (not with required). The
+       new process keeps the robot's odometry (odometry_reset_at, below), so odom goes on
+       where it was; while no driver runs, the robot's watchdog stops the robot -->
+  <arg name="respawn" default="false"/>
+  <arg name="respawn_delay" default="1.0"/>
   <!-- clear_params: start each node with only the private parameters set here -->
   <arg name="clear_params" default="false"/>
   <arg name="cmd_vel_timeout" default="0.5"/>
   <group ns="$(arg robot)">
-    <node pkg="p3dx_sokoban" type="p2os_driver" name="p2os_driver" output="$(arg output)" required="$(arg required)" clear_params="$(arg clear_params)">
+    <node pkg="p3dx_sokoban" type="p2os_driver" name="p2os_driver" output="$(arg output)" required="$(arg required)" respawn="$(eval arg('respawn') and not arg('required'))" respawn_delay="$(arg respawn_delay)" clear_params="$(arg clear_params)">
       <param name="port" value="$(arg port)"/>
+      <!-- 0: this launch's first driver process resets the robot's odometry (SETO) and sets
+           the time it did; a respawned process finds that time here (roslaunch sets
+           parameters once per launch, not per respawn) and keeps the odometry -->
+      <param name="odometry_reset_at" value="0.0"/>
+      <!-- likewise the motor state last asked for (-1: none), which a respawned driver asks
+           the robot for again -->
+      <param name="motor_state_wanted" value="-1"/>
       <param name="use_sonar" value="$(arg use_sonar)"/>
       <param name="cmd_vel_timeout" value="$(arg cmd_vel_timeout)"/>
       <param name="odom_frame_id" value="$(arg robot)/odom"/>

@@ -21,10 +21,10 @@
   <!-- output: screen, or log (files in ROS_LOG_DIR); required: a node that dies ends the launch -->
   <arg name="output" default="screen"/>
   <arg name="required" default="false"/>
-  <!-- respawn: Motion, Sensors, the Controller and the localizer are started again
-       respawn_delay s after they die (not with required, which ends the launch instead).
-       The driver is not: a new connection restarts the robot's odometry, so its death ends
-       the stack's driving (the robot's watchdog stops the robot; docs/control.md) -->
+  <!-- respawn: the driver, Motion, Sensors, the Controller and the localizer are started
+       again respawn_delay s after they die (not with required, which ends the launch
+       instead). A respawned driver keeps the robot's odometry and a respawned localizer its
+       map -> odom (docs/control.md); while the driver is gone, the robot's watchdog stops it -->
   <arg name="respawn" default="true"/>
   <arg name="respawn_delay" default="1.0"/>
   <arg name="respawns" value="$(eval arg('respawn') and not arg('required'))"/>
@@ -38,6 +38,8 @@
     <arg name="use_sonar" value="$(arg use_sonar)"/>
     <arg name="output" value="$(arg output)"/>
     <arg name="required" value="$(arg driver_required)"/>
+    <arg name="respawn" value="$(arg respawn)"/>
+    <arg name="respawn_delay" value="$(arg respawn_delay)"/>
     <arg name="clear_params" value="$(arg clear_params)"/>
   </include>
   <group ns="$(arg robot)">
@@ -60,6 +62,10 @@
     <node if="$(eval problem != '')" pkg="p3dx_sokoban" type="localizer" name="localizer" output="$(arg output)" required="$(arg required)" respawn="$(arg respawns)" respawn_delay="$(arg respawn_delay)" clear_params="$(arg clear_params)">
       <param name="problem" value="$(arg problem)"/>
       <param name="domain" value="$(arg domain)"/>
+      <!-- empty: this launch's first localizer starts at the start cell; it keeps its
+           estimate here, and a respawned one goes on from it (roslaunch sets parameters
+           once per launch, not per respawn) -->
+      <rosparam param="saved_estimate">[]</rosparam>
     </node>
   </group>
 </launch>

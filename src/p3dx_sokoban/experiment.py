@@ -47,7 +47,7 @@ BATTERY_STOP = re.compile(r"\[M1\] the battery of (\S+) is at .* its home cell (
 PROCESS_DIED = re.compile(r"process \[([^\]]+)\] has died|\[([^\]]+)\] process has died")
 ANSI_ESCAPE = re.compile(r"\x1b\[[0-9;]*m")
 # the nodes of a robot stack that roslaunch starts again with --respawn (robot.launch)
-RESPAWNING = re.compile(r"^[^/]+/(motion|sensors|controller|localizer)-\d+$")
+RESPAWNING = re.compile(r"^[^/]+/(p2os_driver|motion|sensors|controller|localizer)-\d+$")
 
 
 
@@ -102,11 +102,11 @@ def launch_file(problem_file, domain_file, players, bridge_ports, pty_dir, rviz=
     """A roslaunch file with the simulator, one robot stack per player (with its localizer,
     unless localize is False; with the mission key key_file) and the map frames.
     Every node is required (one that dies ends the launch; with respawn, a robot stack's
-    Motion, Sensors, Controller and localizer are started again instead), logs to its own
-    file and starts with only the parameters given here (not those an earlier run left on
+    driver, Motion, Sensors, Controller and localizer are started again instead), logs to its
+    own file and starts with only the parameters given here (not those an earlier run left on
     the master)."""
     stack = ('<arg name="required" value="false"/><arg name="respawn" value="true"/>'
-             '<arg name="driver_required" value="true"/>' if respawn else
+             if respawn else
              '<arg name="required" value="true"/>')
     sim_params = "".join('<param name="%s" value="%s"/>' % kv for kv in (sim_args or {}).items())
     robots = "".join(
@@ -347,9 +347,9 @@ def main(argv=None):
                         help="a robot's home cell, e.g. player-01=pos-2-2 (default: its start "
                         "cell), repeatable")
     parser.add_argument("--respawn", action="store_true",
-                        help="a robot stack's Motion, Sensors, Controller or localizer that "
-                        "dies is started again (robot.launch respawn), instead of ending the "
-                        "run; the driver and the simulator stay required")
+                        help="a robot stack's driver, Motion, Sensors, Controller or localizer "
+                        "that dies is started again (robot.launch respawn), instead of ending "
+                        "the run; the simulator stays required")
     parser.add_argument("--debug", action="store_true",
                         help="PELEA prints its messages (the sensors and states in XML too)")
     args = parser.parse_args(argv)

@@ -128,8 +128,9 @@ class PoseFilter:
         """blocked(cell) -> whether that (column, row) cell is a wall; boxes: the (column,
         row) cells of the boxes that stand still (set_boxes changes them); start: the pose in the
         map frame of the odometry's origin (the start cell: the driver's odometry begins there
-        at (0, 0, 0)). A filter started later (a respawned localizer) takes the robot to be
-        where its odometry says at its first reading."""
+        at (0, 0, 0)). A filter started later (a respawned localizer) is given the map -> odom
+        its predecessor kept as start, and takes the robot to be where that and its odometry
+        put it at its first reading."""
         self.walls = blocked
         self.boxes = frozenset(boxes)
         self.cell = cell

@@ -4,7 +4,8 @@ odometry and sonar), in the robot's namespace, the way AMCL runs beside a ROS ro
 Parameters: ~problem (the Sokoban PDDL problem: its walls are the map, the robot's start cell
 the initial pose), ~domain, ~robot (the PDDL player; default: from the namespace), ~cell_size,
 ~odom_frame_id (default ROBOT/odom), and the filter's settings by their names in
-LocalizerSettings (e.g. ~sonar_noise, ~box_inset). Subscribes `sensors` (SensorsData:
+LocalizerSettings (e.g. ~sonar_noise, ~box_inset). It keeps its estimate (map -> odom and the
+odometry scales) in ~saved_estimate, where a respawned localizer finds it. Subscribes `sensors` (SensorsData:
 odometry and sonar together) and `known_boxes` (geometry_msgs/PoseArray in map: the boxes that
 stand still during the move under way, which the Controller gets from Monitoring's model;
 until the first, the problem's boxes): the walls and those boxes are the map. Publishes the
@@ -31,6 +32,12 @@ from p3dx_sokoban.names import pddl_name, ros_name
 from p3dx_sokoban.sim.build import load_grid
 
 
+# how often at most, and after how large a change (m, rad, scale), the estimate is kept on
+# the parameter server for a respawned localizer (one XML-RPC call)
+SAVE_PERIOD = 0.5
+SAVE_CHANGE = 0.0005
+
+
 def settings_from_params():
     defaults = LocalizerSettings()
     values = {}
@@ -55,8 +62,22 @@ def main():
     odom_frame = rospy.get_param("~odom_frame_id", "%s/odom" % ros_name(robot))
     start = cell_centre(starts[robot], cell) + (0.0,)
     boxes = [c for _, c in grid.stones] + [c for _, cells in grid.bigs for c in cells]
-    pose_filter = PoseFilter(lambda c: c not in grid.floor, start, cell, settings_from_params(),
-                             boxes=boxes)
+    # a localizer that roslaunch respawned goes on from the estimate the one that died left
+    # (AMCL keeps its pose in ~initial_pose_* the same way); robot.launch empties it
+    saved = rospy.get_param("~saved_estimate", [])
+    if saved and (not isinstance(saved, list) or len(saved) != 5):
+        rospy.logwarn("localizer %s: ~saved_estimate %r is not [x, y, yaw, rotation scale, "
+                      "translation scale]: starting at the start cell" % (robot, saved))
+        saved = []
+    pose_filter = PoseFilter(lambda c: c not in grid.floor,
+                             tuple(saved[:3]) if saved else start, cell,
+                             settings_from_params(), boxes=boxes)
+    if saved:
+        pose_filter.rotation_scale, pose_filter.translation_scale = saved[3:]
+        rospy.loginfo("localizer %s: going on from the estimate an earlier localizer process "
+                      "left: map -> odom %.3f %.3f %.2f deg" % (robot, saved[0], saved[1],
+                                                               math.degrees(saved[2])))
+    last_saved = [tuple(saved), -math.inf]
     broadcaster = tf2_ros.TransformBroadcaster()
     pose_pub = rospy.Publisher("map_pose", PoseWithCovarianceStamped, queue_size=10)
     state_pub = rospy.Publisher("localization", String, queue_size=1, latch=True)
@@ -82,9 +103,21 @@ def main():
                 cov[a * 6 + b] = pose_filter.cov[i][j]
         pose.pose.covariance = cov
         pose_pub.publish(pose)
+        save_estimate(stamp.to_sec())
         if stamp.to_sec() - last_state[0] >= 5.0:
             last_state[0] = stamp.to_sec()
             publish_state()
+
+    def save_estimate(now):
+        """~saved_estimate, at most every SAVE_PERIOD and only when it changed."""
+        values = tuple(pose_filter.map_to_odom()) + (pose_filter.rotation_scale,
+                                                     pose_filter.translation_scale)
+        previous, when = last_saved
+        if now - when < SAVE_PERIOD or (previous and max(
+                abs(a - b) for a, b in zip(values, previous)) < SAVE_CHANGE):
+            return
+        last_saved[:] = values, now
+        rospy.set_param("~saved_estimate", [round(v, 6) for v in values])
 
     def publish_state():
         state_pub.publish(String(data="echoes used %d, dropped %d; landmark boxes %d" % (

@@ -2,6 +2,7 @@
 Controller) on a private master; PELEA's bridge client over real TCP."""
 import json
 import math
+import os
 import random
 import re
 import socket
@@ -346,5 +347,82 @@ def test_an_advance_into_a_cell_that_should_be_free_stops_at_what_is_there(
         assert abs(report.sensors["x"] - 0.5) < 0.01
         truth = robot_truth(topics["truth"].get(), "player-01").pose
         assert abs(truth.x - 1.0) < 0.01                         # pos-3-2's centre
+    finally:
+        client.close()
+
+
+def running_pid(node_name):
+    """The pid of a running ROS node, or None while it is not registered (respawning)."""
+    import xmlrpc.client
+    import rosgraph
+    try:
+        uri = rosgraph.Master("/pytest").lookupNode(node_name)
+        return xmlrpc.client.ServerProxy(uri).getPid("/pytest")[2]
+    except (rosgraph.MasterError, OSError):
+        return None
+
+
+def test_a_respawned_driver_and_localizer_go_on_from_where_the_robot_is(
+        ros_node, launch, tmp_path, world_file, listen):
+    """robot.launch respawns its nodes: a driver killed between moves keeps the robot's
+    odometry (and motors), a localizer killed keeps its map -> odom, so the moves after each
+    still end on their cells in the ground truth. The wheels slip 2 %, so map -> odom has
+    moved centimetres from the start cell by then: starting afresh would put the robot off."""
+    import signal
+    from geometry_msgs.msg import PoseWithCovarianceStamped
+    problem = world_file(OPEN)
+    topics = start_stack(launch, tmp_path, problem, listen, sim_args=("wheel_slip:=0.02",),
+                         stack_args=("problem:=" + problem,))
+    odom = listen("/player_01/pose", Odometry)
+    estimate = listen("/player_01/map_pose", PoseWithCovarianceStamped)
+    client = connect(topics["port"])
+    start = robot_truth(wait_until(topics["truth"].get, 10, "ground truth"), "player-01").pose
+    cell = [0, 0]                    # cells from the start, along x
+    heading = [1]
+
+    def advance_one_cell():
+        report = client.advance(0.5, 0.3)
+        assert report.ok, report
+        cell[0] += heading[0]
+        time.sleep(0.3)              # the ground truth of the robot standing still
+        truth = robot_truth(topics["truth"].get(), "player-01").pose
+        off = math.hypot(truth.x - start.x - 0.5 * cell[0], truth.y - start.y)
+        assert off < 0.03, (cell, off)
+
+    def respawn(node):
+        old = running_pid(node)
+        assert old is not None
+        os.kill(old, signal.SIGKILL)
+        wait_until(lambda: running_pid(node) not in (None, old), 30, node + " respawned")
+
+    try:
+        for _ in range(4):
+            advance_one_cell()
+        # 2 % slip over 2 m, corrected where the wall ahead comes into the sonar's range:
+        # map -> odom has moved centimetres from the start cell
+        saved = ros_node.get_param("/player_01/localizer/saved_estimate")
+        assert abs(saved[0] - start.x) > 0.015, (saved, start.x)
+
+        last_odom = odom.get().pose.pose.position
+        respawn("/player_01/p2os_driver")
+        killed = time.monotonic()
+        first = wait_until(lambda: odom.history and odom.history[-1][0] > killed
+                           and odom.history[-1][1], 30, "odometry from the new driver")
+        # odom goes on where it was (a new driver would start it at 0 after SETO)
+        assert math.hypot(first.pose.pose.position.x - last_odom.x,
+                          first.pose.pose.position.y - last_odom.y) < 0.01
+        assert client.turn("left", 0.8, quarters=2).ok     # the new driver's motors are on
+        heading[0] = -1
+        advance_one_cell()
+
+        before = estimate.get().pose.pose.position
+        respawn("/player_01/localizer")
+        killed = time.monotonic()
+        after = wait_until(lambda: estimate.history and estimate.history[-1][0] > killed
+                           and estimate.history[-1][1], 30, "an estimate from the new localizer")
+        assert math.hypot(after.pose.pose.position.x - before.x,
+                          after.pose.pose.position.y - before.y) < 0.01
+        for _ in range(2):
+            advance_one_cell()
     finally:
         client.close()

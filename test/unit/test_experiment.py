@@ -31,12 +31,13 @@ def test_with_respawn_the_stacks_respawn_and_their_drivers_stay_required():
     launch = ET.fromstring(text)
     (stack,) = [i for i in launch.findall("include") if i.get("file").endswith("robot.launch")]
     args = {a.get("name"): a.get("value") for a in stack.findall("arg")}
-    assert (args["required"], args["respawn"], args["driver_required"]) == (
-        "false", "true", "true")
+    assert (args["required"], args["respawn"]) == ("false", "true")
+    assert "driver_required" not in args            # the driver respawns with the others
     assert launch.find("node[@name='p3dx_sim']").get("required") == "true"
-    for name in ("player_01/motion-4", "player_01/controller-6", "player_02/localizer-12"):
+    for name in ("player_01/motion-4", "player_01/controller-6", "player_02/localizer-12",
+                 "player_01/p2os_driver-3"):
         assert experiment.RESPAWNING.match(name)
-    assert not experiment.RESPAWNING.match("player_01/p2os_driver-3")
+    assert not experiment.RESPAWNING.match("p3dx_sim-1")
 
 
 @pytest.mark.parametrize("line, died", [

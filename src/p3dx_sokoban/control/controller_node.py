@@ -357,13 +357,17 @@ class ControllerNode:
             if not session.taken_over and not failed:
                 self.state("closed")
 
-    def start_report(self):
-        """Thesis step 2: enable the motors if they are off, then the first report."""
+    def ready_sensors(self, enable):
+        """The newest sensors once the motors are on, each waited for up to ~motor_timeout:
+        (msg, None), or (the newest msg or None, "no_sensors" or "motors_off"). enable: motors
+        that are off are enabled (a session's start, thesis step 2); otherwise (before a move)
+        they are only waited for: a driver that was respawned enables them again itself."""
         msg = self.fresh_sensors(wait=self.motor_timeout)
         if msg is None:
-            return self.report(None, None, "no_sensors")
+            return None, "no_sensors"
         if msg.motor.state == 0:
-            self.motor_pub.publish(MotorState(state=1))
+            if enable:
+                self.motor_pub.publish(MotorState(state=1))
             deadline = time.monotonic() + self.motor_timeout
             while time.monotonic() < deadline:
                 msg = self.fresh_sensors(wait=0.5) or msg
@@ -371,8 +375,13 @@ class ControllerNode:
                     break
                 time.sleep(0.05)
             else:
-                return self.report(None, msg, "motors_off")
-        return self.report(None, self.still_sensors(msg), None)
+                return msg, "motors_off"
+        return msg, None
+
+    def start_report(self):
+        """Thesis step 2: enable the motors if they are off, then the first report."""
+        msg, reason = self.ready_sensors(enable=True)
+        return self.report(None, msg if reason else self.still_sensors(msg), reason)
 
     def still_sensors(self, msg, wait=2.0):
         """The sensors once the robot stands still (within wait s; the newest otherwise):
@@ -435,9 +444,9 @@ class ControllerNode:
         start = time.monotonic()
         if "landmarks" in request:
             self.publish_boxes(request["landmarks"])
-        msg = self.fresh_sensors(wait=2.0)
-        if msg is None:
-            return self.report(request["id"], None, "no_sensors")
+        msg, reason = self.ready_sensors(enable=False)
+        if reason:
+            return self.report(request["id"], msg, reason)
         # the whole move in one frame: the localiser's corrections wait for the next move
         in_map = self.map_to_odom(msg)
         frame = in_map or (0.0, 0.0, 0.0)

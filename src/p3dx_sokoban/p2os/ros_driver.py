@@ -106,7 +106,16 @@ class DriverNode:
         rospy.Subscriber("cmd_vel", Twist, self.on_cmd_vel, queue_size=1)
         rospy.Subscriber("cmd_motor_state", MotorState, self.on_motor_state, queue_size=1)
         self.link = None
-        self.odometry_reset = False
+        # odometry starts at 0 where the driver starts, once per launch: a driver process that
+        # roslaunch respawned finds when the first one reset it (p2os_driver.launch sets 0)
+        # and goes on from the robot's odometry, so odom stays continuous (REP 105)
+        self.odometry_reset_at = float(p("odometry_reset_at", 0.0))
+        self.odometry_reset = self.odometry_reset_at > 0
+        # and the motor state last asked for (cmd_motor_state), which the robot forgets when
+        # a new connection opens: the respawned driver asks for it again, as after a reconnect
+        motors = int(p("motor_state_wanted", -1))
+        if self.odometry_reset and motors in (0, 1):
+            self.core.on_motor_state(motors)
 
     # callbacks run in rospy's threads: they hand data to the core; a new velocity is sent at
     # once (not at the read loop's next turn, up to READ_TIMEOUT later: two robots' joint push
@@ -133,6 +142,7 @@ class DriverNode:
     def on_motor_state(self, msg):
         with self.lock:
             self.core.on_motor_state(msg.state)
+        rospy.set_param("~motor_state_wanted", 1 if msg.state else 0)
 
     def open_port(self):
         baud = codec.BAUD_RATES[0]
@@ -166,8 +176,14 @@ class DriverNode:
             send(codec.command(codec.SONAR, 1))
         # odometry starts at 0 where the driver starts (as p2os): SETO, then wait for the first
         # SIP that shows it, so no SIP from before the reset is taken for a jump. Only on the
-        # first connection: after a reconnect the pose goes on from the robot's odometry.
+        # first connection of the launch: after a reconnect, or in a respawned driver, the pose
+        # goes on from the robot's odometry.
         if self.odometry_reset:
+            if self.odometry_reset_at > 0:
+                rospy.loginfo("keeping the robot's odometry: an earlier driver process reset "
+                              "it %.1f s ago (~odometry_reset_at)"
+                              % (time.time() - self.odometry_reset_at))
+                self.odometry_reset_at = 0.0          # said once
             return self.resume()
         self.odometry_reset = True
         send(codec.command(codec.SETO))
@@ -176,6 +192,7 @@ class DriverNode:
             sips = self.link.decode_sips(self.link.read_packets())
             if any(s.xpos == s.ypos == s.thpos == 0 for s in sips):
                 break
+        rospy.set_param("~odometry_reset_at", time.time())
         self.resume()
 
     def resume(self):
