@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Chaos benchmark (not a test): runs of experiments 2 and 3 in the parallel mode, each with
-one process of the run killed (SIGKILL) at a random moment of the mission, judged in the
-simulator's ground truth. The run has the supervision a user would switch on: pelea-launch
+one fault at a random moment of the mission (a process of the run killed with SIGKILL, or a
+robot's serial line closed for 2 s), judged in the simulator's ground truth. The run has the supervision a user would switch on: pelea-launch
 restarts a PELEA node that dies (a Monitoring resumes from its journal), and the robot
 stacks respawn (p3dx-experiment --respawn). First one undisturbed run per problem gives the
 mission time the faults are compared with. Prints, per fault kind: runs, solved, the mean
@@ -9,14 +9,16 @@ extra mission time, and every run that was not solved or left a box off its goal
 work folder.
 
   source env.bash && python bench/chaos.py [--runs 20] [--seed 1]
-      [--kinds pelea-node stack-node] [--problems experiment-2 experiment-3]
+      [--kinds pelea-node stack-node driver serial] [--problems experiment-2 experiment-3]
 
 Fault kinds:
   pelea-node  any PELEA process of the run (Monitoring, Decision Support, the Low-level
               planner, LowToHigh, an Execution), from pelea-launch's "started" lines
   stack-node  a robot stack's Motion, Sensors, Controller or localizer, of a random robot
-(Not yet: the driver, which does not respawn; the serial line closed for 2 s; a link cut
-between two hosts.)
+  driver      a random robot's p2os driver (it respawns, keeping the robot's odometry)
+  serial      a random robot's serial line closed for 2 s by the simulator (not a kill: a
+              USB-serial adapter that drops out; the driver reopens the line by itself)
+(Not yet: a link cut between two hosts.)
 """
 import argparse
 import json
@@ -34,6 +36,7 @@ from common import ROOT
 
 STARTED = re.compile(r"\[launch\] started (\S+) \(pid (\d+)\)")
 WORK = re.compile(r"work folder (\S+)$")
+MASTER = re.compile(r"\[experiment\] ROS master (\S+)")
 STACK_NODES = ("motion", "sensors", "controller", "localizer")
 
 
@@ -55,19 +58,29 @@ def run(problem, kind, rng, timeout, log_dir, mission=60.0):
                              "--parallel", "--respawn", "--timeout", str(timeout),
                              "--summary", summary_path],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    pids, state = {}, {"work": None, "mission": None}
+    pids, state = {}, {"work": None, "mission": None, "master": None}
     # the fault comes between 3 s into the mission and 80 % of its undisturbed length
     delay = rng.uniform(3.0, 0.8 * mission)
     fault = {"kind": kind, "victim": None, "at": None}
 
     def inject():
         time.sleep(delay)
+        robot = rng.choice(["player_01", "player_02"])
+        if kind == "serial":
+            # the simulator closes the line; rostopic on the run's own master
+            env = dict(os.environ, ROS_MASTER_URI=state["master"])
+            done = subprocess.run(["rostopic", "pub", "-1", "/%s/close_serial_line" % robot,
+                                   "std_msgs/Duration", "{data: {secs: 2}}"], env=env,
+                                  capture_output=True, text=True, timeout=30)
+            fault.update(victim="%s's serial line" % robot, at=round(delay, 1))
+            if done.returncode:
+                fault["victim"] += " (not closed: %s)" % done.stderr.strip()[-200:]
+            return
         if kind == "pelea-node":
             name = rng.choice(sorted(pids))
             victim, pid = name, pids[name]
         else:
-            robot = rng.choice(["player_01", "player_02"])
-            node = rng.choice(STACK_NODES)
+            node = "p2os_driver" if kind == "driver" else rng.choice(STACK_NODES)
             victim, pid = "%s/%s" % (robot, node), stack_pid(state["work"], robot, node)
         if pid is None:
             fault["victim"] = "%s (not found)" % victim
@@ -81,7 +94,9 @@ def run(problem, kind, rng, timeout, log_dir, mission=60.0):
     with open(log_path, "w") as log:
         for line in proc.stdout:
             log.write(line)
-            started, work = STARTED.search(line), WORK.search(line)
+            started, work, master = STARTED.search(line), WORK.search(line), MASTER.search(line)
+            if master and state["master"] is None:
+                state["master"] = master.group(1)
             if started:
                 pids[started.group(1)] = int(started.group(2))
             if work and state["work"] is None:
@@ -105,8 +120,9 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--runs", type=int, default=20)
     parser.add_argument("--seed", type=int, default=1)
-    parser.add_argument("--kinds", nargs="+", default=["pelea-node", "stack-node"],
-                        choices=["pelea-node", "stack-node"])
+    parser.add_argument("--kinds", nargs="+",
+                        default=["pelea-node", "stack-node", "driver", "serial"],
+                        choices=["pelea-node", "stack-node", "driver", "serial"])
     parser.add_argument("--problems", nargs="+", default=["experiment-2", "experiment-3"])
     parser.add_argument("--timeout", type=float, default=600.0, help="s per run")
     args = parser.parse_args()
@@ -126,7 +142,7 @@ def main():
         kind = args.kinds[(i // len(args.problems)) % len(args.kinds)]
         r = run(problem, kind, rng, args.timeout, log_dir, baseline[problem] or 60.0)
         runs.append(r)
-        print("  run %2d %s %-10s killed %s at %s s: %s%s" % (
+        print("  run %2d %s %-10s fault: %s at %s s: %s%s" % (
             i + 1, problem, kind, r["fault"]["victim"], r["fault"]["at"],
             "solved" if r["solved"] else "NOT SOLVED (exit %s)" % r["code"],
             ", mission %.1f s" % r["mission"] if r["mission"] else ""), flush=True)
@@ -141,7 +157,7 @@ def main():
     bad = [r for r in runs if not r["solved"]]
     print("not solved or a box off its goal: %d" % len(bad))
     for r in bad:
-        print("  %s, %s killed at %s s: exit %s, boxes off %s; work folder %s, log %s" % (
+        print("  %s, fault %s at %s s: exit %s, boxes off %s; work folder %s, log %s" % (
             r["problem"], r["fault"]["victim"], r["fault"]["at"], r["code"],
             r["boxes_off"] or "none", r["work"], r["log"]))
 

@@ -216,6 +216,53 @@ def test_driver_reconnects_after_the_simulator_restarts(ros_node, launch, tmp_pa
                15, "motors on again after the reconnect")
 
 
+def test_a_serial_line_closed_for_2_s_stops_the_robot_and_the_driver_goes_on_after_it(
+        ros_node, launch, tmp_path, topics, world_file):
+    """The simulator closes the robot's pty for 2 s (a USB-serial adapter that drops out)
+    while the robot drives: the robot's watchdog stops it, the driver reopens the line by
+    itself when it is back, odometry goes on from where the robot really is, and the motors
+    are on again."""
+    from std_msgs.msg import Duration
+    wide = "#" * 30 + "\n#@" + " " * 27 + "#\n" + "#" * 30
+    t = topics()
+    start_robot(launch, tmp_path, problem=world_file(wide))
+    wait_until(t["pose"].get, 30, "the driver's first pose")
+    enable_motors(ros_node, "player_01", t["motor"])
+    cut = ros_node.Publisher("/player_01/close_serial_line", Duration, queue_size=1)
+    wait_until(lambda: cut.get_num_connections() > 0, 10, "the simulator on close_serial_line")
+    cmd = Commander(ros_node, "player_01")
+    try:
+        cmd.drive(0.3)
+        wait_until(lambda: t["truth_odom"].get().twist.twist.linear.x > 0.29, 15, "full speed")
+        cut.publish(Duration(ros_node.Duration(2.0)))
+        closed = time.monotonic()
+        wait_until(lambda: t["pose"].history[-1][0] < time.monotonic() - 0.5, 5,
+                   "poses to stop while the line is closed")
+        wait_until(lambda: t["truth_odom"].get().twist.twist.linear.x == 0.0, 5,
+                   "the robot to stop")
+        stop_time = time.monotonic() - closed
+        cmd.stop()
+        wait_until(lambda: t["pose"].history[-1][0] > closed + 2.0, 20,
+                   "poses again after the line is back")
+        wait_until(lambda: t["motor"].history[-1][0] > closed + 2.0 and t["motor"].get().state == 1,
+                   15, "motors on again after the reconnect")
+        time.sleep(0.3)
+        # the robot drove on alone until its watchdog stopped it: odometry says where it is
+        p = t["pose"].get().pose.pose.position
+        o = robot_truth(t["truth"].get(), "player-01").odometry
+        assert (p.x, p.y) == (pytest.approx(o.x, abs=0.005), pytest.approx(o.y, abs=0.005))
+        # and it obeys again
+        cmd.drive(0.2)
+        x0 = p.x
+        wait_until(lambda: t["pose"].get().pose.pose.position.x > x0 + 0.1, 15,
+                   "the robot to drive again")
+    finally:
+        cmd.close()
+        cut.unregister()
+    # watchdog 2 s after the last command that got through, then braking from 0.3 m/s
+    assert 1.0 < stop_time < 2.0 + 1.0 + 0.3, stop_time
+
+
 def test_killed_driver_leaves_a_robot_that_stops_within_the_watchdog_time(ros_node, launch,
                                                                            tmp_path, topics,
                                                                            world_file):

@@ -1,11 +1,13 @@
 """The simulator as a ROS node: parameters -> SimConfig, and the ground truth published on
 /sim/ground_truth (p3dx_sokoban/GroundTruth), per robot on ROBOT/ground_truth
 (nav_msgs/Odometry in the map frame) and as /sim/markers (visualization_msgs/MarkerArray),
-for tests and rviz."""
+for tests and rviz. ROBOT/close_serial_line (std_msgs/Duration) closes a robot's serial line
+(its pty) for that long, as a USB-serial adapter that drops out."""
 import math
 
 import rospy
 from nav_msgs.msg import Odometry
+from std_msgs.msg import Duration
 from visualization_msgs.msg import Marker, MarkerArray
 
 from p3dx_sokoban.msg import GroundTruth, JointPush, SimObject
@@ -141,6 +143,16 @@ def main():
     odom_pubs = {name: rospy.Publisher("/%s/ground_truth" % ros_name(name), Odometry,
                                        queue_size=10) for name in server.world.robots}
     push_pub = rospy.Publisher("/sim/joint_pushes", JointPush, queue_size=10)
+
+    def close_line(name, msg):
+        try:
+            server.close_serial_line(name, msg.data.to_sec())
+        except ValueError as e:
+            rospy.logerr("p3dx_sim: close_serial_line: %s" % e)
+
+    for name in server.world.robots:
+        rospy.Subscriber("/%s/close_serial_line" % ros_name(name), Duration,
+                         lambda msg, name=name: close_line(name, msg), queue_size=1)
     period = 1.0 / rate if rate > 0 else math.inf
     next_publish = [0.0]
     pushes_published = [0]

@@ -63,16 +63,8 @@ class RobotPort:
 
     def __init__(self, link_path, tcp_port=None, tcp_host="127.0.0.1"):
         self.link_path = link_path
-        self.master, self.slave = pty.openpty()
-        # raw, no echo, before any client opens it (else our SIPs would be echoed back)
-        tty.setraw(self.slave, termios.TCSANOW)
-        tty.setraw(self.master, termios.TCSANOW)
-        os.set_blocking(self.master, False)
-        self.slave_path = os.ttyname(self.slave)
-        os.makedirs(os.path.dirname(link_path) or ".", exist_ok=True)
-        tmp = "%s.%d.tmp" % (link_path, os.getpid())
-        os.symlink(self.slave_path, tmp)
-        os.replace(tmp, link_path)            # atomic: a driver never sees a missing link
+        self.master = self.slave = None
+        self.open_line()
         self.listener = None
         self.client = None
         self.active = "pty"
@@ -80,8 +72,36 @@ class RobotPort:
             self.listener = socket.create_server((tcp_host, tcp_port), reuse_port=False)
             self.listener.setblocking(False)
 
+    def open_line(self):
+        """A new pty behind link_path."""
+        self.master, self.slave = pty.openpty()
+        # raw, no echo, before any client opens it (else our SIPs would be echoed back)
+        tty.setraw(self.slave, termios.TCSANOW)
+        tty.setraw(self.master, termios.TCSANOW)
+        os.set_blocking(self.master, False)
+        self.slave_path = os.ttyname(self.slave)
+        os.makedirs(os.path.dirname(self.link_path) or ".", exist_ok=True)
+        tmp = "%s.%d.tmp" % (self.link_path, os.getpid())
+        os.symlink(self.slave_path, tmp)
+        os.replace(tmp, self.link_path)       # atomic: a driver never sees a missing link
+
+    def close_line(self):
+        """The serial line is gone, as when a USB-serial adapter drops out: the pty closes
+        (the client's reads and writes fail) and its link goes until open_line()."""
+        for fd in (self.master, self.slave):
+            try:
+                os.close(fd)
+            except (OSError, TypeError):
+                pass
+        self.master = self.slave = None
+        try:
+            if os.path.islink(self.link_path) and os.readlink(self.link_path) == self.slave_path:
+                os.unlink(self.link_path)
+        except OSError:
+            pass
+
     def fds(self):
-        fds = [self.master]
+        fds = [self.master] if self.master is not None else []
         if self.listener:
             fds.append(self.listener)
         if self.client:
@@ -131,7 +151,7 @@ class RobotPort:
         try:
             if self.active == "tcp" and self.client:
                 self.client.send(data)
-            else:
+            elif self.master is not None:
                 os.write(self.master, data)
         except (BlockingIOError, BrokenPipeError, ConnectionError, OSError):
             pass
@@ -144,19 +164,10 @@ class RobotPort:
             self.active = "pty"
 
     def close(self):
-        for fd in (self.master, self.slave):
-            try:
-                os.close(fd)
-            except OSError:
-                pass
+        self.close_line()
         for s in (self.listener, self.client):
             if s:
                 s.close()
-        try:
-            if os.path.islink(self.link_path) and os.readlink(self.link_path) == self.slave_path:
-                os.unlink(self.link_path)
-        except OSError:
-            pass
 
 
 class SimServer:
@@ -171,6 +182,8 @@ class SimServer:
         self.log = log
         self._fd_owner = {}
         self._tcp_closed = set()            # robots whose TCP client the fault has closed
+        self._lines_closed = {}             # robot -> (world) time its serial line reopens
+        self._line_requests = []            # (robot, seconds) asked for from other threads
         self.started = time.monotonic()     # the wall clock's monotonic time at world time 0
 
     def run(self, should_stop=lambda: False, on_step=None):
@@ -191,6 +204,29 @@ class SimServer:
                     on_step(self.world)
             if steps == 20:                     # far behind (suspended?): do not race
                 self.started = time.monotonic() - self.world.time
+            self._serial_line_faults()
+
+    def close_serial_line(self, name, seconds):
+        """Close robot name's serial line for seconds (safe from any thread: the loop does
+        it). The robot goes on alone; its watchdog stops it."""
+        if name not in self.ports:
+            raise ValueError("no robot %s (robots: %s)" % (name, ", ".join(sorted(self.ports))))
+        if not 0 < seconds <= 60:
+            raise ValueError("a serial line is closed for 0-60 s, not %s" % seconds)
+        self._line_requests.append((name, seconds))
+
+    def _serial_line_faults(self):
+        while self._line_requests:
+            name, seconds = self._line_requests.pop(0)
+            if name not in self._lines_closed:
+                self.log("%s: serial line closed for %.1f s" % (name, seconds))
+                self.ports[name].close_line()
+            self._lines_closed[name] = self.world.time + seconds
+        for name, until in list(self._lines_closed.items()):
+            if self.world.time >= until:
+                del self._lines_closed[name]
+                self.ports[name].open_line()
+                self.log("%s: serial line open again" % name)
 
     def _tcp_close_fault(self, name):
         port, robot = self.ports[name], self.robots[name]
