@@ -7,8 +7,10 @@ home cell in the ground truth, 1 with the reason otherwise.
 
 Everything a run leaves is in its work folder: pelea.log (PELEA's whole output: the plan,
 every action, replans and their reasons), ros.log (roslaunch's output), ros-logs/ (every ROS
-node's own log), results/ (PELEA's results XML and Monitoring's journal, journal.jsonl). When
-any ROS node dies the run stops at once and says which node and its last log lines.
+node's own log), results/ (PELEA's results XML and Monitoring's journal, journal.jsonl),
+run.json (for --resume). When any ROS node dies the run stops at once and says which node
+and its last log lines. roslaunch and PELEA write their logs themselves, in sessions of their
+own, so they outlive a p3dx-experiment that is killed: --resume WORKDIR continues its run.
 
 The pure parts (the PELEA configuration, the launch file, judging the ground truth, reading
 roslaunch's output) are functions here; main() runs them.
@@ -185,9 +187,63 @@ def node_log_tail(log_dir, process, count=15):
     return sorted(found.items())
 
 
+def follow(path, running, offset=0, poll=0.1):
+    """The lines of a log file another process writes, from byte offset on, as they come,
+    until running() is false and the file has nothing more."""
+    with open(path, "rb") as f:
+        f.seek(offset)
+        pending = b""
+        while True:
+            pending += f.readline()
+            if pending.endswith(b"\n"):
+                yield pending.decode("utf-8", "replace")
+                pending = b""
+                continue
+            if not running():
+                rest = pending + f.read()
+                for line in rest.splitlines(keepends=True):
+                    yield line.decode("utf-8", "replace")
+                return
+            time.sleep(poll)
+
+
+class AdoptedProcess:
+    """A process an earlier p3dx-experiment started (not a child of this one: p3dx-experiment
+    --resume), known by its pid, which is also its process group's: the part of Popen's
+    interface a run uses."""
+
+    def __init__(self, pid):
+        self.pid = pid
+        self.returncode = None
+
+    def poll(self):
+        if self.pid is None:                # none: a run whose PELEA had already ended
+            self.returncode = -1
+            return self.returncode
+        try:
+            # a killed process whose parent died may stay a zombie (state Z) until reaped
+            with open("/proc/%d/stat" % self.pid) as f:
+                alive = f.read().rsplit(")", 1)[1].split()[0] != "Z"
+        except (OSError, IndexError):
+            alive = False
+        if not alive:
+            self.returncode = -1            # its exit code went to its own parent
+            return self.returncode
+        return None
+
+    def wait(self, timeout=None):
+        deadline = None if timeout is None else time.monotonic() + timeout
+        while self.poll() is None:
+            if deadline is not None and time.monotonic() > deadline:
+                raise subprocess.TimeoutExpired("pid %d" % self.pid, timeout)
+            time.sleep(0.1)
+        return self.returncode
+
+
 class RosSideWatch:
-    """Copies roslaunch's output to ros.log and notes the first node that dies (or roslaunch
-    ending by itself); on_death() is called once, from the copying thread."""
+    """Follows roslaunch's output (ros.log, which roslaunch writes itself, so that the ROS
+    side outlives this process) and notes the first node that dies (or roslaunch ending by
+    itself); on_death() is called once, from the following thread."""
 
     def __init__(self, roslaunch, log_path, on_death, respawning=False):
         self.roslaunch = roslaunch
@@ -199,32 +255,29 @@ class RosSideWatch:
         self.exit_code = None
         self.stopping = False       # set when we end roslaunch ourselves
         self.ended = threading.Event()   # set when a death is known in full
-        self.thread = threading.Thread(target=self._copy, daemon=True)
+        self.thread = threading.Thread(target=self._follow, daemon=True)
         self.thread.start()
 
     def _died(self):
         self.ended.set()
         self.on_death()
 
-    def _copy(self):
+    def _follow(self):
         pending = False         # a death seen whose exit code is on the next line
-        with open(self.log_path, "w") as log:
-            for line in self.roslaunch.stdout:
-                log.write(line)
-                log.flush()
-                died = died_process(line)
-                if pending:
-                    pending = False
-                    if died and died[0] is None:
-                        self.exit_code = died[1]
+        for line in follow(self.log_path, lambda: self.roslaunch.poll() is None):
+            died = died_process(line)
+            if pending:
+                pending = False
+                if died and died[0] is None:
+                    self.exit_code = died[1]
+                self._died()
+            elif died and died[0] and self.respawning and RESPAWNING.match(died[0]):
+                self.respawned.append((died[0], died[1], time.time()))
+            elif died and died[0] and not self.stopping and self.died is None:
+                self.died, self.exit_code = died
+                pending = self.exit_code is None
+                if not pending:
                     self._died()
-                elif died and died[0] and self.respawning and RESPAWNING.match(died[0]):
-                    self.respawned.append((died[0], died[1], time.time()))
-                elif died and died[0] and not self.stopping and self.died is None:
-                    self.died, self.exit_code = died
-                    pending = self.exit_code is None
-                    if not pending:
-                        self._died()
         if pending:
             self._died()
         elif not self.stopping and self.died is None:
@@ -352,7 +405,16 @@ def main(argv=None):
                         "the run; the simulator stays required")
     parser.add_argument("--debug", action="store_true",
                         help="PELEA prints its messages (the sensors and states in XML too)")
+    parser.add_argument("--resume", metavar="WORKDIR",
+                        help="continue the run of that work folder, whose p3dx-experiment or "
+                        "whole PELEA side was killed (its ROS side, the simulator with it, "
+                        "still runs): PELEA's Monitoring resumes the mission from its journal; "
+                        "the run's own options are used")
     args = parser.parse_args(argv)
+    resumed = None
+    if args.resume:
+        resumed = _resumable(parser, os.path.abspath(args.resume))
+        args = argparse.Namespace(**dict(resumed["args"], resume=args.resume))
     sim_args = _key_values(parser, args.sim, "--sim")
     if args.sim_profile:
         sim_args["profile"] = args.sim_profile
@@ -369,30 +431,20 @@ def main(argv=None):
         parser.exit(2, "p3dx-experiment: %s\n" % e)
     domain_file = os.path.abspath(domain_file)
     players = [n for n, _ in grid.players]
-    work = tempfile.mkdtemp(prefix="p3dx-experiment-")
-    bridge_ports = {p: free_port() for p in players}
-    hub_port = free_port()
-    # every run has its own mission key, as a mission on real robots does (docs/security.md)
-    key_file = os.path.join(work, keys.FILE_NAME)
-    keys.create(key_file)
-    with open(os.path.join(work, "experiment.launch"), "w") as f:
-        f.write(launch_file(problem_file, domain_file, players, bridge_ports,
-                            os.path.join(work, "pty"), args.rviz, sim_args,
-                            localize=not args.no_localize, key_file=key_file,
-                            respawn=args.respawn))
-    config_path = os.path.join(work, "configuration.xml")
-    with open(config_path, "w") as f:
-        f.write(pelea_config(domain_file, problem_file, players, hub_port,
-                             bridge_ports, work, args.planner, debug=args.debug,
-                             parallel=args.parallel, battery_min=args.battery_min,
-                             homes=_key_values(parser, args.home, "--home"),
-                             key_file=key_file))
-    print("[experiment] %s: %d robots (%s); work folder %s" % (
-        problem.name, len(players), ", ".join(players), work), flush=True)
+    config_path = None
+    if resumed:
+        work = resumed["work"]
+        config_path = os.path.join(work, "configuration.xml")
+    else:
+        work = tempfile.mkdtemp(prefix="p3dx-experiment-")
+        config_path = _write_run_files(parser, args, work, problem_file, domain_file, players,
+                                       sim_args)
+    print("[experiment] %s: %d robots (%s); work folder %s%s" % (
+        problem.name, len(players), ", ".join(players), work,
+        " (resumed)" if resumed else ""), flush=True)
 
     # SIGTERM (a CI's or a batch system's stop) ends the run as Ctrl-C does: nothing left
     signal.signal(signal.SIGTERM, _interrupt)
-    env, own_master = _ros_environment(work)
     pelea = []                                  # the PELEA launcher, once started
     recorder = []                               # rosbag record, once started (--record)
 
@@ -400,11 +452,23 @@ def main(argv=None):
         for proc in pelea:
             _kill_group(proc, signal.SIGTERM, 3)
 
-    roslaunch = subprocess.Popen(
-        ["roslaunch"] + (["-p", env["ROS_MASTER_URI"].rsplit(":", 1)[1]] if own_master else [])
-        + [os.path.join(work, "experiment.launch")], stdin=subprocess.DEVNULL,
-        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env,
-        start_new_session=True)
+    if resumed:
+        env, own_master = resumed["env"], resumed["own_master"]
+        roslaunch = AdoptedProcess(resumed["roslaunch"])
+        if resumed["pelea"]:
+            pelea.append(AdoptedProcess(resumed["pelea"]))
+    else:
+        env, own_master = _ros_environment(work)
+        # roslaunch writes ros.log itself: the ROS side outlives this process (--resume)
+        with open(os.path.join(work, "ros.log"), "w") as ros_log:
+            roslaunch = subprocess.Popen(
+                ["roslaunch"] + (["-p", env["ROS_MASTER_URI"].rsplit(":", 1)[1]]
+                                 if own_master else [])
+                + [os.path.join(work, "experiment.launch")], stdin=subprocess.DEVNULL,
+                stdout=ros_log, stderr=subprocess.STDOUT, env=env, start_new_session=True)
+        _write_run_record(work, args=dict(vars(args), problem=problem_file), problem=problem_file,
+                          master=env["ROS_MASTER_URI"], own_master=own_master,
+                          roslaunch=roslaunch.pid, pelea=None)
     watch = RosSideWatch(roslaunch, os.path.join(work, "ros.log"), stop_pelea, args.respawn)
     timed_out = []
     timer = threading.Timer(args.timeout, lambda: (timed_out.append(1), stop_pelea()))
@@ -457,6 +521,86 @@ def main(argv=None):
 
 class RosSideDied(RuntimeError):
     pass
+
+
+RUN_RECORD = "run.json"     # in the work folder: what p3dx-experiment --resume needs
+
+
+def _write_run_files(parser, args, work, problem_file, domain_file, players, sim_args):
+    """The work folder's mission key, launch file and PELEA configuration; returns the
+    configuration's path."""
+    bridge_ports = {p: free_port() for p in players}
+    hub_port = free_port()
+    # every run has its own mission key, as a mission on real robots does (docs/security.md)
+    key_file = os.path.join(work, keys.FILE_NAME)
+    keys.create(key_file)
+    with open(os.path.join(work, "experiment.launch"), "w") as f:
+        f.write(launch_file(problem_file, domain_file, players, bridge_ports,
+                            os.path.join(work, "pty"), args.rviz, sim_args,
+                            localize=not args.no_localize, key_file=key_file,
+                            respawn=args.respawn))
+    config_path = os.path.join(work, "configuration.xml")
+    with open(config_path, "w") as f:
+        f.write(pelea_config(domain_file, problem_file, players, hub_port,
+                             bridge_ports, work, args.planner, debug=args.debug,
+                             parallel=args.parallel, battery_min=args.battery_min,
+                             homes=_key_values(parser, args.home, "--home"),
+                             key_file=key_file))
+    return config_path
+
+
+def _write_run_record(work, **fields):
+    """Merge fields into the work folder's run record (written whole, then renamed)."""
+    path = os.path.join(work, RUN_RECORD)
+    record = {}
+    if os.path.exists(path):
+        with open(path) as f:
+            record = json.load(f)
+    record.update(fields)
+    with open(path + ".tmp", "w") as f:
+        json.dump(record, f, indent=1)
+    os.replace(path + ".tmp", path)
+
+
+def journal_ended(work):
+    """The outcome of the work folder's mission (e.g. "SOLVED") when its journal has a result
+    record at its end, else None."""
+    from pelea import journal
+    path = os.path.join(work, "results", journal.FILE_NAME)
+    if not os.path.exists(path):
+        return None
+    records, _ = journal.read(path)
+    return records[-1].get("outcome", "?") if records and records[-1]["event"] == "result" \
+        else None
+
+
+def _resumable(parser, work):
+    """What p3dx-experiment --resume WORKDIR continues: the run record, with the work folder,
+    the environment of its ROS side and whether PELEA still runs; exits with 2 and the
+    reason when that run cannot be continued."""
+    import rosgraph
+    path = os.path.join(work, RUN_RECORD)
+    try:
+        with open(path) as f:
+            record = json.load(f)
+        record["args"], record["master"], record["roslaunch"]
+    except (OSError, ValueError, KeyError) as e:
+        parser.exit(2, "p3dx-experiment: --resume %s: no run record there (%s): not the work "
+                    "folder of a p3dx-experiment run\n" % (work, e))
+    if AdoptedProcess(record["roslaunch"]).poll() is not None or not rosgraph.is_master_online(
+            record["master"]):
+        parser.exit(2, "p3dx-experiment: --resume %s: the run's ROS side (roslaunch pid %d, "
+                    "master %s) is gone, and the simulated world with it: the run cannot be "
+                    "continued\n" % (work, record["roslaunch"], record["master"]))
+    pelea = record.get("pelea")
+    record.update(work=work, pelea=pelea if pelea and AdoptedProcess(pelea).poll() is None
+                  else None)
+    record["env"] = dict(os.environ, ROS_LOG_DIR=os.path.join(work, "ros-logs"),
+                         ROS_MASTER_URI=record["master"], PYTHONUNBUFFERED="1")
+    record["env"].setdefault("ROS_IP", "127.0.0.1")
+    os.environ["ROS_MASTER_URI"] = record["master"]
+    os.environ.setdefault("ROS_IP", "127.0.0.1")
+    return record
 
 
 def _interrupt(*_):
@@ -522,7 +666,8 @@ def _ros_environment(work):
     would clash), else a master of our own; every node's log in WORK/ros-logs. Sets
     ROS_MASTER_URI in this process too."""
     import rosgraph
-    env = dict(os.environ, ROS_LOG_DIR=os.path.join(work, "ros-logs"))
+    # PYTHONUNBUFFERED: roslaunch and PELEA write their logs line by line, as they go
+    env = dict(os.environ, ROS_LOG_DIR=os.path.join(work, "ros-logs"), PYTHONUNBUFFERED="1")
     master_uri = os.environ.get("ROS_MASTER_URI", "")
     if master_uri and rosgraph.is_master_online(master_uri):
         global _master_lock             # held until this process ends
@@ -631,35 +776,54 @@ def _run(args, problem, grid, players, work, config_path, env, watch, pelea, tim
         rospy.Subscriber("/%s/bridge_state" % ros_name(p), String,
                          lambda m, p=p: states.__setitem__(p, m.data))
     deadline = time.monotonic() + 90
-    while not (truth and all("listening" in states.get(p, "") for p in players)):
+    # resumed: a Controller whose Execution went with the killed PELEA says "closed" or
+    # "error ...", and serves a new one all the same
+    up = (lambda s: bool(s)) if args.resume else (lambda s: "listening" in s)
+    while not (truth and all(up(states.get(p, "")) for p in players)):
         _check_ros_side(watch)
         if time.monotonic() > deadline:
             raise RosSideDied("the robot stacks did not come up: %s (see %s/ros.log)"
                               % (states, work))
         time.sleep(0.2)
-    print("[experiment] simulator and %d robot stacks up; starting PELEA" % len(players),
-          flush=True)
-    pelea.append(subprocess.Popen([sys.executable, "-m", "pelea.launcher", "-c", config_path],
-                                  stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                                  env=env, start_new_session=True))
+    pelea_log = os.path.join(work, "pelea.log")
+    offset = os.path.getsize(pelea_log) if os.path.exists(pelea_log) else 0
+    if pelea:
+        print("[experiment] simulator and %d robot stacks up; PELEA still runs (pid %d): "
+              "following it" % (len(players), pelea[0].pid), flush=True)
+    elif args.resume and journal_ended(work):
+        print("[experiment] simulator and %d robot stacks up; the mission had ended: judging "
+              "the world" % len(players), flush=True)
+        pelea.append(AdoptedProcess(None))
+    else:
+        print("[experiment] simulator and %d robot stacks up; starting PELEA%s" % (
+            len(players), " (its Monitoring resumes the mission from its journal)"
+            if args.resume else ""), flush=True)
+        # PELEA writes pelea.log itself, so that it outlives this process (--resume)
+        with open(pelea_log, "a") as log:
+            pelea.append(subprocess.Popen(
+                [sys.executable, "-m", "pelea.launcher", "-c", config_path], stdout=log,
+                stderr=subprocess.STDOUT, env=env, start_new_session=True))
+        _write_run_record(work, pelea=pelea[0].pid)
     if watch.ended.is_set():             # died while PELEA was being started
         _kill_group(pelea[0], signal.SIGTERM, 3)
     summary_lines = []
     battery_stop = None
     events = []                      # (seconds since the start, line): for the timeline
-    with open(os.path.join(work, "pelea.log"), "w") as log:
-        for line in pelea[0].stdout:
-            events.append((round(time.monotonic() - started, 3), line.rstrip("\n")))
-            sys.stdout.write(line)
-            sys.stdout.flush()
-            log.write(line)
-            log.flush()
-            if line.startswith("[M1] result:"):
-                summary_lines.append(line.strip())
-            stopped = BATTERY_STOP.match(line)
-            if stopped:
-                battery_stop = {"robot": stopped.group(1), "home": stopped.group(2)}
+    for line in follow(pelea_log, lambda: pelea[0].poll() is None, offset):
+        events.append((round(time.monotonic() - started, 3), line.rstrip("\n")))
+        sys.stdout.write(line)
+        sys.stdout.flush()
+        if line.startswith("[M1] result:"):
+            summary_lines.append(line.strip())
+        stopped = BATTERY_STOP.match(line)
+        if stopped:
+            battery_stop = {"robot": stopped.group(1), "home": stopped.group(2)}
     code = pelea[0].wait()
+    if isinstance(pelea[0], AdoptedProcess):
+        # not our child: its exit code went elsewhere; the journal says how the mission ended
+        code = 0 if journal_ended(work) == "SOLVED" else 1
+        summary_lines = summary_lines or ["[M1] result: %s (from the journal)"
+                                          % journal_ended(work)]
     _check_ros_side(watch)
     if timed_out:
         return None, None, "timed out after %.0f s" % args.timeout

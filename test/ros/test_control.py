@@ -395,6 +395,17 @@ def test_a_respawned_driver_and_localizer_go_on_from_where_the_robot_is(
         os.kill(old, signal.SIGKILL)
         wait_until(lambda: running_pid(node) not in (None, old), 30, node + " respawned")
 
+    def jump_across_respawn(node, listener):
+        """How far the pose on listener moved from its last message before node was killed
+        to the first message from the respawned node (m)."""
+        before = listener.get().pose.pose.position
+        respawn(node)
+        respawned = time.monotonic()
+        after = wait_until(lambda: listener.history and listener.history[-1][0] > respawned
+                           and listener.history[-1][1], 30,
+                           "a message from the respawned " + node).pose.pose.position
+        return math.hypot(after.x - before.x, after.y - before.y)
+
     try:
         for _ in range(4):
             advance_one_cell()
@@ -403,25 +414,14 @@ def test_a_respawned_driver_and_localizer_go_on_from_where_the_robot_is(
         saved = ros_node.get_param("/player_01/localizer/saved_estimate")
         assert abs(saved[0] - start.x) > 0.015, (saved, start.x)
 
-        last_odom = odom.get().pose.pose.position
-        respawn("/player_01/p2os_driver")
-        killed = time.monotonic()
-        first = wait_until(lambda: odom.history and odom.history[-1][0] > killed
-                           and odom.history[-1][1], 30, "odometry from the new driver")
         # odom goes on where it was (a new driver would start it at 0 after SETO)
-        assert math.hypot(first.pose.pose.position.x - last_odom.x,
-                          first.pose.pose.position.y - last_odom.y) < 0.01
+        assert jump_across_respawn("/player_01/p2os_driver", odom) < 0.01
         assert client.turn("left", 0.8, quarters=2).ok     # the new driver's motors are on
         heading[0] = -1
         advance_one_cell()
 
-        before = estimate.get().pose.pose.position
-        respawn("/player_01/localizer")
-        killed = time.monotonic()
-        after = wait_until(lambda: estimate.history and estimate.history[-1][0] > killed
-                           and estimate.history[-1][1], 30, "an estimate from the new localizer")
-        assert math.hypot(after.pose.pose.position.x - before.x,
-                          after.pose.pose.position.y - before.y) < 0.01
+        # the estimate goes on where it was (a new localizer would start at the start cell)
+        assert jump_across_respawn("/player_01/localizer", estimate) < 0.01
         for _ in range(2):
             advance_one_cell()
     finally:

@@ -15,11 +15,11 @@ from support import DOMAINS, kill_node, wait_until
 CORRIDOR = "########\n#@ $  .#\n########"
 
 
-def problem_without_domain(folder, name):
+def problem_without_domain(folder, name, map_text=CORRIDOR):
     """A problem file in a folder that holds no domain file (as a user's my-maps/ would)."""
     path = os.path.join(str(folder), name + ".pddl")
     with open(path, "w") as f:
-        f.write(problem_to_pddl(grid_to_problem(read_map(CORRIDOR), name, "sokoban-twoplayer")))
+        f.write(problem_to_pddl(grid_to_problem(read_map(map_text), name, "sokoban-twoplayer")))
     return path
 
 
@@ -27,10 +27,12 @@ class Run:
     """p3dx-experiment in the background; its output lines as they come, with their time."""
 
     def __init__(self, problem, *options):
+        """problem None: options are the whole command line (--resume WORKDIR)."""
         self.lines = []
         self.proc = subprocess.Popen(
-            ["p3dx-experiment", problem, "--domain",
-             os.path.join(DOMAINS, "sokoban-twoplayer.pddl")] + list(options),
+            ["p3dx-experiment"] + ([problem, "--domain",
+                                    os.path.join(DOMAINS, "sokoban-twoplayer.pddl")]
+                                   if problem else []) + list(options),
             stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         self.reader = threading.Thread(target=self._read, daemon=True)
         self.reader.start()
@@ -124,3 +126,55 @@ def test_a_node_that_fails_at_start_ends_the_run_with_its_error(rosmaster, tmp_p
     import rosgraph
     master = rosgraph.Master("/pytest")
     assert not any(master.hasParam(n) for n in ("/p3dx_sim", "/map_frames", "/player_01"))
+
+
+# the robot goes down, then pushes the stone two cells right onto its goal
+ROOM = "#######\n#@    #\n#  $ .#\n#######"
+
+
+def test_a_run_whose_experiment_and_pelea_were_killed_goes_on_with_resume(rosmaster, tmp_path):
+    """p3dx-experiment and its whole PELEA side killed (SIGKILL) after the first verified action,
+    while the robot drives its next run of moves:
+    the ROS side (the simulated world) goes on alone, and p3dx-experiment --resume WORKDIR
+    starts PELEA again, whose Monitoring resumes the mission from its journal; the results
+    count the actions before and after, and the goals hold in the ground truth."""
+    import json
+    run = Run(problem_without_domain(tmp_path, "room", ROOM))
+    work = resumed = None
+    try:
+        wait_until(lambda: re.search(r"\[M1\]\s+action 1 done", run.text())
+                   or run.proc.poll() is not None, 180, "the run's first verified action")
+        assert run.proc.poll() is None, run.text()[-3000:]
+        work = re.search(r"work folder (\S+)", run.text()).group(1)
+        with open(os.path.join(work, "run.json")) as f:
+            record = json.load(f)
+        run.proc.kill()
+        run.wait(10)
+        os.killpg(record["pelea"], signal.SIGKILL)
+        resumed = Run(None, "--resume", work)
+        code = resumed.wait(300)
+    finally:
+        for r in (run, resumed):
+            if r:
+                r.stop()
+        if work:                     # a resume that failed leaves the ROS side: end it
+            try:
+                os.killpg(record["roslaunch"], signal.SIGINT)
+            except (ProcessLookupError, NameError):
+                pass
+    out = resumed.text()
+    assert code == 0, out[-3000:]
+    assert "work folder %s (resumed)" % work in out
+    resuming = re.search(r"\[M1\] resuming the mission of \S+: (\d+) actions verified "
+                         r"before", out)
+    assert resuming, out[-3000:]
+    before = int(resuming.group(1))
+    assert before >= 1, out[-3000:]
+    after = len(re.findall(r"\[M1\]\s+action \d+ done", out))
+    total = int(re.search(r"\[M1\] result: SOLVED; (\d+) actions", out).group(1))
+    assert total == before + after, (before, after, out[-3000:])
+    assert "== SOLVED: every goal holds in the simulator's ground truth" in out
+    # the world was gone with nothing: the ROS side was ended by the resumed run
+    wait_until(lambda: subprocess.run(["pgrep", "-g", str(record["roslaunch"])],
+                                      capture_output=True).returncode != 0, 30,
+               "the ROS side to end")
