@@ -186,8 +186,23 @@ class Hold:
     """A cell held blocked: an action that needed it clear failed twice the same way."""
     cell_fact: object            # the (clear CELL) atom withheld from the states
     action: str                  # the action that failed, as the plan wrote it
-    reasons: tuple               # how it failed
+    reasons: tuple               # how it failed (Failures)
     movers: dict                 # object -> its (at ...) facts when the hold began
+
+    @property
+    def why(self):
+        return "; ".join(map(str, self.reasons))
+
+
+@dataclass(frozen=True, order=True)
+class Failure:
+    """Why an action failed: a robot's report (robot, and the Controller's reason code, e.g.
+    "stalled": docs/bridge-protocol.md), or Monitoring's own finding (robot "", the text)."""
+    robot: str
+    code: str
+
+    def __str__(self):
+        return "%s %s" % (self.robot, self.code) if self.robot else self.code
 
 
 class FailureMemory:
@@ -216,9 +231,9 @@ class FailureMemory:
                              a.args[0] == o) for o in objects}
 
     def failed(self, action, reasons, state):
-        """An action (GroundAction) failed for reasons (strings) and the world is now state.
+        """An action (GroundAction) failed for reasons (Failures) and the world is now state.
         Returns the holds this begins (a list, usually empty)."""
-        if reasons and all(r.split()[-1] in self.NOT_ABOUT_THE_WAY for r in reasons):
+        if reasons and all(r.code in self.NOT_ABOUT_THE_WAY for r in reasons):
             return []
         key = (str(action.step), tuple(sorted(reasons)))
         self.counts[key] = self.counts.get(key, 0) + 1

@@ -212,10 +212,11 @@ def test_a_push_that_fails_twice_the_same_way_holds_its_cell_blocked(experiment_
     memory = monitoring.FailureMemory(["player-01", "player-02"])
     clear = Atom("clear", ("pos-4-3",))
     assert clear in state
-    assert memory.failed(push, ["player-01 stalled"], state) == []       # once: may be chance
-    assert memory.failed(push, ["player-01 timeout"], state) == []       # another way
-    [hold] = memory.failed(push, ["player-01 stalled"], state)           # twice the same way
-    assert hold.cell_fact == clear
+    stalled = monitoring.Failure("player-01", "stalled")
+    assert memory.failed(push, [stalled], state) == []                   # once: may be chance
+    assert memory.failed(push, [monitoring.Failure("player-01", "timeout")], state) == []
+    [hold] = memory.failed(push, [stalled], state)                       # twice the same way
+    assert hold.cell_fact == clear and hold.why == "player-01 stalled"
     held, dropped = memory.apply(state)
     assert clear not in held and dropped == []
     assert set(state) - set(held) == {clear}
@@ -225,7 +226,8 @@ def test_a_push_that_fails_twice_the_same_way_holds_its_cell_blocked(experiment_
     held, dropped = memory.apply(moved)
     assert clear in held and dropped == [hold] and memory.holds == []
     # a robot without sensor readings or motors says nothing about the way: no hold
-    for reason in ("player-01 no_sensors", "player-01 motors_off"):
+    for code in ("no_sensors", "motors_off"):
+        reason = monitoring.Failure("player-01", code)
         assert [memory.failed(push, [reason], state) for _ in range(3)] == [[], [], []]
     assert memory.holds == []
 
@@ -239,10 +241,10 @@ def test_holds_can_be_released_by_what_made_them(experiment_3):
         "player-01", "stone-01", "pos-6-3", "pos-5-3", "pos-4-3", "dir-left")))
     memory = monitoring.FailureMemory(["player-01", "player-02"])
     for _ in range(2):
-        memory.failed(move, ["player-02 blocked"], state)     # the sonar stopped it
-        memory.failed(push, ["player-01 stalled"], state)     # the box did not move
+        memory.failed(move, [monitoring.Failure("player-02", "blocked")], state)   # the sonar
+        memory.failed(push, [monitoring.Failure("player-01", "stalled")], state)   # the box
     assert len(memory.holds) == 2
-    sonar = lambda h: all(r.endswith(" blocked") for r in h.reasons)
+    sonar = lambda h: all(r.code == "blocked" for r in h.reasons)
     [released] = memory.release(sonar)
     assert released.action == str(move.step) and [h.action for h in memory.holds] == [
         str(push.step)]

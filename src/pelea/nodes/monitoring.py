@@ -229,7 +229,7 @@ class Monitoring:
             self.log("no plan: %s" % text)
             for hold in self.failures.holds:
                 self.log("    while %s is held blocked: %s failed twice (%s)" % (
-                    hold.cell_fact.args[0], hold.action, "; ".join(hold.reasons)))
+                    hold.cell_fact.args[0], hold.action, hold.why))
             return None
         steps = [s for g in xpddl.plans_from_xml(items["plans"]) for s in g]
         if self.parallel:
@@ -461,7 +461,7 @@ class Monitoring:
             return "judging"
         observed = self.translate(job.reports)
         self.check_batteries(job.reports)
-        failed = ["%s %s" % (r, rep["reason"]) for r, rep in job.reports.items()
+        failed = [monitoring.Failure(r, rep["reason"]) for r, rep in job.reports.items()
                   if not rep["ok"]]
         job.cursor += 1
         if not failed and job.cursor < len(job.groups):
@@ -471,8 +471,8 @@ class Monitoring:
             if not unsatisfied:
                 self.send_group(job, run.jobs)
                 return "judging"
-            failed = ["its way is blocked: %s does not hold" % ", ".join(
-                str(a) for a in unsatisfied)]
+            failed = [monitoring.Failure("", "its way is blocked: %s does not hold" % ", ".join(
+                str(a) for a in unsatisfied))]
         run.jobs.remove(job)
         schedule = run.schedule
         expected = self.predicted = job.expected(run.state)
@@ -496,18 +496,20 @@ class Monitoring:
         missing = sorted(str(a) for a in set(expected) - set(observed))[:4]
         extra = sorted(str(a) for a in set(observed) - set(expected))[:4]
         self.log("    action %d: the world is not as expected%s: missing %s; unexpected %s%s"
-                 % (job.indices[reached] + 1, " (%s)" % "; ".join(failed) if failed else "",
+                 % (job.indices[reached] + 1, " (%s)" % "; ".join(map(str, failed))
+                    if failed else "",
                     missing, extra, " (the run of %s)" % job.names
                     if len(job.indices) > 1 else ""))
         run.why = run.why or "%s did not go as expected" % job.names
-        self.journal_write("failed", indices=job.indices[reached:], reasons=failed,
+        self.journal_write("failed", indices=job.indices[reached:],
+                           reasons=[str(f) for f in failed],
                            missing=missing, unexpected=extra,
                            positions=journal.positions(run.state), **self.totals())
-        for hold in self.failures.failed(action, failed or ["the world was not as expected"],
-                                         observed):
+        for hold in self.failures.failed(
+                action, failed or [monitoring.Failure("", "the world was not as expected")],
+                observed):
             self.log("    %s failed twice the same way (%s): %s is held blocked, so the "
-                     "replan goes another way" % (hold.action, "; ".join(hold.reasons),
-                                                  hold.cell_fact.args[0]))
+                     "replan goes another way" % (hold.action, hold.why, hold.cell_fact.args[0]))
             run.state = run.state - {hold.cell_fact}
         return "dispatching"
 
@@ -545,14 +547,15 @@ class Monitoring:
     def plan_or_look_again(self, state, kind, target):
         """plan(), and when there is no plan from state, a second look: the obstacles only
         the sonar saw (and the cells held blocked after moves the sonar stopped) are forgotten
-        and sensed again; one not seen again is dropped and the planner asked once more. Returns (the Schedule or None, the state planned from); with
-        no plan, the results' message says what in the state made it so."""
+        and sensed again; one not seen again is dropped and the planner asked once more.
+        Returns (the Schedule or None, the state planned from); with no plan, the results'
+        message says what in the state made it so."""
         schedule = self.plan(state, kind, target)
         if schedule is not None:
             return schedule, state
         # a cell held blocked because moves into it were stopped by the sonar ("blocked") is
         # the sonar's word too: it is looked at again like the obstacles
-        released = self.failures.release(lambda h: all(r.endswith(" blocked")
+        released = self.failures.release(lambda h: all(r.code == "blocked"
                                                         for r in h.reasons))
         sonar_only = lambda s: [c for c in monitoring.unexplained_obstacles(self.grid, s)
                                 if c not in {h.cell_fact.args[0] for h in self.failures.holds}]
@@ -592,7 +595,7 @@ class Monitoring:
             facts.append("obstacles the sonar saw and saw again in %s" % ", ".join(sonar_only))
         for hold in self.failures.holds:
             facts.append("%s held blocked (%s failed twice: %s)" % (
-                hold.cell_fact.args[0], hold.action, "; ".join(hold.reasons)))
+                hold.cell_fact.args[0], hold.action, hold.why))
         for thing, seen, predicted in monitoring.position_differences(self.predicted, state):
             facts.append("%s in %s, not %s" % (thing, "+".join(seen) or "no cell",
                                                "+".join(predicted)))
