@@ -426,3 +426,34 @@ def test_a_respawned_driver_and_localizer_go_on_from_where_the_robot_is(
             advance_one_cell()
     finally:
         client.close()
+
+
+def test_a_driver_killed_mid_advance_is_reported_where_the_robot_stopped(
+        ros_node, launch, tmp_path, world_file, listen):
+    """The driver dies 1 s into a 1 m advance: the robot drives on alone until its watchdog
+    stops it. The Controller reports the move failed (no_sensors) once the respawned driver
+    delivers sensors again, with the pose where the robot then stands (ground truth), not
+    where it was when the sensors stopped."""
+    import signal
+    import threading
+    topics = start_stack(launch, tmp_path, world_file(OPEN), listen)
+    client = connect(topics["port"])
+    start = robot_truth(wait_until(topics["truth"].get, 10, "ground truth"), "player-01").pose
+    result = {}
+    mover = threading.Thread(target=lambda: result.update(report=client.advance(1.0, 0.3)))
+    try:
+        mover.start()
+        wait_until(lambda: topics["truth_odom"].get().twist.twist.linear.x > 0.29, 10,
+                   "full speed")
+        os.kill(running_pid("/player_01/p2os_driver"), signal.SIGKILL)
+        mover.join(30)
+        report = result["report"]
+        assert not report.ok and report.reason == "no_sensors", report
+        truth = robot_truth(topics["truth"].get(), "player-01").pose
+        assert truth.x - start.x > 0.3                  # it drove on after the kill
+        assert math.hypot(report.sensors["x"] - (truth.x - start.x),
+                          report.sensors["y"] - (truth.y - start.y)) < 0.02, (report, truth)
+        # and the robot, with its new driver, obeys the next move
+        assert client.advance(0.5, 0.3).ok
+    finally:
+        client.close()

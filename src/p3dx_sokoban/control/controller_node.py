@@ -122,6 +122,9 @@ class ControllerNode:
         self.idle_timeout = float(p("idle_timeout", 600.0))
         self.motor_timeout = float(p("motor_timeout", 5.0))
         self.sensors_timeout = float(p("sensors_timeout", 1.0))
+        # how long a move whose sensors stopped waits for them before it reports (a
+        # respawned driver is back in 3-4 s)
+        self.sensors_back_timeout = float(p("sensors_back_timeout", 10.0))
         defaults = MoveSettings()
         self.settings = MoveSettings(**{k: float(p(k, v)) if isinstance(v, float) else int(p(k, v))
                                         for k, v in vars(defaults).items()})
@@ -471,9 +474,13 @@ class ControllerNode:
         while status == "running":
             msg = self.fresh_sensors()
             if msg is None:
+                # the sensors stopped mid-move (a driver that died and respawns, a serial
+                # line that dropped out): the report waits for them to come back, so that
+                # it says where the robot stopped, not where it was when they stopped
                 self.stop_robot()
-                return self.report(request["id"], self.latest, "no_sensors",
-                                   time.monotonic() - start)
+                back = self.fresh_sensors(wait=self.sensors_back_timeout)
+                return self.report(request["id"], self.still_sensors(back) if back
+                                   else self.latest, "no_sensors", time.monotonic() - start)
             v, w, status = move.step(odom(msg), rospy.get_time())
             if status == "done" and not refined:
                 # the localiser has seen the robot stand still: judge the move once more
