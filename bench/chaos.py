@@ -38,6 +38,10 @@ STARTED = re.compile(r"\[launch\] started (\S+) \(pid (\d+)\)")
 WORK = re.compile(r"work folder (\S+)$")
 MASTER = re.compile(r"\[experiment\] ROS master (\S+)")
 STACK_NODES = ("motion", "sensors", "controller", "localizer")
+# s: the longest a robot may go on after a node of its stack died: the robot's own watchdog
+# (2 s without a command, when the driver died), its braking from 0.3 m/s at 0.3 m/s^2, and
+# a ground-truth period or three
+STOP_BOUND = 2.0 + 1.0 + 0.3
 
 
 def stack_pid(work, robot, node):
@@ -113,7 +117,8 @@ def run(problem, kind, rng, timeout, log_dir, mission=60.0):
             "solved": proc.returncode == 0 and summary is not None and not boxes_off,
             "boxes_off": boxes_off, "mission": (summary or {}).get("mission_seconds"),
             "work": state["work"], "code": proc.returncode,
-            "respawned": [r["process"] for r in (summary or {}).get("respawned", [])]}
+            "respawned": [r["process"] for r in (summary or {}).get("respawned", [])],
+            "gaps": (summary or {}).get("respawned", [])}
 
 
 def main():
@@ -146,14 +151,28 @@ def main():
             i + 1, problem, kind, r["fault"]["victim"], r["fault"]["at"],
             "solved" if r["solved"] else "NOT SOLVED (exit %s)" % r["code"],
             ", mission %.1f s" % r["mission"] if r["mission"] else ""), flush=True)
-    print("%-11s %5s %7s %22s" % ("fault", "runs", "solved", "extra mission s (mean)"))
+    print("%-11s %5s %7s %22s %26s" % ("fault", "runs", "solved", "extra mission s (mean)",
+                                       "robot stood still s (max)"))
     for kind in args.kinds:
         group = [r for r in runs if r["kind"] == kind]
         extra = [r["mission"] - baseline[r["problem"]] for r in group
                  if r["solved"] and r["mission"] and baseline.get(r["problem"])]
-        print("%-11s %5d %4d/%-2d %22s" % (kind, len(group), sum(r["solved"] for r in group),
-                                           len(group),
-                                           "%+.1f" % statistics.mean(extra) if extra else "-"))
+        stops = [g["robot_stopped_s"] for r in group for g in r["gaps"]]
+        print("%-11s %5d %4d/%-2d %22s %26s" % (
+            kind, len(group), sum(r["solved"] for r in group), len(group),
+            "%+.1f" % statistics.mean(extra) if extra else "-",
+            "-" if not stops else "never" if None in stops else "%.1f" % max(stops)))
+    # a robot that drove on too long after a node of its stack died, or again before it was
+    # back (the serial kind kills no node: its robot's watchdog is the simulator's)
+    unsafe = [(r, g) for r in runs for g in r["gaps"]
+              if g["robot_stopped_s"] is None or g["robot_stopped_s"] > STOP_BOUND
+              or g["moved_while_down_m"] > 0.01]
+    print("robot motion without a complete stack (stood still later than %.1f s after the "
+          "death, or moved again before the node was back): %d" % (STOP_BOUND, len(unsafe)))
+    for r, g in unsafe:
+        print("  %s, %s: stood still after %s s, %.2f m on, then %.2f m more; log %s" % (
+            r["problem"], g["process"], g["robot_stopped_s"], g["robot_moved_m"],
+            g["moved_while_down_m"], r["log"]))
     bad = [r for r in runs if not r["solved"]]
     print("not solved or a box off its goal: %d" % len(bad))
     for r in bad:

@@ -18,6 +18,7 @@ roslaunch's output) are functions here; main() runs them.
 import argparse
 import bisect
 import fcntl
+import itertools
 import json
 import math
 import os
@@ -35,7 +36,7 @@ from pelea.pddl import PddlError
 from pelea.pddl.reader import load_problem_and_domain
 from pelea.transport import free_port
 from pelea.sokoban import GridError, SokobanGrid, cell_centre, location_name, parse_location
-from p3dx_sokoban.names import ros_name
+from p3dx_sokoban.names import pddl_name, ros_name
 from p3dx_sokoban import recording, run_plots
 from p3dx_sokoban.localization import compose, map_to_odom, yaw_of
 from p3dx_sokoban.sim.profiles import DEFAULT_PROFILE, PROFILES, profile as sim_profile
@@ -50,6 +51,10 @@ PROCESS_DIED = re.compile(r"process \[([^\]]+)\] has died|\[([^\]]+)\] process h
 ANSI_ESCAPE = re.compile(r"\x1b\[[0-9;]*m")
 # the nodes of a robot stack that roslaunch starts again with --respawn (robot.launch)
 RESPAWNING = re.compile(r"^[^/]+/(p2os_driver|motion|sensors|controller|localizer)-\d+$")
+# and its line when it starts one again: "[player_01/controller-5] restarting process"
+RESTARTING = re.compile(r"\[([^\]]+)\] restarting process")
+# m/s: a robot slower than this (in the ground truth) stands still
+STILL_SPEED = 0.02
 
 
 
@@ -251,6 +256,7 @@ class RosSideWatch:
         self.on_death = on_death
         self.respawning = respawning   # the stacks' respawning nodes may die: not an end
         self.respawned = []         # [(process name, exit code, wall time)] of those deaths
+        self.restarted = []         # [(process name, wall time)]: roslaunch started it again
         self.died = None            # roslaunch process name, or "roslaunch"
         self.exit_code = None
         self.stopping = False       # set when we end roslaunch ourselves
@@ -266,6 +272,9 @@ class RosSideWatch:
         pending = False         # a death seen whose exit code is on the next line
         for line in follow(self.log_path, lambda: self.roslaunch.poll() is None):
             died = died_process(line)
+            restarting = RESTARTING.search(ANSI_ESCAPE.sub("", line))
+            if restarting:
+                self.restarted.append((restarting.group(1), time.time()))
             if pending:
                 pending = False
                 if died and died[0] is None:
@@ -311,6 +320,40 @@ def judge(problem, grid, truth, poses=None):
         cells = truth.get(name, [])
         rows.append(("robot", name, cells, "-", True, position_error(cells, poses.get(name))))
     return rows, ok
+
+
+def stack_gaps(respawned, restarted, truth, still_speed=STILL_SPEED, still_for=0.5):
+    """What a robot did while a node of its stack was dead, in the ground truth: how long
+    after the death it came to stand still (for still_for s) and how far it went until then,
+    and how far it moved after that until roslaunch started the node again (a robot that
+    drives again without a complete stack). respawned: [(process, exit code, wall time of the
+    death)]; restarted: [(process, wall time)]; truth: robot -> [(t, x, y, yaw)]. Returns
+    one dict per death."""
+    gaps = []
+    for process, _, died in respawned:
+        robot = pddl_name(process.split("/")[0])
+        back = min((t for p, t in restarted if p == process and t >= died), default=None)
+        samples = [s for s in sorted(truth.get(robot, [])) if s[0] >= died]
+        steps = [(t0, t1, math.hypot(x1 - x0, y1 - y0))
+                 for (t0, x0, y0, _), (t1, x1, y1, _) in zip(samples, samples[1:])]
+        moving = [t1 > t0 and d / (t1 - t0) > still_speed for t0, t1, d in steps]
+        # the robot stands still from the start of the first still_for s without motion
+        stopped = None
+        for k, (t0, _, _) in enumerate(steps):
+            window = itertools.takewhile(lambda sm: sm[0][0] < t0 + still_for,
+                                         zip(steps[k:], moving[k:]))
+            window = [m for _, m in window]
+            if not any(window) and steps[-1][1] >= t0 + still_for:
+                stopped = t0
+                break
+        end = stopped if stopped is not None else (samples[-1][0] if samples else died)
+        gaps.append({
+            "process": process, "robot": robot, "died": died, "restarted": back,
+            "robot_stopped_s": round(end - died, 2) if stopped is not None else None,
+            "robot_moved_m": round(sum(d for t0, _, d in steps if t0 < end), 3),
+            "moved_while_down_m": round(sum(d for t0, t1, d in steps if t0 >= end and (
+                back is None or t1 <= back)), 3)})
+    return gaps
 
 
 class PoseErrors:
@@ -868,9 +911,16 @@ def _run(args, problem, grid, players, work, config_path, env, watch, pelea, tim
                   robot, 1000 * e["mean_m"], 1000 * e["max_m"], math.degrees(e["mean_rad"]),
                   math.degrees(e["max_rad"]), e["samples"]))
     print("  bridges: %s" % ", ".join("%s %s" % (p, states.get(p)) for p in players))
-    for name, exit_code, _ in watch.respawned:
-        print("  respawned: %s (it died%s)" % (name, "" if exit_code is None else
-                                              ", exit code %d" % exit_code))
+    gaps = stack_gaps(watch.respawned, watch.restarted, pose_errors.truth)
+    for (name, exit_code, _), gap in zip(watch.respawned, gaps):
+        print("  respawned: %s (it died%s; %s); its robot %s, %.2f m on, and moved %.2f m "
+              "more before the node was started again" % (
+                  name, "" if exit_code is None else ", exit code %d" % exit_code,
+                  "started again after %.1f s" % (gap["restarted"] - gap["died"])
+                  if gap["restarted"] else "not started again",
+                  "stood still %.1f s after the death" % gap["robot_stopped_s"]
+                  if gap["robot_stopped_s"] is not None else "did not come to stand still",
+                  gap["robot_moved_m"], gap["moved_while_down_m"]))
     with lock:
         track_data = tracks.as_dict()
     pictures = write_pictures(work, problem, grid, track_data, events, bound)
@@ -903,8 +953,8 @@ def _run(args, problem, grid, players, work, config_path, env, watch, pelea, tim
                "battery_stop": battery_stop, "results": results, "localization": localization,
                "pictures": pictures, "bag": bag, "recorder_cpu_seconds": recorder_cpu,
                "mission_seconds": mission, "bound_seconds": bound, "report_lag_seconds": lag,
-               "respawned": [{"process": n, "exit_code": c, "time": t}
-                             for n, c, t in watch.respawned],
+               "respawned": [dict(g, exit_code=c, time=t)
+                             for (_, c, t), g in zip(watch.respawned, gaps)],
                "objects": [{"kind": k, "name": n, "cells": c, "ok": g, "position_error": e}
                            for k, n, c, _, g, e in rows]}
     return summary, battery_stop, reason

@@ -420,10 +420,23 @@ def test_a_respawned_driver_and_localizer_go_on_from_where_the_robot_is(
         heading[0] = -1
         advance_one_cell()
 
-        # the estimate goes on where it was (a new localizer would start at the start cell)
-        assert jump_across_respawn("/player_01/localizer", estimate) < 0.01
-        for _ in range(2):
-            advance_one_cell()
+        # an advance asked for while the localizer is down (its map -> odom older than the
+        # Controller's ~localizer_timeout, 1 s) waits for the respawned one: no move while
+        # the stack is incomplete. The new estimate goes on where the old one was (a new
+        # localizer would start at the start cell)
+        before = estimate.get().pose.pose.position
+        os.kill(running_pid("/player_01/localizer"), signal.SIGKILL)
+        wait_until(lambda: time.monotonic() - estimate.history[-1][0] > 1.2, 10,
+                   "the localizer's estimates to stop")
+        killed = time.monotonic()
+        advance_one_cell()
+        first_t, first = next((t, m) for t, m in list(estimate.history) if t > killed)
+        after = first.pose.pose.position
+        assert math.hypot(after.x - before.x, after.y - before.y) < 0.01
+        moving = [t for t, m in list(topics["truth_odom"].history)
+                  if t > killed and abs(m.twist.twist.linear.x) > 0.02]
+        assert moving and moving[0] > first_t, (moving[:1], first_t, killed)
+        advance_one_cell()
     finally:
         client.close()
 

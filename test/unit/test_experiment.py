@@ -110,3 +110,21 @@ def test_localisation_errors_against_the_truth_interpolated_at_each_estimate():
     summary = errors.summary()["player-01"]
     assert summary["samples"] == 1 and summary["max_m"] == pytest.approx(0.01)
     assert errors.summary().keys() == {"player-01"}
+
+
+def test_stack_gaps_say_how_a_robot_moved_while_a_node_of_its_stack_was_dead():
+    # player-01 drives at 0.3 m/s and stops 2 s after its driver died at t = 10, and the
+    # driver is started again at t = 11.5; player-02 stands still when its Motion dies at
+    # t = 20, then drives off at t = 21 although Motion never came back
+    truth = {"player-01": [(10 + 0.1 * i, 0.03 * min(i, 20), 0.0, 0.0) for i in range(40)],
+             "player-02": [(20 + 0.1 * i, 0.03 * max(0, i - 10), 1.0, 0.0) for i in range(20)]}
+    respawned = [("player_01/p2os_driver-8", -9, 10.0), ("player_02/motion-4", -9, 20.0)]
+    restarted = [("player_01/p2os_driver-8", 11.5), ("player_01/p2os_driver-8", 5.0)]
+    first, second = experiment.stack_gaps(respawned, restarted, truth)
+    assert (first["robot"], first["restarted"]) == ("player-01", 11.5)
+    assert first["robot_stopped_s"] == pytest.approx(2.0)
+    assert first["robot_moved_m"] == pytest.approx(0.6)
+    assert first["moved_while_down_m"] == 0.0
+    assert second["restarted"] is None and second["robot_stopped_s"] == 0.0
+    assert second["robot_moved_m"] == 0.0
+    assert second["moved_while_down_m"] == pytest.approx(0.27)

@@ -125,6 +125,10 @@ class ControllerNode:
         # how long a move whose sensors stopped waits for them before it reports (a
         # respawned driver is back in 3-4 s)
         self.sensors_back_timeout = float(p("sensors_back_timeout", 10.0))
+        # s: with a localizer (robot.launch sets it then), a map -> odom older than this
+        # means the localizer is down (respawning): a move waits for it, up to
+        # sensors_back_timeout; 0: no localizer to wait for (map_frames' static transform)
+        self.localizer_timeout = float(p("localizer_timeout", 0.0))
         defaults = MoveSettings()
         self.settings = MoveSettings(**{k: float(p(k, v)) if isinstance(v, float) else int(p(k, v))
                                         for k, v in vars(defaults).items()})
@@ -179,6 +183,26 @@ class ControllerNode:
                 tf2_ros.ExtrapolationException):
             return None
         return (t.transform.translation.x, t.transform.translation.y, yaw_of(t.transform.rotation))
+
+    def wait_for_localizer(self, msg):
+        """Until the localizer's map -> odom is fresh again (it is respawning), up to
+        ~sensors_back_timeout: no move starts while the robot's stack is incomplete."""
+        deadline = time.monotonic() + self.sensors_back_timeout
+        age = None
+        while time.monotonic() < deadline and not rospy.is_shutdown():
+            try:
+                stamp = self.tf.lookup_transform("map", msg.odometry.header.frame_id,
+                                                 rospy.Time(0)).header.stamp
+                age = (rospy.Time.now() - stamp).to_sec()
+            except (tf2_ros.LookupException, tf2_ros.ConnectivityException,
+                    tf2_ros.ExtrapolationException):
+                age = None
+            if age is not None and age <= self.localizer_timeout:
+                return
+            time.sleep(0.05)
+        rospy.logwarn("bridge %s: the localizer's map -> odom is %s: the move runs on the "
+                      "transform as it is" % (self.robot, "missing" if age is None else
+                                              "%.1f s old" % age))
 
     def on_robot_config(self, msg):
         reported = {"braking_decel": msg.trans_decel, "rot_braking_decel": msg.rot_decel,
@@ -450,6 +474,9 @@ class ControllerNode:
         msg, reason = self.ready_sensors(enable=False)
         if reason:
             return self.report(request["id"], msg, reason)
+        if self.localizer_timeout > 0:
+            self.wait_for_localizer(msg)
+            msg = self.fresh_sensors() or msg
         # the whole move in one frame: the localiser's corrections wait for the next move
         in_map = self.map_to_odom(msg)
         frame = in_map or (0.0, 0.0, 0.0)
