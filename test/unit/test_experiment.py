@@ -128,3 +128,43 @@ def test_stack_gaps_say_how_a_robot_moved_while_a_node_of_its_stack_was_dead():
     assert second["restarted"] is None and second["robot_stopped_s"] == 0.0
     assert second["robot_moved_m"] == 0.0
     assert second["moved_while_down_m"] == pytest.approx(0.27)
+
+
+def test_follow_yields_a_growing_log_line_by_line_until_its_writer_ends(tmp_path):
+    import threading
+    path = tmp_path / "pelea.log"
+    path.write_text("old line\n")
+    writing = threading.Event()
+    writing.set()
+
+    def writer():
+        with open(path, "a") as f:
+            for i in range(3):
+                f.write("line %d\n" % i)
+                f.flush()
+            f.write("half a li")
+            f.flush()
+            f.write("ne\nno newline at the end")
+        writing.clear()
+
+    thread = threading.Thread(target=writer)
+    thread.start()
+    lines = list(experiment.follow(str(path), writing.is_set, offset=len("old line\n"),
+                                   poll=0.01))
+    thread.join()
+    assert lines == ["line 0\n", "line 1\n", "line 2\n", "half a line\n",
+                     "no newline at the end"]
+
+
+def test_an_adopted_process_is_running_until_it_ends_even_as_a_zombie():
+    import subprocess
+    import sys
+    child = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)"])
+    adopted = experiment.AdoptedProcess(child.pid)
+    assert adopted.poll() is None
+    child.kill()
+    # not waited for: the child is a zombie until child.wait(), and counts as ended
+    adopted.wait(5)
+    assert adopted.poll() == -1
+    child.wait()
+    assert experiment.AdoptedProcess(None).poll() == -1      # no process at all
