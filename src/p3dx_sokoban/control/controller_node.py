@@ -152,6 +152,7 @@ class ControllerNode:
         self.motor_pub = rospy.Publisher("cmd_motor_state", MotorState, queue_size=1)
         self.state_pub = rospy.Publisher("bridge_state", String, queue_size=1, latch=True)
         self.boxes_pub = rospy.Publisher("known_boxes", PoseArray, queue_size=1, latch=True)
+        self.published_boxes = None
         rospy.Subscriber("sensors", SensorsData, self.on_sensors, queue_size=1)
         rospy.Subscriber("robot_config", RobotConfig, self.on_robot_config, queue_size=1)
         self.tf = tf2_ros.Buffer()
@@ -458,7 +459,13 @@ class ControllerNode:
             session.send(self.perform(session, request))
 
     def publish_boxes(self, cells):
-        """The boxes that stand still during this move, for the localizer (and rviz)."""
+        """The boxes that stand still during this move, for the localizer (and rviz); only
+        when they differ from the last ones (the topic is latched, so a localizer that
+        starts later gets those)."""
+        cells = [tuple(c) for c in cells]
+        if cells == self.published_boxes:
+            return
+        self.published_boxes = cells
         boxes = PoseArray()
         boxes.header.stamp, boxes.header.frame_id = rospy.Time.now(), "map"
         for x, y in cells:
