@@ -53,8 +53,9 @@ ANSI_ESCAPE = re.compile(r"\x1b\[[0-9;]*m")
 RESPAWNING = re.compile(r"^[^/]+/(p2os_driver|motion|sensors|controller|localizer)-\d+$")
 # and its line when it starts one again: "[player_01/controller-5] restarting process"
 RESTARTING = re.compile(r"\[([^\]]+)\] restarting process")
-# m/s: a robot slower than this (in the ground truth) stands still
+# m/s and rad/s: a robot slower than both (in the ground truth) stands still
 STILL_SPEED = 0.02
+STILL_TURN = 0.05
 
 
 
@@ -322,10 +323,12 @@ def judge(problem, grid, truth, poses=None):
     return rows, ok
 
 
-def stack_gaps(respawned, restarted, truth, still_speed=STILL_SPEED, still_for=0.5):
+def stack_gaps(respawned, restarted, truth, still_speed=STILL_SPEED, still_turn=STILL_TURN,
+               still_for=0.5):
     """What a robot did while a node of its stack was dead, in the ground truth: how long
-    after the death it came to stand still (for still_for s) and how far it went until then,
-    and how far it moved after that until roslaunch started the node again (a robot that
+    after the death it came to stand still (for still_for s: neither driving nor turning)
+    and how far it went and turned until then, and how far it moved after that until
+    roslaunch started the node again (a robot that
     drives again without a complete stack). respawned: [(process, exit code, wall time of the
     death)]; restarted: [(process, wall time)]; truth: robot -> [(t, x, y, yaw)]. Returns
     one dict per death."""
@@ -334,12 +337,14 @@ def stack_gaps(respawned, restarted, truth, still_speed=STILL_SPEED, still_for=0
         robot = pddl_name(process.split("/")[0])
         back = min((t for p, t in restarted if p == process and t >= died), default=None)
         samples = [s for s in sorted(truth.get(robot, [])) if s[0] >= died]
-        steps = [(t0, t1, math.hypot(x1 - x0, y1 - y0))
-                 for (t0, x0, y0, _), (t1, x1, y1, _) in zip(samples, samples[1:])]
-        moving = [t1 > t0 and d / (t1 - t0) > still_speed for t0, t1, d in steps]
+        steps = [(t0, t1, math.hypot(x1 - x0, y1 - y0),
+                  abs(math.atan2(math.sin(a1 - a0), math.cos(a1 - a0))))
+                 for (t0, x0, y0, a0), (t1, x1, y1, a1) in zip(samples, samples[1:])]
+        moving = [t1 > t0 and (d / (t1 - t0) > still_speed or turn / (t1 - t0) > still_turn)
+                  for t0, t1, d, turn in steps]
         # the robot stands still from the start of the first still_for s without motion
         stopped = None
-        for k, (t0, _, _) in enumerate(steps):
+        for k, (t0, _, _, _) in enumerate(steps):
             window = itertools.takewhile(lambda sm: sm[0][0] < t0 + still_for,
                                          zip(steps[k:], moving[k:]))
             window = [m for _, m in window]
@@ -350,8 +355,10 @@ def stack_gaps(respawned, restarted, truth, still_speed=STILL_SPEED, still_for=0
         gaps.append({
             "process": process, "robot": robot, "died": died, "restarted": back,
             "robot_stopped_s": round(end - died, 2) if stopped is not None else None,
-            "robot_moved_m": round(sum(d for t0, _, d in steps if t0 < end), 3),
-            "moved_while_down_m": round(sum(d for t0, t1, d in steps if t0 >= end and (
+            "robot_moved_m": round(sum(d for t0, _, d, _ in steps if t0 < end), 3),
+            "robot_turned_deg": round(math.degrees(sum(a for t0, _, _, a in steps
+                                                       if t0 < end)), 1),
+            "moved_while_down_m": round(sum(d for t0, t1, d, _ in steps if t0 >= end and (
                 back is None or t1 <= back)), 3)})
     return gaps
 
@@ -913,14 +920,14 @@ def _run(args, problem, grid, players, work, config_path, env, watch, pelea, tim
     print("  bridges: %s" % ", ".join("%s %s" % (p, states.get(p)) for p in players))
     gaps = stack_gaps(watch.respawned, watch.restarted, pose_errors.truth)
     for (name, exit_code, _), gap in zip(watch.respawned, gaps):
-        print("  respawned: %s (it died%s; %s); its robot %s, %.2f m on, and moved %.2f m "
-              "more before the node was started again" % (
+        print("  respawned: %s (it died%s; %s); its robot %s, %.2f m and %.0f deg on, and "
+              "moved %.2f m more before the node was started again" % (
                   name, "" if exit_code is None else ", exit code %d" % exit_code,
                   "started again after %.1f s" % (gap["restarted"] - gap["died"])
                   if gap["restarted"] else "not started again",
                   "stood still %.1f s after the death" % gap["robot_stopped_s"]
                   if gap["robot_stopped_s"] is not None else "did not come to stand still",
-                  gap["robot_moved_m"], gap["moved_while_down_m"]))
+                  gap["robot_moved_m"], gap["robot_turned_deg"], gap["moved_while_down_m"]))
     with lock:
         track_data = tracks.as_dict()
     pictures = write_pictures(work, problem, grid, track_data, events, bound)
