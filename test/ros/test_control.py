@@ -444,9 +444,10 @@ def test_a_respawned_driver_and_localizer_go_on_from_where_the_robot_is(
 def test_a_driver_killed_mid_advance_is_reported_where_the_robot_stopped(
         ros_node, launch, tmp_path, world_file, listen):
     """The driver dies 1 s into a 1 m advance: the robot drives on alone until its watchdog
-    stops it. The Controller reports the move failed (no_sensors) once the respawned driver
-    delivers sensors again, with the pose where the robot then stands (ground truth), not
-    where it was when the sensors stopped."""
+    stops it, off the grid. Once the respawned driver delivers sensors again, the Controller
+    takes the robot to the nearest grid point of its way and reports the move failed
+    (no_sensors) with the pose where the robot then stands (ground truth), not where it was
+    when the sensors stopped."""
     import signal
     import threading
     topics = start_stack(launch, tmp_path, world_file(OPEN), listen)
@@ -462,9 +463,12 @@ def test_a_driver_killed_mid_advance_is_reported_where_the_robot_stopped(
         mover.join(30)
         report = result["report"]
         assert not report.ok and report.reason == "no_sensors", report
+        time.sleep(0.3)              # the ground truth of the robot standing still
         truth = robot_truth(topics["truth"].get(), "player-01").pose
-        assert truth.x - start.x > 0.3                  # it drove on after the kill
-        assert math.hypot(report.sensors["x"] - (truth.x - start.x),
+        went = truth.x - start.x
+        assert went > 0.3                               # it drove on after the kill
+        assert abs(went - 0.5 * round(went / 0.5)) < 0.01 and abs(truth.y - start.y) < 0.01
+        assert math.hypot(report.sensors["x"] - went,
                           report.sensors["y"] - (truth.y - start.y)) < 0.02, (report, truth)
         # and the robot, with its new driver, obeys the next move
         assert client.advance(0.5, 0.3).ok

@@ -505,16 +505,29 @@ class ControllerNode:
         refined = False
         stalled = None                   # the move that stalled, while the robot backs off
         stalled_at = None                # and where it was then
+        interrupted = False              # the sensors stopped: the move fails no_sensors
         while status == "running":
             msg = self.fresh_sensors()
             if msg is None:
                 # the sensors stopped mid-move (a driver that died and respawns, a serial
-                # line that dropped out): the report waits for them to come back, so that
-                # it says where the robot stopped, not where it was when they stopped
+                # line that dropped out), and the robot drove on alone until its watchdog
+                # stopped it. Once they are back, the robot goes to the nearest grid point
+                # of its way (the cell Monitoring then judges it in; otherwise the next
+                # moves would start off the grid), and the report says it is there
                 self.stop_robot()
                 back = self.fresh_sensors(wait=self.sensors_back_timeout)
-                return self.report(request["id"], self.still_sensors(back) if back
-                                   else self.latest, "no_sensors", time.monotonic() - start)
+                if back is None or interrupted:
+                    return self.report(request["id"], self.still_sensors(back) if back
+                                       else self.latest, "no_sensors", time.monotonic() - start)
+                interrupted, refined = True, True
+                back = self.still_sensors(back)
+                onto_grid = refinement(move, odom(back), self.settings)
+                if onto_grid is None:
+                    return self.report(request["id"], back, "no_sensors",
+                                       time.monotonic() - start)
+                rospy.loginfo("bridge %s: the sensors are back: onto the nearest grid point"
+                              % self.robot)
+                move, msg = onto_grid, back
             v, w, status = move.step(odom(msg), rospy.get_time())
             if status == "done" and not refined:
                 # the localiser has seen the robot stand still: judge the move once more
@@ -550,7 +563,8 @@ class ControllerNode:
         self.stop_robot()
         ended = time.time()
         self.learn_braking(first)
-        reason = stalled.reason if stalled else (move.reason if status == "failed" else None)
+        reason = "no_sensors" if interrupted else stalled.reason if stalled else (
+            move.reason if status == "failed" else None)
         return self.report(request["id"], self.fresh_sensors(wait=0.5) or msg, reason,
                            time.monotonic() - start, ended,
                            first.corrections + (move.corrections if move is not first else 0),
