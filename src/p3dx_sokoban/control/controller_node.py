@@ -562,7 +562,8 @@ class ControllerNode:
                 raise SessionEnded("shutting down")
         self.stop_robot()
         ended = time.time()
-        self.learn_braking(first)
+        if not interrupted:              # a stop the sensors missed shows no braking lag
+            self.learn_braking(first)
         reason = "no_sensors" if interrupted else stalled.reason if stalled else (
             move.reason if status == "failed" else None)
         return self.report(request["id"], self.fresh_sensors(wait=0.5) or msg, reason,
