@@ -633,8 +633,10 @@ def _resumable(parser, work):
     try:
         with open(path) as f:
             record = json.load(f)
-        record["args"], record["master"], record["roslaunch"]
-    except (OSError, ValueError, KeyError) as e:
+        missing = [k for k in ("args", "master", "roslaunch") if k not in record]
+        if missing:
+            raise ValueError("%s lacks %s" % (path, ", ".join(missing)))
+    except (OSError, ValueError) as e:
         parser.exit(2, "p3dx-experiment: --resume %s: no run record there (%s): not the work "
                     "folder of a p3dx-experiment run\n" % (work, e))
     if AdoptedProcess(record["roslaunch"]).poll() is not None or not rosgraph.is_master_online(

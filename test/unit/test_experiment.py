@@ -174,3 +174,18 @@ def test_an_adopted_process_is_running_until_it_ends_even_as_a_zombie():
     assert adopted.poll() == -1
     child.wait()
     assert experiment.AdoptedProcess(None).poll() == -1      # no process at all
+
+
+def test_resume_says_why_a_folder_cannot_be_continued(tmp_path, capsys):
+    import json
+    with pytest.raises(SystemExit) as stop:
+        experiment.main(["--resume", str(tmp_path)])
+    assert stop.value.code == 2
+    assert "no run record there" in capsys.readouterr().err
+    # a run whose ROS side is gone: its world is gone with it
+    (tmp_path / "run.json").write_text(json.dumps(
+        {"args": {}, "master": "http://127.0.0.1:9", "roslaunch": 2 ** 22 + 1}))
+    with pytest.raises(SystemExit) as stop:
+        experiment.main(["--resume", str(tmp_path)])
+    assert stop.value.code == 2
+    assert "is gone, and the simulated world with it" in capsys.readouterr().err
