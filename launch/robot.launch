@@ -55,12 +55,14 @@
       <param name="bridge_port" value="$(arg bridge_port)"/>
       <param name="bind_address" value="$(arg bind_address)"/>
       <param name="key_file" value="$(arg key_file)"/>
-      <!-- the map's walls, so that the sonar guard of an advance ignores walls beside the way -->
-      <param if="$(eval problem != '')" name="problem" value="$(arg problem)"/>
-      <param if="$(eval problem != '')" name="domain" value="$(arg domain)"/>
+      <!-- the map's walls, so that the sonar guard of an advance ignores walls beside the way
+           (set also when empty: a parameter an earlier launch left on the master would
+           otherwise stay) -->
+      <param name="problem" value="$(arg problem)"/>
+      <param name="domain" value="$(arg domain)"/>
       <!-- with the localizer: a move waits while its map -> odom is older than this (s), so
-           no move starts while a respawning localizer is down -->
-      <param if="$(eval problem != '')" name="localizer_timeout" value="1.0"/>
+           no move starts while a respawning localizer is down; 0 without one -->
+      <param name="localizer_timeout" value="$(eval 1.0 if problem != '' else 0.0)"/>
     </node>
     <node if="$(eval problem != '')" pkg="p3dx_sokoban" type="localizer" name="localizer" output="$(arg output)" required="$(arg required)" respawn="$(arg respawns)" respawn_delay="$(arg respawn_delay)" clear_params="$(arg clear_params)">
       <param name="problem" value="$(arg problem)"/>
