@@ -106,16 +106,25 @@ def yaw_of(pose_msg):
     return math.atan2(2 * q.w * q.z, 1 - 2 * q.z * q.z)
 
 
-def node_pid(node_name, master_uri=None):
-    """A running ROS node's pid, from the node's own XML-RPC API; master_uri: the node's
-    master, by default ROS_MASTER_URI's."""
+def running_pid(node_name, master_uri=None):
+    """A running ROS node's pid, from the node's own XML-RPC API, or None while it is not
+    registered (e.g. respawning); master_uri: the node's master, by default
+    ROS_MASTER_URI's."""
     import xmlrpc.client
     import rosgraph
     try:
         uri = rosgraph.Master("/pytest", master_uri=master_uri).lookupNode(node_name)
-    except rosgraph.MasterError:
+        return xmlrpc.client.ServerProxy(uri).getPid("/pytest")[2]
+    except (rosgraph.MasterError, OSError):
+        return None
+
+
+def node_pid(node_name, master_uri=None):
+    """A running ROS node's pid; the test fails when it is not running."""
+    pid = running_pid(node_name, master_uri)
+    if pid is None:
         pytest.fail("node %s is not running" % node_name)
-    return xmlrpc.client.ServerProxy(uri).getPid("/pytest")[2]
+    return pid
 
 
 def kill_node(node_name, sig, master_uri=None):

@@ -346,7 +346,7 @@ def stack_gaps(respawned, restarted, truth, still_speed=STILL_SPEED, still_turn=
         stopped = None
         for k, (t0, _, _, _) in enumerate(steps):
             window = itertools.takewhile(lambda sm: sm[0][0] < t0 + still_for,
-                                         zip(steps[k:], moving[k:]))
+                                         itertools.islice(zip(steps, moving), k, None))
             window = [m for _, m in window]
             if not any(window) and steps[-1][1] >= t0 + still_for:
                 stopped = t0
@@ -481,7 +481,6 @@ def main(argv=None):
         parser.exit(2, "p3dx-experiment: %s\n" % e)
     domain_file = os.path.abspath(domain_file)
     players = [n for n, _ in grid.players]
-    config_path = None
     if resumed:
         work = resumed["work"]
         config_path = os.path.join(work, "configuration.xml")
@@ -516,7 +515,7 @@ def main(argv=None):
                                  if own_master else [])
                 + [os.path.join(work, "experiment.launch")], stdin=subprocess.DEVNULL,
                 stdout=ros_log, stderr=subprocess.STDOUT, env=env, start_new_session=True)
-        _write_run_record(work, args=dict(vars(args), problem=problem_file), problem=problem_file,
+        _write_run_record(work, args=dict(vars(args), problem=problem_file),
                           master=env["ROS_MASTER_URI"], own_master=own_master,
                           roslaunch=roslaunch.pid, pelea=None)
     watch = RosSideWatch(roslaunch, os.path.join(work, "ros.log"), stop_pelea, args.respawn)
@@ -873,9 +872,9 @@ def _run(args, problem, grid, players, work, config_path, env, watch, pelea, tim
     code = pelea[0].wait()
     if isinstance(pelea[0], AdoptedProcess):
         # not our child: its exit code went elsewhere; the journal says how the mission ended
-        code = 0 if journal_ended(work) == "SOLVED" else 1
-        summary_lines = summary_lines or ["[M1] result: %s (from the journal)"
-                                          % journal_ended(work)]
+        outcome = journal_ended(work)
+        code = 0 if outcome == "SOLVED" else 1
+        summary_lines = summary_lines or ["[M1] result: %s (from the journal)" % outcome]
     _check_ros_side(watch)
     if timed_out:
         return None, None, "timed out after %.0f s" % args.timeout

@@ -16,7 +16,7 @@ from std_msgs.msg import String
 
 from pelea.bridge import BridgeClient, BridgeError
 from pelea.transport import free_port
-from support import robot_truth, wait_until
+from support import robot_truth, running_pid, wait_until
 
 OPEN = "\n".join(["#" * 12] + ["#" + " " * 10 + "#"] * 4 + ["#    @     #"]
                  + ["#" + " " * 10 + "#"] * 4 + ["#" * 12])
@@ -349,17 +349,6 @@ def test_an_advance_into_a_cell_that_should_be_free_stops_at_what_is_there(
         assert abs(truth.x - 1.0) < 0.01                         # pos-3-2's centre
     finally:
         client.close()
-
-
-def running_pid(node_name):
-    """The pid of a running ROS node, or None while it is not registered (respawning)."""
-    import xmlrpc.client
-    import rosgraph
-    try:
-        uri = rosgraph.Master("/pytest").lookupNode(node_name)
-        return xmlrpc.client.ServerProxy(uri).getPid("/pytest")[2]
-    except (rosgraph.MasterError, OSError):
-        return None
 
 
 def test_a_respawned_driver_and_localizer_go_on_from_where_the_robot_is(
