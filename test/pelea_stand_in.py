@@ -85,6 +85,8 @@ class GridExecution(ClientNode):
                     sign = 1 if action["direction"] == "left" else -1
                     self.yaw += sign * action.get("quarters", 1) * math.pi / 2
                     self.yaw = math.atan2(math.sin(self.yaw), math.cos(self.yaw))
+                elif action["kind"] == "advance" and action["distance"] == 0:
+                    pass                       # onto the grid: a perfect robot is on it
                 elif action["kind"] == "advance":
                     if action.get("clear_ahead"):       # what the Controller's guard would get
                         self.log("guarded advance; boxes at %s" % " ".join(

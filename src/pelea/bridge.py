@@ -120,7 +120,8 @@ def check_request(message):
     if kind in LIMITS:
         field, lo, hi, speed_field, slo, shi = LIMITS[kind]
         if field:
-            _number(message, field, lo, hi, kind)
+            # an advance of 0 m goes onto the nearest grid point (after a halted move)
+            _number(message, field, lo, hi, kind, closed=True)
         _number(message, speed_field, slo, shi, kind)
     if kind == "advance" and not isinstance(message.get("clear_ahead", False), bool):
         raise BridgeError("bad_request", "'advance': 'clear_ahead' must be true or false")
@@ -150,13 +151,14 @@ def _check_cells(kind, field, cells):
                               "numbers, m)" % (kind, field, k, json.dumps(cell)[:40]))
 
 
-def _number(message, field, lo, hi, kind):
+def _number(message, field, lo, hi, kind, closed=False):
+    """message[field] must be a number in (lo, hi], or with closed in [lo, hi]."""
     value = message.get(field)
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise BridgeError("bad_request", "'%s' needs a number '%s'" % (kind, field))
-    if not lo < value <= hi:
-        raise BridgeError("bad_request", "'%s': %s = %s is outside (%s, %s]"
-                          % (kind, field, value, lo, hi))
+    if not (lo <= value if closed else lo < value) or value > hi:
+        raise BridgeError("bad_request", "'%s': %s = %s is outside %s%s, %s]"
+                          % (kind, field, value, "[" if closed else "(", lo, hi))
 
 
 def _cells(cells):

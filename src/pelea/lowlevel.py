@@ -100,6 +100,15 @@ def finish(robots) -> List[List[dict]]:
     return [[{"robot": r, "kind": "finish"} for r in robots]]
 
 
+def onto_grid(robots, speeds=None):
+    """One group that brings each robot onto the nearest grid point of its way (an advance
+    of 0 m: ahead or behind, along its heading snapped to a right angle), as after a move
+    that was halted mid-way; a robot on its grid point stays there."""
+    speeds = speeds or Speeds()
+    return [{"robot": robot, "kind": "advance", "distance": 0.0, "speed": speeds.advance}
+            for robot in robots]
+
+
 def describe(action):
     """'player-01 turn left', 'player-01 turn left 180', 'player-02 advance 0.50 m'."""
     detail = action.get("direction") or ("%.2f m" % action["distance"]

@@ -146,7 +146,10 @@ class Job:
     groups: list
     cursor: int = 0
     waiting: set = field(default_factory=set)       # Executions whose report is due
+    requests: dict = field(default_factory=dict)    # Execution -> the request it answers
     reports: dict = field(default_factory=dict)
+    halted: bool = False        # a link went down while it was under way: its robots stopped
+    recentred: bool = False     # after the halt, its robots went onto the grid again
 
     @property
     def names(self):
@@ -218,7 +221,7 @@ class FailureMemory:
     REPEATS = 2
     # failure reasons that say nothing about the way (the robot had no sensor readings, or
     # its motors were off): however often they repeat, they hold no cell
-    NOT_ABOUT_THE_WAY = ("no_sensors", "motors_off")
+    NOT_ABOUT_THE_WAY = ("no_sensors", "motors_off", "halted")
 
     def __init__(self, robots=()):
         self.robots = set(robots)

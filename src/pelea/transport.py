@@ -3,11 +3,23 @@
 Monitoring is the hub and the only server: a ROUTER socket bound at IP:PORT. Every other node
 is a DEALER whose identity is its name; it registers with its type and name, and ZeroMQ keeps
 retrying the connection until the hub is up (start-up order does not matter, also across
-machines). Clients never talk to each other. Each client also sends a heartbeat every second
-from a thread of its own, so that a node that dies (or hangs) is noticed by the hub within
-~dead_after seconds, even while it is busy planning or moving a robot. The heartbeat names
-the node's type, so a hub that takes over a mission (join_by_heartbeat: a Monitoring started
-again) learns the nodes registered with the one before it from their heartbeats.
+machines). Clients never talk to each other. Each client also sends a heartbeat every
+HEARTBEAT_PERIOD from a thread of its own, so that a node that dies (or hangs) is noticed by
+the hub within ~dead_after seconds, even while it is busy planning or moving a robot. The
+heartbeat names the node's type, so a hub that takes over a mission (join_by_heartbeat: a
+Monitoring started again) learns the nodes registered with the one before it from their
+heartbeats.
+
+Links between hosts go down (a Wi-Fi gap) and come back. Both ends notice within about half
+a second, and neither takes it for a death:
+- the hub: a node not heard from for UNREACHABLE_AFTER is unreachable (Hub.unreachable, and
+  a LinkChanged event), long before dead_after; heard again, it is back;
+- a client: ZeroMQ's own heartbeats (ZMTP PING/PONG, answered by the I/O threads whatever the
+  nodes are doing) close a connection silent for LINK_TIMEOUT, and Client.on_link hears of it
+  and of the connection made again.
+The hub can also halt a client (Hub.halt, on the heartbeat connection, which the client's
+own thread reads even while the node is busy with a request): Monitoring stops every robot
+under way while another robot's Execution cannot be reached.
 
 Every message the hub sends has a request id (a random prefix per hub, then a counter) and a
 client's reply carries the id it answers: a reply to an id this hub never sent (one meant
@@ -36,8 +48,13 @@ from .core import Message, Msg, NodeType
 # a port found free there can be taken by someone else before we bind it.
 SERVER_PORTS = (20000, 32000)
 
-HEARTBEAT_PERIOD = 1.0
-DEAD_AFTER = 6.0
+HEARTBEAT_PERIOD = 0.1      # s between a client's heartbeats
+UNREACHABLE_AFTER = 0.5     # s without a heartbeat: the hub takes the node's link to be down
+# s without a heartbeat: the node is dead (a process that died is restarted and registers
+# again much sooner; this is a hang, or a host that is gone, not a gap in the link)
+DEAD_AFTER = 15.0
+LINK_PING, LINK_TIMEOUT = 0.1, 0.5      # s: ZeroMQ's heartbeats on every connection
+HALT = b"halt"              # the hub to a client's heartbeat connection: stop what you do
 
 
 _PORTS_GIVEN = set()     # a process never gets the same port twice (e.g. hub and bridges)
@@ -64,6 +81,23 @@ def free_port(host="127.0.0.1"):
 
 class NodeDied(Exception):
     """A registered node stopped sending heartbeats."""
+
+
+class LinkChanged(Exception):
+    """A node's link went down (not heard from for UNREACHABLE_AFTER) or came back."""
+
+    def __init__(self, name, reachable):
+        super().__init__("the link to %s %s" % (name, "is back" if reachable else "is down"))
+        self.name = name
+        self.reachable = reachable
+
+
+def _link_heartbeats(socket):
+    """ZeroMQ's own heartbeats on socket's connections: a connection silent for LINK_TIMEOUT
+    is closed (and a client's is made again as soon as its peer answers)."""
+    socket.setsockopt(zmq.HEARTBEAT_IVL, int(LINK_PING * 1000))
+    socket.setsockopt(zmq.HEARTBEAT_TIMEOUT, int(LINK_TIMEOUT * 1000))
+    socket.setsockopt(zmq.HEARTBEAT_TTL, int(LINK_TIMEOUT * 1000))
 
 
 class NodeRestarted(Exception):
@@ -108,6 +142,7 @@ class Hub:
         self.socket = self.context.socket(zmq.ROUTER)
         self.socket.setsockopt(zmq.LINGER, 1000)
         self.socket.setsockopt(zmq.ROUTER_HANDOVER, 1)    # a restarted node may register again
+        _link_heartbeats(self.socket)
         self.authenticator = self.monitor = None
         self.log = log
         self.refused = 0                                  # handshakes refused so far
@@ -135,6 +170,8 @@ class Hub:
         self.last_seen = {}      # name -> monotonic time
         self.inbox = []
         self.restarted = []      # names that registered again, for wait_for to raise
+        self.unreachable = set()     # nodes whose link is down (not heard from lately)
+        self.link_events = []        # LinkChanged events, for wait_for(links=True) to raise
         self.session = "%08x" % random.SystemRandom().getrandbits(32)
         self.sent = 0
         self.outstanding = set()     # request ids sent and not answered yet
@@ -176,7 +213,7 @@ class Hub:
                     self.log("hub: %s (%s) joined by its heartbeat (it registered with an "
                              "earlier hub)" % (name, kind.name))
             if name in self.nodes:
-                self.last_seen[name] = time.monotonic()
+                self._heard(name)
             return None
         message = Message.decode(payload)
         if message.answers is not None:
@@ -186,7 +223,7 @@ class Hub:
                          "was meant for an earlier hub)" % (message.describe(), message.answers))
                 return None
             self.outstanding.discard(message.answers)
-        self.last_seen[message.sender] = time.monotonic()
+        self._heard(message.sender)
         if message.type == Msg.REGISTER:
             if message.sender in self.nodes:
                 self.restarted.append(message.sender)
@@ -197,13 +234,35 @@ class Hub:
             self.last_seen.pop(message.sender, None)
         return message
 
+    def _heard(self, name):
+        self.last_seen[name] = time.monotonic()
+        if name in self.unreachable:
+            self.unreachable.discard(name)
+            self.link_events.append(LinkChanged(name, True))
+
     def check_alive(self):
+        """Raises NodeDied for a node silent for dead_after; marks one silent for
+        UNREACHABLE_AFTER unreachable."""
         self._note_refusals()
         now = time.monotonic()
         for name, seen in self.last_seen.items():
-            if name in self.nodes and now - seen > self.dead_after:
+            if name not in self.nodes:
+                continue
+            if now - seen > self.dead_after:
                 raise NodeDied("node %s (%s) has not been heard from for %.0f s"
                                % (name, self.nodes[name].name, now - seen))
+            if now - seen > UNREACHABLE_AFTER and name not in self.unreachable:
+                self.unreachable.add(name)
+                self.link_events.append(LinkChanged(name, False))
+
+    def wait_until_reachable(self, names):
+        """Read (what arrives waits in the inbox) until none of names is unreachable; raises
+        NodeDied when one stays silent for dead_after."""
+        while self.unreachable & set(names):
+            message = self._receive_raw(0.1)
+            if message is not None:
+                self.inbox.append(message)
+            self.check_alive()
 
     def receive(self, timeout):
         """The next message (None after timeout); raises NodeDied."""
@@ -226,23 +285,27 @@ class Hub:
             if message is not None:
                 return message
 
-    def wait_for(self, wanted, timeout, log=lambda m: None):
+    def wait_for(self, wanted, timeout, links=False):
         """Messages until wanted(message) is true for one, which is returned; others wait in
-        the inbox. Raises TimeoutError, NodeDied, and NodeRestarted for a node that registered
-        again (once per restart: the caller sends again what that node lost)."""
+        the inbox. Raises TimeoutError, NodeDied, NodeRestarted for a node that registered
+        again (once per restart: the caller sends again what that node lost), and with
+        links, LinkChanged (once per change)."""
         deadline = time.monotonic() + timeout
         kept = []
         try:
             while True:
                 if self.restarted:
                     raise NodeRestarted(self.restarted.pop(0))
+                if links and self.link_events:
+                    raise self.link_events.pop(0)
                 remaining = deadline - time.monotonic()
                 if remaining <= 0:
                     raise TimeoutError("no reply within %.0f s" % timeout)
                 if self.inbox:
                     message = self.inbox.pop(0)
                 else:
-                    message = self.receive(remaining)
+                    # in short steps: a link that changes meanwhile is raised at once
+                    message = self.receive(min(remaining, 0.1))
                 if message is None:
                     continue
                 if message.type == Msg.ERROR:
@@ -262,10 +325,20 @@ class Hub:
             return None
 
     def send(self, name, message):
+        """Returns the request id the reply is to answer."""
         self.sent += 1
         message.request = "%s-%d" % (self.session, self.sent)
         self.outstanding.add(message.request)
         self.socket.send_multipart([name.encode()] + message.encode())
+        return message.request
+
+    def forget(self, request):
+        """A request no longer waited for (asked again): a late reply to it is dropped."""
+        self.outstanding.discard(request)
+
+    def halt(self, name):
+        """Tells client name to stop what it is doing (Client.on_halt)."""
+        self.socket.send_multipart([(name + "#heartbeat").encode(), HALT])
 
     def names_of(self, node_type):
         return sorted(n for n, t in self.nodes.items() if t == node_type)
@@ -287,12 +360,18 @@ class Hub:
 
 
 class Client:
-    def __init__(self, host, port, name, node_type, key=None):
+    """on_link(reachable): called (from the heartbeat thread) when the connection to the hub
+    is lost and when it is made again; on_halt(): when the hub says halt."""
+
+    def __init__(self, host, port, name, node_type, key=None, on_link=None, on_halt=None):
         self.context = zmq.Context.instance()
         self.name = name
         self.node_type = NodeType(node_type)
         self.address = "tcp://%s:%d" % (host, port)
         self.curve = curve_keys(key) if key is not None else None
+        self.on_link = on_link or (lambda reachable: None)
+        self.on_halt = on_halt or (lambda: None)
+        self.hub_reachable = False
         self.socket = self._dealer(name)
         self._stop = threading.Event()
         self._beat = threading.Thread(target=self._heartbeat, daemon=True)
@@ -302,7 +381,10 @@ class Client:
         s = self.context.socket(zmq.DEALER)
         s.setsockopt(zmq.IDENTITY, identity.encode())
         s.setsockopt(zmq.LINGER, 1000)
-        s.setsockopt(zmq.RECONNECT_IVL, 200)
+        s.setsockopt(zmq.RECONNECT_IVL, 100)
+        # a connection attempt into a link that is down gets no answer: try again soon
+        s.setsockopt(zmq.CONNECT_TIMEOUT, 1000)
+        _link_heartbeats(s)
         if self.curve is not None:
             s.curve_serverkey = self.curve["server_public"]
             s.curve_publickey = self.curve["client_public"]
@@ -311,13 +393,33 @@ class Client:
         return s
 
     def _heartbeat(self):
+        """Beats every HEARTBEAT_PERIOD; meanwhile hears the hub's halts and, from the
+        connection's events, whether the hub can be reached."""
         s = self._dealer(self.name + "#heartbeat")
+        link = s.get_monitor_socket(zmq.EVENT_DISCONNECTED | zmq.EVENT_HANDSHAKE_SUCCEEDED)
+        poller = zmq.Poller()
+        poller.register(s, zmq.POLLIN)
+        poller.register(link, zmq.POLLIN)
         beat = str(int(self.node_type)).encode()
-        while not self._stop.wait(HEARTBEAT_PERIOD):
-            try:
-                s.send(beat, zmq.NOBLOCK)
-            except zmq.Again:
-                pass
+        due = time.monotonic()
+        while not self._stop.is_set():
+            if time.monotonic() >= due:
+                try:
+                    s.send(beat, zmq.NOBLOCK)
+                except zmq.Again:
+                    pass
+                due = time.monotonic() + HEARTBEAT_PERIOD
+            for ready, _ in poller.poll(max(0.0, due - time.monotonic()) * 1000):
+                if ready is link:
+                    event = monitor.recv_monitor_message(link)["event"]
+                    reachable = event == zmq.EVENT_HANDSHAKE_SUCCEEDED
+                    if reachable != self.hub_reachable:
+                        self.hub_reachable = reachable
+                        self.on_link(reachable)
+                elif s.recv() == HALT:
+                    self.on_halt()
+        s.disable_monitor()
+        link.close()
         s.close()
 
     def message(self, kind, content=None, recipient_type=NodeType.MONITORING, answers=None):

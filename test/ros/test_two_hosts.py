@@ -6,11 +6,13 @@ solved in the simulator's ground truth, both joint pushes starting the two robot
 import os
 import re
 import sys
+import time
 
 import pytest
 
 from support import DOMAINS
-from p3dx_sokoban.two_hosts import A_IP, BRIDGE_2, HUB_PORT, Host, namespaces, run_two_robots
+from p3dx_sokoban.two_hosts import (A_IP, BRIDGE_2, HUB_PORT, Host, motion_around, namespaces,
+                                    run_two_robots, set_network, wait_until)
 
 
 @pytest.fixture
@@ -36,6 +38,11 @@ stranger.close()
 """
 
 
+def big_box_cells(truth):
+    big = re.search(r'name: "big-01"\n(?:.*\n)*?\s+columns: \[(.*)\]\n\s+rows: \[(.*)\]', truth)
+    return big and (big.group(1), big.group(2))
+
+
 def test_robot_2_on_a_second_host(hosts, tmp_path):
     a, b = hosts
     # a process on host B without the mission key tries to join A's hub as robot 2's Execution
@@ -56,8 +63,61 @@ def test_robot_2_on_a_second_host(hosts, tmp_path):
                      main.stdout)
     assert main.stdout.count("[M1] registered PLAYER-02") == 1
     assert "[PLAYER-02] STOP" in remote_log and "player-02 advance" in remote_log
-    big = re.search(r'name: "big-01"\n(?:.*\n)*?\s+columns: \[(.*)\]\n\s+rows: \[(.*)\]',
-                    run["truth"])
-    assert big and big.group(1) == "4, 5" and big.group(2) == "6, 6", run["truth"][-1500:]
+    assert big_box_cells(run["truth"]) == ("4, 5", "6, 6"), run["truth"][-1500:]
     # the plan's two joint pushes, each recorded by the simulator with both robots' commands
     assert len(run["joint_pushes"]) == 2, run["joint_pushes"]
+
+
+CUT = 5.0       # s the network is down
+STOP = 1.0      # s from the cut until both robots brake
+
+
+def test_the_network_down_for_5_s_mid_push_stops_both_robots_and_the_mission_goes_on(hosts,
+                                                                                      tmp_path):
+    """The link between the hosts goes down half a second into the first joint push of the
+    big box: robot 1's Execution (host A) and robot 2's (host B) can no longer reach each
+    other's host. Both robots must brake within STOP, neither may push on alone, and once the link
+    is back the hub and robot 2's Execution find each other again and the mission is
+    solved."""
+    a, b = hosts
+    cut = {}
+
+    def cut_mid_push(a, b):
+        # Monitoring sends the joint push's advances to both Executions
+        joint = re.compile(r"low level: player-0\d advance [^,]*, player-0\d advance")
+        wait_until(lambda: joint.search(a.log("main")), 400, "the first joint push")
+        time.sleep(0.5)              # the robots pushing, well before the push's own stop
+        cut["down"] = time.time()
+        set_network(a.ns, False)
+        time.sleep(CUT)
+        set_network(a.ns, True)
+        cut["up"] = time.time()
+    run = run_two_robots(a, b, os.path.join(DOMAINS, "experiment-2.pddl"),
+                         os.path.join(DOMAINS, "sokoban-twoplayer.pddl"), tmp_path,
+                         parallel=True, during=cut_mid_push)
+    main, remote = run["main"], run["remote"]
+    assert "up" in cut, "the link was never cut: " + main.stdout[-2000:]
+    assert main.returncode == 0, main.stdout[-4000:] + remote[-2000:]
+    assert "[M1] result: SOLVED" in main.stdout
+    assert big_box_cells(run["truth"]) == ("4, 5", "6, 6"), run["truth"][-1500:]
+    # both sides saw the link go down and halted their robot; robot 2's Execution was never
+    # restarted or registered again, it found the hub again
+    assert "[M1] the link to PLAYER-02 is down" in main.stdout
+    assert "halting PLAYER-01" in main.stdout
+    assert "[PLAYER-01] halting the robot: Monitoring says halt" in main.stdout
+    assert "[PLAYER-02] halting the robot: the link to Monitoring is down" in remote
+    assert "[M1] the link to PLAYER-02 is back" in main.stdout
+    assert main.stdout.count("[M1] registered PLAYER-02") == 1
+    assert "onto the grid after the halt" in main.stdout
+    # in the ground truth: both pushed the box when the link went down, both braked within
+    # STOP and stood still well before it came back, short of the cell they pushed to (the
+    # halt, not the push's own stop), and neither went on alone
+    motion = motion_around(run["truth_bag"], cut["down"], cut["up"])
+    print("motion after the cut:", motion)
+    for robot in ("player-01", "player-02"):
+        m = motion[robot]
+        assert m["speed"] > 0.1, motion                     # pushing at the cut
+        assert m["braking_s"] is not None and m["braking_s"] <= STOP, motion
+        assert m["still_s"] is not None and m["still_s"] <= STOP + 1.5, motion
+        assert m["off_grid_m"] > 0.05, motion
+    assert abs(motion["player-01"]["moved_m"] - motion["player-02"]["moved_m"]) < 0.05, motion

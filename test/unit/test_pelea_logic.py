@@ -193,6 +193,85 @@ def test_a_busy_hub_does_not_take_queued_heartbeats_for_a_dead_node():
         hub.close()
 
 
+def test_a_node_silent_for_half_a_second_is_unreachable_then_back_and_a_halt_reaches_it():
+    import time
+    from pelea.core import NodeType
+    from pelea.transport import (UNREACHABLE_AFTER, Client, Hub, LinkChanged, NodeDied,
+                                 free_port)
+    port = free_port()
+    hub = Hub("127.0.0.1", port, dead_after=5.0)
+    links, halts = [], []
+    client = Client("127.0.0.1", port, "PLAYER-02", NodeType.EXECUTION, on_link=links.append,
+                    on_halt=lambda: halts.append(time.monotonic()))
+    try:
+        client.register()
+        assert hub.wait_for(lambda m: m.sender == "PLAYER-02", 5).type == 1   # REGISTER
+        deadline = time.monotonic() + 2
+        while not links and time.monotonic() < deadline:     # its heartbeat connection
+            time.sleep(0.01)
+        assert links == [True]
+        hub.halt("PLAYER-02")
+        deadline = time.monotonic() + 2
+        while not halts and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert halts
+        # the node's heartbeats stop (as when its link goes down): unreachable, not dead
+        client._stop.set()
+        client._beat.join(2)
+        silent = time.monotonic()
+        with pytest.raises(LinkChanged) as down:
+            hub.wait_for(lambda m: False, 3.0, links=True)
+        assert down.value.name == "PLAYER-02" and not down.value.reachable
+        assert UNREACHABLE_AFTER <= time.monotonic() - silent < UNREACHABLE_AFTER + 0.3
+        assert hub.unreachable == {"PLAYER-02"}
+        # without links=True the change is kept for later, and the node is not dead yet
+        with pytest.raises(TimeoutError):
+            hub.wait_for(lambda m: False, 0.5)
+        # heard again: back
+        again = Client("127.0.0.1", port, "PLAYER-02", NodeType.EXECUTION)
+        try:
+            with pytest.raises(LinkChanged) as back:
+                hub.wait_for(lambda m: False, 3.0, links=True)
+            assert back.value.reachable and hub.unreachable == set()
+        finally:
+            again.close()
+        # silent for dead_after: dead
+        with pytest.raises(NodeDied, match="PLAYER-02"):
+            hub.wait_for(lambda m: False, 8.0)
+    finally:
+        client.socket.close()
+        hub.close()
+
+
+def test_a_client_hears_that_the_hub_is_gone_and_back():
+    import time
+    from pelea.core import NodeType
+    from pelea.transport import Client, Hub, free_port
+    port = free_port()
+    hub = Hub("127.0.0.1", port)
+    links = []
+    client = Client("127.0.0.1", port, "DS1", NodeType.DECISION_SUPPORT,
+                    on_link=lambda up: links.append((up, time.monotonic())))
+    try:
+        def wait(count):
+            deadline = time.monotonic() + 3
+            while len(links) < count and time.monotonic() < deadline:
+                time.sleep(0.01)
+            assert len(links) == count, links
+        wait(1)
+        assert links[0][0] and client.hub_reachable
+        gone = time.monotonic()
+        hub.close()
+        wait(2)
+        assert not links[1][0] and not client.hub_reachable and links[1][1] - gone < 1.0
+        hub = Hub("127.0.0.1", port)
+        wait(3)
+        assert links[2][0] and client.hub_reachable
+    finally:
+        client.close()
+        hub.close()
+
+
 def test_merge_starts_every_robots_moves_together():
     a = lowlevel.expand(Step("move", ("player-01", "x", "y", "dir-right")), {"player-01": "dir-right"})
     b = lowlevel.expand(Step("move", ("player-02", "x", "y", "dir-up")), {"player-02": "dir-right"})

@@ -26,7 +26,8 @@ class ClientNode:
         self.name = name
         self.key = config.mission_key()
         self.client = Client(config.get("GENERAL", "IP"), config.integer("GENERAL", "PORT"),
-                             name, self.node_type, key=self.key)
+                             name, self.node_type, key=self.key, on_link=self.on_link,
+                             on_halt=self.on_halt)
 
     def log(self, text):
         log(self.name, text)
@@ -59,3 +60,9 @@ class ClientNode:
 
     def handle(self, message):
         raise NotImplementedError
+
+    def on_link(self, reachable):
+        """The link to Monitoring went down or came back (from the heartbeat thread)."""
+
+    def on_halt(self):
+        """Monitoring says halt (from the heartbeat thread)."""

@@ -1,4 +1,7 @@
 """Execution: one robot, a client of its Controller (the bridge: pelea/bridge.py)."""
+import dataclasses
+import socket
+import threading
 import time
 
 from .. import lowlevel, xpddl
@@ -13,12 +16,40 @@ class Execution(ClientNode):
     node_type = NodeType.EXECUTION
 
     def __init__(self, config, name):
+        # what a halt needs, before the client's heartbeat thread (which halts) starts
+        self.lock = threading.Lock()
+        self.bridge = None
+        self.moving = False          # a move request is with the Controller
+        self.halted = None           # why this request's moves were halted
         super().__init__(config, name)
         self.robot = name.lower()
         self.host = config.require(name, "IP")
         self.port = config.integer(name, "PORT")
-        self.bridge = None
         self.last = None
+
+    # --- halts: the robot stops while Monitoring cannot be reached, or when it says so ---
+    def on_link(self, reachable):
+        if not reachable:
+            self.halt("the link to Monitoring is down")
+
+    def on_halt(self):
+        self.halt("Monitoring says halt (another robot's link is down)")
+
+    def halt(self, why):
+        """Stop the robot now if it is moving: closing the bridge connection makes the
+        Controller stop it at once (docs/bridge-protocol.md); the move reports "halted"."""
+        with self.lock:
+            self.halted = self.halted or why
+            if not self.moving:
+                return
+            bridge = self.bridge
+        if bridge is None:
+            return
+        self.log("halting the robot: %s" % why)
+        try:
+            bridge.sock.shutdown(socket.SHUT_RDWR)
+        except OSError:
+            pass
 
     def connect(self):
         deadline = time.monotonic() + 60
@@ -48,22 +79,42 @@ class Execution(ClientNode):
         except BridgeError as e:
             if e.code != "closed":
                 raise
-            self.log("the connection to the Controller broke (%s): connecting again"
-                     % e.message)
+            if self.halted is None:
+                self.log("the connection to the Controller broke (%s): connecting again"
+                         % e.message)
             self.bridge.close()
             self.bridge = None
             return self.connect()
+
+    def move(self, send):
+        """request(send) for a move, which a halt stops: then the report says where the
+        robot stopped, failed "halted". No move starts while Monitoring cannot be reached."""
+        with self.lock:
+            if self.halted is None and not self.client.hub_reachable:
+                self.halted = "the link to Monitoring is down"
+            self.moving = self.halted is None
+        if not self.moving:
+            report = self.request(lambda b: b.stand_still())
+        else:
+            try:
+                report = self.request(send)
+            finally:
+                with self.lock:
+                    self.moving = False
+        if self.halted is None:
+            return report
+        return dataclasses.replace(report, ok=False, reason="halted")
 
     def do(self, action):
         """One low-level action of this robot -> the bridge report."""
         kind = action["kind"]
         if kind == "advance":
-            return self.request(lambda b: b.advance(action["distance"], action["speed"],
+            return self.move(lambda b: b.advance(action["distance"], action["speed"],
                                                     action.get("clear_ahead", False),
                                                     action.get("occupied", ()),
                                                     action.get("landmarks", ())))
         if kind == "turn":
-            return self.request(lambda b: b.turn(action["direction"], action["speed"],
+            return self.move(lambda b: b.turn(action["direction"], action["speed"],
                                                  action.get("quarters", 1),
                                                  action.get("landmarks", ())))
         if kind == "finish":
@@ -88,7 +139,12 @@ class Execution(ClientNode):
         if not mine:                                          # "not you: do nothing"
             return self.report(self.request(lambda b: b.stand_still()))
         report = None
+        with self.lock:
+            self.halted = None
         for action in mine:
             self.log(lowlevel.describe(action))
             report = self.do(action)
+            if self.halted is not None:                       # the rest waits for a replan
+                self.log("halted: %s; reporting where the robot stopped" % self.halted)
+                break
         return self.report(report)

@@ -13,7 +13,7 @@ from ..config import ConfigError
 from ..core import BLOCK, DEADEND, ERROR, OUTCOME_NAMES, SOLVED, Message, Msg, NodeType
 from ..pddl import Atom, Literal, PlanError, ground, replay
 from ..sokoban import GridError, SokobanGrid, location_name, parse_location
-from ..transport import Hub, NodeDied, NodeRestarted
+from ..transport import UNREACHABLE_AFTER, Hub, LinkChanged, NodeDied, NodeRestarted
 from .client import load_world, log
 
 
@@ -115,23 +115,82 @@ class Monitoring:
         if self.debug:
             self.log("-> %s to %s (%d bytes)" % (Msg(kind).name, ", ".join(targets),
                                                  len(text or "")))
-        for target in targets:
-            send(target, text)
+        requests = {target: send(target, text) for target in targets}
+
+        def again(target):
+            self.log("    asking %s again (%s)" % (target, Msg(kind).name))
+            return send(target, make())
         replies = {}
-        while len(replies) < len(targets):
-            try:
-                m = self.hub.wait_for(lambda m: m.type == reply_kind and m.sender in targets
-                                      and m.sender not in replies, self.reply_timeout)
-            except NodeRestarted as e:
-                self.restarted(e.name)
-                if e.name in targets and e.name not in replies:
-                    self.log("    asking %s again (%s)" % (e.name, Msg(kind).name))
-                    send(e.name, make())
-                continue
+        while requests:
+            m = self.next_reply(requests, reply_kind, again, moving=kind == Msg.EXECUTEPLAN)
+            del requests[m.sender]
             replies[m.sender] = m
             if self.debug:
                 self.log("<- %s (%d bytes)" % (m.describe(), len(m.content or "")))
         return replies
+
+    def next_reply(self, requests, reply_kind, again, moving, on_link_down=lambda: None):
+        """The next reply of reply_kind that answers requests[its sender] ({node: request
+        id}, updated as nodes are asked again; a reply to an earlier request is dropped).
+        A node that was restarted lost its request: again(name) sends it anew (-> its id).
+        An Execution whose link went down is waited for; once it is back, it is asked where
+        its robot is now (what it sent or was sent meanwhile may be lost). moving: the
+        requests move robots, and while one robot cannot be reached every other one of them
+        is halted (no robot goes on alone, e.g. into a big box the two push together);
+        on_link_down() is called then."""
+        while True:
+            try:
+                return self.hub.wait_for(lambda m: m.type == reply_kind and m.answers is not None
+                                         and requests.get(m.sender) == m.answers,
+                                         self.reply_timeout, links=True)
+            except NodeRestarted as e:
+                self.restarted(e.name)
+                if e.name in requests:
+                    self.hub.forget(requests[e.name])
+                    requests[e.name] = again(e.name)
+            except LinkChanged as e:
+                if self.hub.nodes.get(e.name) != NodeType.EXECUTION:
+                    continue              # no robot: it is waited for as any node
+                self.journal_write("link", node=e.name, reachable=e.reachable)
+                if e.reachable:
+                    self.log("the link to %s is back" % e.name)
+                    if e.name in requests:
+                        self.log("    asking %s where its robot is now" % e.name)
+                        self.hub.forget(requests[e.name])
+                        requests[e.name] = self.sense(e.name)
+                    continue
+                others = sorted(n for n in requests if n != e.name) if moving else []
+                self.log("the link to %s is down (not heard from for %.1f s)%s" % (
+                    e.name, UNREACHABLE_AFTER, ": halting %s" % ", ".join(others)
+                    if others else ""))
+                for name in others:
+                    self.hub.halt(name)
+                if moving:
+                    on_link_down()
+
+    def sense(self, name):
+        """GETSENSORS to one Execution -> the request id."""
+        return self.hub.send(name, Message(int(Msg.GETSENSORS), self.name,
+                                           int(NodeType.MONITORING), name,
+                                           int(NodeType.EXECUTION)))
+
+    def executions_down(self):
+        """The Executions whose link is down now."""
+        return sorted(self.hub.unreachable & set(self.hub.names_of(NodeType.EXECUTION)))
+
+    def wait_for_links(self):
+        """Until every Execution can be reached (NodeDied after the hub's dead_after)."""
+        down = self.executions_down()
+        if down:
+            self.log("waiting for the link to %s" % ", ".join(down))
+            self.hub.wait_until_reachable(down)
+        # the changes seen meanwhile are over: every Execution is reachable now
+        for e in self.hub.link_events:
+            if self.hub.nodes.get(e.name) == NodeType.EXECUTION and e.reachable:
+                self.log("the link to %s is back" % e.name)
+                self.journal_write("link", node=e.name, reachable=True)
+        self.hub.link_events = [e for e in self.hub.link_events
+                                if self.hub.nodes.get(e.name) != NodeType.EXECUTION]
 
     def ask_one(self, node_type, kind, content, reply_kind):
         return next(iter(self.ask(node_type, kind, content, reply_kind).values()))
@@ -301,31 +360,55 @@ class Monitoring:
         else:
             targets = self.hub.names_of(NodeType.EXECUTION)
         content = xpddl.to_text(xpddl.low_actions_to_xml([group]))
+        self.send_moves(job, targets, content)
+
+    def send_moves(self, job, targets, content):
+        """EXECUTEPLAN (content) to the Executions targets, whose reports the job waits for."""
         job.waiting = set(targets)
         job.reports = {}
-        for target in targets:
-            self.hub.send(target, Message(int(Msg.EXECUTEPLAN), self.name,
-                                          int(NodeType.MONITORING), target,
-                                          int(NodeType.EXECUTION), content))
+        job.requests = {target: self.hub.send(target, Message(
+            int(Msg.EXECUTEPLAN), self.name, int(NodeType.MONITORING), target,
+            int(NodeType.EXECUTION), content)) for target in targets}
+
+    def recentre(self, job):
+        """A job halted while a link was down: once every Execution can be reached, the
+        robots that were advancing go onto the nearest grid point of their way, together (an
+        advance of 0 m: the two pushers of a big box go the same way), so that the job is
+        judged, and the next moves start, on the grid. A halted turn is judged as it is."""
+        job.recentred = True
+        self.wait_for_links()
+        moves = lowlevel.onto_grid(a["robot"] for a in job.groups[job.cursor]
+                                   if a["kind"] == "advance")
+        if not moves:
+            return False
+        self.log("    onto the grid after the halt: %s" % ", ".join(
+            a["robot"] for a in moves))
+        targets = self.execution_names({a["robot"].lower() for a in moves})
+        reports = job.reports
+        self.send_moves(job, targets, xpddl.to_text(xpddl.low_actions_to_xml([moves])))
+        job.reports = reports
+        return True
 
     def next_report(self, jobs):
         """The next Execution report of a job in flight -> that job, with the report added."""
         waiting = {name: job for job in jobs for name in job.waiting}
-        while True:
-            try:
-                m = self.hub.wait_for(lambda m: m.type == Msg.GETSENSORS_RES and
-                                      m.sender in waiting, self.reply_timeout)
-                break
-            except NodeRestarted as e:
-                self.restarted(e.name)
-                if e.name in waiting:
-                    # its move's report is lost with it: the restarted Execution reports
-                    # where its robot is now (its Controller stopped the robot when the
-                    # connection dropped), and the job is judged from that, not repeated
-                    self.log("    asking %s where its robot is now" % e.name)
-                    self.hub.send(e.name, Message(int(Msg.GETSENSORS), self.name,
-                                                  int(NodeType.MONITORING), e.name,
-                                                  int(NodeType.EXECUTION)))
+        requests = {name: job.requests[name] for name, job in waiting.items()}
+
+        def again(name):
+            # its move's report is lost with it: the restarted Execution reports where its
+            # robot is now (its Controller stopped the robot when the connection dropped),
+            # and the job is judged from that, not repeated
+            self.log("    asking %s where its robot is now" % name)
+            return self.sense(name)
+
+        def halted():
+            for job in jobs:
+                job.halted = True
+        try:
+            m = self.next_reply(requests, Msg.GETSENSORS_RES, again, True, halted)
+        finally:
+            for name, request in requests.items():
+                waiting[name].requests[name] = request
         job = waiting[m.sender]
         job.waiting.discard(m.sender)
         reports = xpddl.low_state_from_xml(xpddl.item(m.content, "state"))
@@ -405,6 +488,13 @@ class Monitoring:
         return phase
 
     def phase_sensing(self, run):
+        if self.resumed:
+            # the Executions halted their robots when the Monitoring before this one died,
+            # perhaps mid-move: they go onto the grid first (together: two may push a box)
+            robots = sorted(n for n, _ in self.grid.players)
+            self.log("onto the grid before resuming: %s" % ", ".join(robots))
+            self.gather(Msg.EXECUTEPLAN, xpddl.to_text(xpddl.low_actions_to_xml(
+                [lowlevel.onto_grid(robots)])))
         reports = self.gather(Msg.GETSENSORS, None)
         if self.debug:                       # PU-003: the sensors in XML, then the state
             self.log("sensors (XPDDL, low level):\n" + etree.tostring(
@@ -428,6 +518,10 @@ class Monitoring:
     def phase_dispatching(self, run):
         if run.why is None and self.homing and run.target is self.problem:
             run.why = "low battery"
+        down = self.executions_down()
+        if run.why is None and down:
+            # no robot starts while another cannot be reached: replan once all can be
+            run.why = "the link to %s went down" % ", ".join(down)
         if run.why is None:
             for j in run.schedule.ready():
                 run.jobs.append(self.start_job(run.schedule, j, run.jobs))
@@ -440,6 +534,7 @@ class Monitoring:
         return "homing" if self.homing and run.target is self.problem else "replanning"
 
     def phase_replanning(self, run):
+        self.wait_for_links()
         why = run.why or "the plan ended without the goals"
         if run.replans >= self.max_replans:
             self.record.message = "giving up after %d replans (MAX_REPLANS); the last " \
@@ -457,7 +552,7 @@ class Monitoring:
 
     def phase_judging(self, run):
         job = self.next_report(run.jobs)
-        if job.waiting:
+        if job.waiting or (job.halted and not job.recentred and self.recentre(job)):
             return "judging"
         observed = self.translate(job.reports)
         self.check_batteries(job.reports)
