@@ -7,9 +7,12 @@ default, and when `move` has been silent for ~move_timeout (1 s; 0 = hold the la
 forever, as the thesis did), and at once when nobody publishes on `move` any more (the
 Controller died), the movement is "stand still" (command_rate.py).
 Sensors gathers the driver's pose, sonar, battery_state and motor_state into one SensorsData
-on `sensors`, published with every new pose (one per SIP, 10 Hz) once all four have arrived.
+on `sensors`, published with every new pose (one per SIP, 10 Hz) once all four have arrived;
+a part whose publisher is not connected for RESUBSCRIBE_AFTER while the pose arrives is
+subscribed again.
 """
 import threading
+import time
 
 import rospy
 from geometry_msgs.msg import Twist
@@ -53,6 +56,9 @@ def motion_main():
     pub.publish(Twist())
 
 
+RESUBSCRIBE_AFTER = 3.0     # s
+
+
 def sensors_main():
     rospy.init_node("sensors")
     pub = rospy.Publisher("sensors", SensorsData, queue_size=10)
@@ -78,8 +84,34 @@ def sensors_main():
                 rospy.loginfo_throttle(5, "sensors: waiting for %s" % ", ".join(
                     sorted({"sonar", "battery", "motor"} - heard)))
 
-    rospy.Subscriber("sonar", SonarArray, keep("sonar"), queue_size=10)
-    rospy.Subscriber("battery_state", BatteryState, keep("battery"), queue_size=10)
-    rospy.Subscriber("motor_state", MotorState, keep("motor"), queue_size=10)
-    rospy.Subscriber("pose", Odometry, on_pose, queue_size=10)
-    rospy.spin()
+    parts = {"sonar": ("sonar", SonarArray), "battery": ("battery_state", BatteryState),
+             "motor": ("motor_state", MotorState)}
+    subscribers = {}
+
+    def subscribe(field):
+        topic, kind = parts[field]
+        subscribers[field] = rospy.Subscriber(topic, kind, keep(field), queue_size=10)
+    for field in parts:
+        subscribe(field)
+    pose = rospy.Subscriber("pose", Odometry, on_pose, queue_size=10)
+    unconnected_since = {}
+    rate = rospy.Rate(2)
+    while not rospy.is_shutdown():
+        # a part without a publisher connected while the driver's pose arrives: rospy missed
+        # the master's word of the publisher (seen once in a chaos run under load, and the
+        # robot had no sensors for the whole mission); subscribing again asks the master anew
+        now = time.monotonic()
+        for field, subscriber in list(subscribers.items()):
+            if subscriber.get_num_connections() > 0 or pose.get_num_connections() == 0:
+                unconnected_since.pop(field, None)
+                continue
+            if now - unconnected_since.setdefault(field, now) >= RESUBSCRIBE_AFTER:
+                rospy.logwarn("sensors: no publisher of %s is connected while the pose arrives: "
+                              "subscribing again" % parts[field][0])
+                subscriber.unregister()
+                subscribe(field)
+                del unconnected_since[field]
+        try:
+            rate.sleep()
+        except rospy.ROSInterruptException:
+            break
