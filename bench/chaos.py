@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Chaos benchmark (not a test): runs of experiments 2 and 3 in the parallel mode, each with
-one fault at a random moment of the mission (a process of the run killed with SIGKILL, or a
-robot's serial line closed for 2 s), judged in the simulator's ground truth. The run has the supervision a user would switch on: pelea-launch
+one fault at a random moment of the mission (a process of the run killed with SIGKILL, a
+robot's serial line closed for 2 s, or the network between two hosts down for 5 s), judged
+in the simulator's ground truth. The run has the supervision a user would switch on: pelea-launch
 restarts a PELEA node that dies (a Monitoring resumes from its journal), and the robot
 stacks respawn (p3dx-experiment --respawn). First one undisturbed run per problem gives the
 mission time the faults are compared with. Prints, per fault kind: runs, solved, the mean
@@ -9,7 +10,7 @@ extra mission time, and every run that was not solved or left a box off its goal
 work folder.
 
   source env.bash && python bench/chaos.py [--runs 20] [--seed 1]
-      [--kinds pelea-node stack-node driver serial] [--problems experiment-2 experiment-3]
+      [--kinds pelea-node stack-node driver serial link] [--problems experiment-2 experiment-3]
 
 Fault kinds:
   pelea-node  any PELEA process of the run (Monitoring, Decision Support, the Low-level
@@ -18,7 +19,9 @@ Fault kinds:
   driver      a random robot's p2os driver (it respawns, keeping the robot's odometry)
   serial      a random robot's serial line closed for 2 s by the simulator (not a kill: a
               USB-serial adapter that drops out; the driver reopens the line by itself)
-(Not yet: a link cut between two hosts.)
+  link        the two-host set-up (p3dx_sokoban.two_hosts: robot 2's stack and Execution on
+              host B, the rest on host A; needs root), the network between them down for
+              5 s (a Wi-Fi gap); both robots must stand still within LINK_STOP_BOUND
 """
 import argparse
 import json
@@ -42,6 +45,12 @@ STACK_NODES = ("motion", "sensors", "controller", "localizer")
 # (2 s without a command, when the driver died), its braking from 0.3 m/s at 0.3 m/s^2, and
 # a ground-truth period or three
 STOP_BOUND = 2.0 + 1.0 + 0.3
+LINK_CUT = 5.0              # s the network between the hosts is down
+# s: the longest a robot may go on after the network went down: the 0.5 s in which both ends
+# notice it, its braking from 0.3 m/s at 0.3 m/s^2, and a ground-truth period or three
+LINK_STOP_BOUND = 0.5 + 1.0 + 0.3
+KINDS = ("pelea-node", "stack-node", "driver", "serial", "link")
+MISSION = re.compile(r"\[M1\] mission time ([\d.]+) s")
 
 
 def stack_pid(work, robot, node):
@@ -121,13 +130,82 @@ def run(problem, kind, rng, timeout, log_dir, mission=60.0):
             "gaps": (summary or {}).get("respawned", [])}
 
 
+def link_run(problem, rng, log_dir, mission=60.0):
+    """One run in the two-host set-up with the network down for LINK_CUT s at a random
+    moment of the mission; the same dict as run()."""
+    from p3dx_sokoban.two_hosts import Host, motion_around, namespaces, run_two_robots, \
+        set_network
+    folder = tempfile.mkdtemp(prefix="chaos-link-")
+    delay = rng.uniform(3.0, 0.8 * mission)
+    fault = {"kind": "link", "victim": "the network between the hosts", "at": round(delay, 1)}
+    cut = {}
+
+    def cut_link(a, b):
+        # the mission starts with the clients' START
+        while "] START" not in a.log("main"):
+            time.sleep(0.1)
+        time.sleep(delay)
+        cut["down"] = time.time()
+        set_network(a.ns, False)
+        time.sleep(LINK_CUT)
+        set_network(a.ns, True)
+        cut["up"] = time.time()
+    with namespaces() as (ns_a, ns_b):
+        a, b = Host(ns_a, folder), Host(ns_b, folder)
+        try:
+            result = run_two_robots(a, b, os.path.join(ROOT, "domains", problem + ".pddl"),
+                                    os.path.join(ROOT, "domains", "sokoban-twoplayer.pddl"),
+                                    folder, parallel=True, during=cut_link)
+        finally:
+            b.stop()
+            a.stop()
+    main = result["main"]
+    log_path = os.path.join(log_dir, "run-%d.log" % len(os.listdir(log_dir)))
+    with open(log_path, "w") as f:
+        f.write(main.stdout + "\n--- host B ---\n" + result["remote"])
+    boxes_off = boxes_off_goal(problem, result["truth_bag"])
+    mission_time = MISSION.search(main.stdout)
+    gaps = []
+    if "up" in cut:
+        motion = motion_around(result["truth_bag"], cut["down"], cut["up"])
+        gaps = [{"process": "%s (network down)" % robot, "robot_stopped_s": m["still_s"],
+                 "robot_moved_m": m["moved_m"], "moved_while_down_m": 0.0}
+                for robot, m in sorted(motion.items())]
+    else:
+        fault["victim"] += " (not cut: the mission ended first)"
+    return {"problem": problem, "kind": "link", "fault": fault, "log": log_path,
+            "solved": main.returncode == 0 and "[M1] result: SOLVED" in main.stdout
+            and not boxes_off, "boxes_off": boxes_off,
+            "mission": float(mission_time.group(1)) if mission_time else None,
+            "work": folder, "code": main.returncode, "respawned": [], "gaps": gaps,
+            "stop_bound": LINK_STOP_BOUND}
+
+
+def boxes_off_goal(problem, truth_bag):
+    """The boxes with a goal that do not stand on goal cells in the bag's last ground truth."""
+    import rosbag
+    from pelea.pddl.reader import load_problem_and_domain
+    from pelea.sokoban import SokobanGrid
+    from p3dx_sokoban.experiment import judge
+    _, domain, world = load_problem_and_domain(
+        os.path.join(ROOT, "domains", problem + ".pddl"),
+        os.path.join(ROOT, "domains", "sokoban-twoplayer.pddl"))
+    last = None
+    with rosbag.Bag(truth_bag) as bag:
+        for _, msg, _ in bag.read_messages(topics=["/sim/ground_truth"]):
+            last = msg
+    if last is None:
+        return ["(no ground truth)"]
+    truth = {o.name: list(zip(o.columns, o.rows)) for o in list(last.robots) + list(last.boxes)}
+    rows, _ = judge(world, SokobanGrid.from_problem(world, domain), truth)
+    return [name for kind, name, _, _, ok, _ in rows if kind == "box" and not ok]
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--runs", type=int, default=20)
     parser.add_argument("--seed", type=int, default=1)
-    parser.add_argument("--kinds", nargs="+",
-                        default=["pelea-node", "stack-node", "driver", "serial"],
-                        choices=["pelea-node", "stack-node", "driver", "serial"])
+    parser.add_argument("--kinds", nargs="+", default=list(KINDS), choices=KINDS)
     parser.add_argument("--problems", nargs="+", default=["experiment-2", "experiment-3"])
     parser.add_argument("--timeout", type=float, default=600.0, help="s per run")
     args = parser.parse_args()
@@ -145,7 +223,10 @@ def main():
     for i in range(args.runs):
         problem = args.problems[i % len(args.problems)]
         kind = args.kinds[(i // len(args.problems)) % len(args.kinds)]
-        r = run(problem, kind, rng, args.timeout, log_dir, baseline[problem] or 60.0)
+        if kind == "link":
+            r = link_run(problem, rng, log_dir, baseline[problem] or 60.0)
+        else:
+            r = run(problem, kind, rng, args.timeout, log_dir, baseline[problem] or 60.0)
         runs.append(r)
         print("  run %2d %s %-10s fault: %s at %s s: %s%s" % (
             i + 1, problem, kind, r["fault"]["victim"], r["fault"]["at"],
@@ -165,10 +246,12 @@ def main():
     # a robot that drove on too long after a node of its stack died, or again before it was
     # back (the serial kind kills no node: its robot's watchdog is the simulator's)
     unsafe = [(r, g) for r in runs for g in r["gaps"]
-              if g["robot_stopped_s"] is None or g["robot_stopped_s"] > STOP_BOUND
+              if g["robot_stopped_s"] is None
+              or g["robot_stopped_s"] > r.get("stop_bound", STOP_BOUND)
               or g["moved_while_down_m"] > 0.01]
     print("robot motion without a complete stack (stood still later than %.1f s after the "
-          "death, or moved again before the node was back): %d" % (STOP_BOUND, len(unsafe)))
+          "death, %.1f s after the network went down, or moved again before the node or the "
+          "network was back): %d" % (STOP_BOUND, LINK_STOP_BOUND, len(unsafe)))
     for r, g in unsafe:
         print("  %s, %s: stood still after %s s, %.2f m on, then %.2f m more; log %s" % (
             r["problem"], g["process"], g["robot_stopped_s"], g["robot_moved_m"],

@@ -430,6 +430,46 @@ def test_a_respawned_driver_and_localizer_go_on_from_where_the_robot_is(
         client.close()
 
 
+def test_a_localizer_killed_mid_advance_stops_the_robot_and_it_goes_on_from_the_grid(
+        ros_node, launch, tmp_path, world_file, listen):
+    """The localizer dies at full speed in a 1.5 m advance: the Controller stops the robot
+    once the localizer's map -> odom is older than ~localizer_timeout (1 s), waits for the
+    respawned localizer, then takes the robot to the nearest grid point of its way (short
+    of the advance's end), and the move reports no_sensors from there."""
+    import signal
+    import threading
+    problem = world_file(OPEN)
+    topics = start_stack(launch, tmp_path, problem, listen, stack_args=("problem:=" + problem,))
+    client = connect(topics["port"])
+    start = robot_truth(wait_until(topics["truth"].get, 10, "ground truth"), "player-01").pose
+    result = {}
+    mover = threading.Thread(target=lambda: result.update(report=client.advance(1.5, 0.3)))
+    try:
+        mover.start()
+        wait_until(lambda: topics["truth_odom"].get().twist.twist.linear.x > 0.29, 10,
+                   "full speed")
+        os.kill(running_pid("/player_01/localizer"), signal.SIGKILL)
+        killed = time.monotonic()
+        mover.join(40)
+        report = result["report"]
+        assert not report.ok and report.reason == "no_sensors", report
+        truth_odom = list(topics["truth_odom"].history)
+        speeds = [(round(t - killed, 2), round(m.twist.twist.linear.x, 2))
+                  for t, m in truth_odom if t > killed][::5]
+        # braking once map -> odom is 1 s old (~localizer_timeout): below 0.2 m/s within
+        # that and a third of a second of braking from 0.3 m/s at 0.3 m/s^2
+        slowed = next(t for t, m in truth_odom if t > killed and m.twist.twist.linear.x < 0.2)
+        assert slowed - killed < 1.0 + 0.6, speeds
+        time.sleep(0.3)              # the ground truth of the robot standing still
+        truth = robot_truth(topics["truth"].get(), "player-01").pose
+        went = truth.x - start.x
+        assert 0.3 < went < 1.4          # stopped short (not at 1.5 m), then onto the grid
+        assert abs(went - 0.5 * round(went / 0.5)) < 0.02 and abs(truth.y - start.y) < 0.02
+        assert client.advance(0.5, 0.3).ok
+    finally:
+        client.close()
+
+
 def test_a_driver_killed_mid_advance_is_reported_where_the_robot_stopped(
         ros_node, launch, tmp_path, world_file, listen):
     """The driver dies 1 s into a 1 m advance: the robot drives on alone until its watchdog

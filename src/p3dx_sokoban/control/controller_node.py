@@ -185,19 +185,30 @@ class ControllerNode:
             return None
         return (t.transform.translation.x, t.transform.translation.y, yaw_of(t.transform.rotation))
 
+    def localizer_age(self, msg):
+        """s since the localizer's newest map -> odom (None: there is none)."""
+        try:
+            stamp = self.tf.lookup_transform("map", msg.odometry.header.frame_id,
+                                             rospy.Time(0)).header.stamp
+        except (tf2_ros.LookupException, tf2_ros.ConnectivityException,
+                tf2_ros.ExtrapolationException):
+            return None
+        return (rospy.Time.now() - stamp).to_sec()
+
+    def localizer_down(self, msg):
+        """Whether the robot has a localizer (~localizer_timeout > 0) and it is down."""
+        if self.localizer_timeout <= 0:
+            return False
+        age = self.localizer_age(msg)
+        return age is None or age > self.localizer_timeout
+
     def wait_for_localizer(self, msg):
         """Until the localizer's map -> odom is fresh again (it is respawning), up to
         ~sensors_back_timeout: no move starts while the robot's stack is incomplete."""
         deadline = time.monotonic() + self.sensors_back_timeout
         age = None
         while time.monotonic() < deadline and not rospy.is_shutdown():
-            try:
-                stamp = self.tf.lookup_transform("map", msg.odometry.header.frame_id,
-                                                 rospy.Time(0)).header.stamp
-                age = (rospy.Time.now() - stamp).to_sec()
-            except (tf2_ros.LookupException, tf2_ros.ConnectivityException,
-                    tf2_ros.ExtrapolationException):
-                age = None
+            age = self.localizer_age(msg)
             if age is not None and age <= self.localizer_timeout:
                 return
             time.sleep(0.05)
@@ -508,14 +519,21 @@ class ControllerNode:
         interrupted = False              # the sensors stopped: the move fails no_sensors
         while status == "running":
             msg = self.fresh_sensors()
-            if msg is None:
+            if msg is None or self.localizer_down(msg):
                 # the sensors stopped mid-move (a driver that died and respawns, a serial
                 # line that dropped out), and the robot drove on alone until its watchdog
-                # stopped it. Once they are back, the robot goes to the nearest grid point
-                # of its way (the cell Monitoring then judges it in; otherwise the next
-                # moves would start off the grid), and the report says it is there
+                # stopped it; or the localizer died (and respawns), and the robot stops now.
+                # Once they are back, the robot goes to the nearest grid point of its way
+                # (the cell Monitoring then judges it in; otherwise the next moves would
+                # start off the grid), and the report says it is there
                 self.stop_robot()
+                if msg is not None:
+                    rospy.logwarn("bridge %s: the localizer is down mid-move: robot stopped "
+                                  "until it is back" % self.robot)
                 back = self.fresh_sensors(wait=self.sensors_back_timeout)
+                if back is not None and self.localizer_down(back):
+                    self.wait_for_localizer(back)
+                    back = self.fresh_sensors(wait=self.sensors_back_timeout)
                 if back is None or interrupted:
                     return self.report(request["id"], self.still_sensors(back) if back
                                        else self.latest, "no_sensors", time.monotonic() - start)
