@@ -430,28 +430,38 @@ def test_a_respawned_driver_and_localizer_go_on_from_where_the_robot_is(
         client.close()
 
 
+def killed_at_full_speed(topics, client, distance, node):
+    """An advance of distance at 0.3 m/s, node killed (SIGKILL) once the robot is at full
+    speed. Returns (the advance's report, the robot's start pose in the ground truth, the
+    monotonic time of the kill)."""
+    import signal
+    import threading
+    start = robot_truth(wait_until(topics["truth"].get, 10, "ground truth"), "player-01").pose
+    result = {}
+    mover = threading.Thread(target=lambda: result.update(
+        report=client.advance(distance, 0.3)))
+    mover.start()
+    try:
+        wait_until(lambda: topics["truth_odom"].get().twist.twist.linear.x > 0.29, 10,
+                   "full speed")
+        os.kill(running_pid(node), signal.SIGKILL)
+        killed = time.monotonic()
+    finally:
+        mover.join(40)
+    return result["report"], start, killed
+
+
 def test_a_localizer_killed_mid_advance_stops_the_robot_and_it_goes_on_from_the_grid(
         ros_node, launch, tmp_path, world_file, listen):
     """The localizer dies at full speed in a 1.5 m advance: the Controller stops the robot
     once the localizer's map -> odom is older than ~localizer_timeout (1 s), waits for the
     respawned localizer, then takes the robot to the nearest grid point of its way (short
     of the advance's end), and the move reports no_sensors from there."""
-    import signal
-    import threading
     problem = world_file(OPEN)
     topics = start_stack(launch, tmp_path, problem, listen, stack_args=("problem:=" + problem,))
     client = connect(topics["port"])
-    start = robot_truth(wait_until(topics["truth"].get, 10, "ground truth"), "player-01").pose
-    result = {}
-    mover = threading.Thread(target=lambda: result.update(report=client.advance(1.5, 0.3)))
     try:
-        mover.start()
-        wait_until(lambda: topics["truth_odom"].get().twist.twist.linear.x > 0.29, 10,
-                   "full speed")
-        os.kill(running_pid("/player_01/localizer"), signal.SIGKILL)
-        killed = time.monotonic()
-        mover.join(40)
-        report = result["report"]
+        report, start, killed = killed_at_full_speed(topics, client, 1.5, "/player_01/localizer")
         assert not report.ok and report.reason == "no_sensors", report
         truth_odom = list(topics["truth_odom"].history)
         speeds = [(round(t - killed, 2), round(m.twist.twist.linear.x, 2))
@@ -477,20 +487,10 @@ def test_a_driver_killed_mid_advance_is_reported_where_the_robot_stopped(
     takes the robot to the nearest grid point of its way and reports the move failed
     (no_sensors) with the pose where the robot then stands (ground truth), not where it was
     when the sensors stopped."""
-    import signal
-    import threading
     topics = start_stack(launch, tmp_path, world_file(OPEN), listen)
     client = connect(topics["port"])
-    start = robot_truth(wait_until(topics["truth"].get, 10, "ground truth"), "player-01").pose
-    result = {}
-    mover = threading.Thread(target=lambda: result.update(report=client.advance(1.0, 0.3)))
     try:
-        mover.start()
-        wait_until(lambda: topics["truth_odom"].get().twist.twist.linear.x > 0.29, 10,
-                   "full speed")
-        os.kill(running_pid("/player_01/p2os_driver"), signal.SIGKILL)
-        mover.join(30)
-        report = result["report"]
+        report, start, _ = killed_at_full_speed(topics, client, 1.0, "/player_01/p2os_driver")
         assert not report.ok and report.reason == "no_sensors", report
         time.sleep(0.3)              # the ground truth of the robot standing still
         truth = robot_truth(topics["truth"].get(), "player-01").pose
