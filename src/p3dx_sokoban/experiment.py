@@ -326,9 +326,10 @@ def judge(problem, grid, truth, poses=None):
 def stack_gaps(respawned, restarted, truth, still_speed=STILL_SPEED, still_turn=STILL_TURN,
                still_for=0.5):
     """What a robot did while a node of its stack was dead, in the ground truth: how long
-    after the death it came to stand still (for still_for s: neither driving nor turning)
-    and how far it went and turned until then, and how far it moved after that until
-    roslaunch started the node again (a robot that
+    after the death it came to stand still (neither driving nor turning, for still_for s or
+    until roslaunch started the node again, whichever comes first: a robot may go on once
+    its stack is back, e.g. onto the grid) and how far it went and turned until then, and
+    how far it moved after that until the node was started again (a robot that
     drives again without a complete stack). respawned: [(process, exit code, wall time of the
     death)]; restarted: [(process, wall time)]; truth: robot -> [(t, x, y, yaw)]. Returns
     one dict per death."""
@@ -345,10 +346,11 @@ def stack_gaps(respawned, restarted, truth, still_speed=STILL_SPEED, still_turn=
         # the robot stands still from the start of the first still_for s without motion
         stopped = None
         for k, (t0, _, _, _) in enumerate(steps):
-            window = itertools.takewhile(lambda sm: sm[0][0] < t0 + still_for,
-                                         itertools.islice(zip(steps, moving), k, None))
-            window = [m for _, m in window]
-            if not any(window) and steps[-1][1] >= t0 + still_for:
+            until = t0 + still_for if back is None else max(t0, min(t0 + still_for, back))
+            later = itertools.islice(zip(steps, moving), k + 1, None)
+            window = [moving[k]] + [m for _, m in itertools.takewhile(
+                lambda step_moving: step_moving[0][0] < until, later)]
+            if not any(window) and steps[-1][1] >= until:
                 stopped = t0
                 break
         end = stopped if stopped is not None else (samples[-1][0] if samples else died)

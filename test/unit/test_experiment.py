@@ -117,14 +117,19 @@ def test_stack_gaps_say_how_a_robot_moved_while_a_node_of_its_stack_was_dead():
     # player-01 drives at 0.3 m/s and stops 2 s after its driver died at t = 10, and the
     # driver is started again at t = 11.5; player-02 stands still when its Motion dies at
     # t = 20, then drives off at t = 21 although Motion never came back; player-03 turns
-    # at 0.5 rad/s on the spot for 1 s after its Controller died at t = 30
+    # at 0.5 rad/s on the spot for 1 s after its Controller died at t = 30; player-04 drives
+    # until t = 41.2 after its localizer died at t = 40, the localizer is started again at
+    # t = 41, and from t = 41.4 the robot goes on (onto the grid): it stood still at 41.2
     truth = {"player-01": [(10 + 0.1 * i, 0.03 * min(i, 20), 0.0, 0.0) for i in range(40)],
              "player-02": [(20 + 0.1 * i, 0.03 * max(0, i - 10), 1.0, 0.0) for i in range(20)],
-             "player-03": [(30 + 0.1 * i, 2.0, 2.0, 0.05 * min(i, 10)) for i in range(20)]}
+             "player-03": [(30 + 0.1 * i, 2.0, 2.0, 0.05 * min(i, 10)) for i in range(20)],
+             "player-04": [(40 + 0.1 * i, 0.03 * (min(i, 12) + max(0, i - 14)), 3.0, 0.0)
+                           for i in range(30)]}
     respawned = [("player_01/p2os_driver-8", -9, 10.0), ("player_02/motion-4", -9, 20.0),
-                 ("player_03/controller-9", -9, 30.0)]
-    restarted = [("player_01/p2os_driver-8", 11.5), ("player_01/p2os_driver-8", 5.0)]
-    first, second, third = experiment.stack_gaps(respawned, restarted, truth)
+                 ("player_03/controller-9", -9, 30.0), ("player_04/localizer-7", -9, 40.0)]
+    restarted = [("player_01/p2os_driver-8", 11.5), ("player_01/p2os_driver-8", 5.0),
+                 ("player_04/localizer-7", 41.0)]
+    first, second, third, fourth = experiment.stack_gaps(respawned, restarted, truth)
     assert (first["robot"], first["restarted"]) == ("player-01", 11.5)
     assert first["robot_stopped_s"] == pytest.approx(2.0)
     assert first["robot_moved_m"] == pytest.approx(0.6)
@@ -134,6 +139,9 @@ def test_stack_gaps_say_how_a_robot_moved_while_a_node_of_its_stack_was_dead():
     assert second["moved_while_down_m"] == pytest.approx(0.27)
     assert third["robot_stopped_s"] == pytest.approx(1.0) and third["robot_moved_m"] == 0.0
     assert third["robot_turned_deg"] == pytest.approx(math.degrees(0.5), abs=0.1)
+    assert fourth["robot_stopped_s"] == pytest.approx(1.2)
+    assert fourth["robot_moved_m"] == pytest.approx(0.36)
+    assert fourth["moved_while_down_m"] == 0.0
 
 
 def test_follow_yields_a_growing_log_line_by_line_until_its_writer_ends(tmp_path):
