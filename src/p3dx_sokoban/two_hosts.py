@@ -127,6 +127,7 @@ def run_two_robots(a, b, problem, domain, folder, parallel=False, during=None):
     "truth": the last ground truth (rostopic echo text), "joint_pushes": [start skew s],
     "truth_bag": a bag of the simulator's ground truth over the mission}."""
     from pelea import keys
+    from p3dx_sokoban import recording
     from p3dx_sokoban.experiment import launch_file, pelea_config
     folder = str(folder)
     # the mission key, as copied to both PCs (here they share the file system)
@@ -155,7 +156,10 @@ def run_two_robots(a, b, problem, domain, folder, parallel=False, during=None):
     wait_until(lambda: listening(b, "player_02"), 90, "robot 2's Controller on host B")
     pushes = a.start("pushes", "rostopic", "echo", "/sim/joint_pushes/start_skew")
     truth_bag = os.path.join(folder, "truth.bag")
-    recorder = a.start("truth", "rosbag", "record", "-O", truth_bag, "/sim/ground_truth")
+    # rosbag's C++ recorder itself: the `rosbag` command's Python wrapper in front of it
+    # dies at Ctrl-C before the recorder has closed the bag
+    recorder = a.start("truth", recording.recorder(), "--output-name", truth_bag,
+                       "/sim/ground_truth")
     remote = b.start("pelea", "pelea-launch", "-c", config, "--only", "PLAYER-02")
     command = ["pelea-launch", "-c", config, "--only", "M1,DS1,LLP,L2H,PLAYER-01"]
     main = a.start("main", *command)

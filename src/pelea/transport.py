@@ -167,6 +167,7 @@ class Hub:
         self.name = name
         self.dead_after = dead_after
         self.nodes = {}          # name -> NodeType
+        self.incarnations = {}   # name -> the registered process's incarnation (Client)
         self.last_seen = {}      # name -> monotonic time
         self.inbox = []
         self.restarted = []      # names that registered again, for wait_for to raise
@@ -206,10 +207,11 @@ class Hub:
         if name.endswith("#heartbeat"):
             name = name[:-len("#heartbeat")]
             if self.join_by_heartbeat and name not in self.nodes and payload and payload[0]:
-                kind = self._node_type(payload[0])
+                kind, incarnation = self._node_type(payload[0])
                 if kind is not None:
                     # registered with a Monitoring before this one: known from now on
                     self.nodes[name] = kind
+                    self.incarnations[name] = incarnation
                     self.log("hub: %s (%s) joined by its heartbeat (it registered with an "
                              "earlier hub)" % (name, kind.name))
             if name in self.nodes:
@@ -225,9 +227,14 @@ class Hub:
             self.outstanding.discard(message.answers)
         self._heard(message.sender)
         if message.type == Msg.REGISTER:
-            if message.sender in self.nodes:
+            # registered again by another process: restarted (the same process, heard by its
+            # heartbeat first, is not)
+            if message.sender in self.nodes and (
+                    self.incarnations.get(message.sender) in (None, "")
+                    or self.incarnations[message.sender] != message.content):
                 self.restarted.append(message.sender)
             self.nodes[message.sender] = NodeType(message.sender_type)
+            self.incarnations[message.sender] = message.content
             return message
         if message.type == Msg.UNREGISTER:
             self.nodes.pop(message.sender, None)
@@ -319,10 +326,12 @@ class Hub:
 
     @staticmethod
     def _node_type(text):
+        """A heartbeat's (node type, incarnation), or (None, None)."""
         try:
-            return NodeType(int(text.decode()))
-        except (ValueError, UnicodeDecodeError):
-            return None
+            words = text.decode().split()
+            return NodeType(int(words[0])), words[1] if len(words) > 1 else None
+        except (ValueError, UnicodeDecodeError, IndexError):
+            return None, None
 
     def send(self, name, message):
         """Returns the request id the reply is to answer."""
@@ -372,12 +381,15 @@ class Client:
         self.on_link = on_link or (lambda reachable: None)
         self.on_halt = on_halt or (lambda: None)
         self.hub_reachable = False
+        # this process's registration: a hub that took the node in from a heartbeat before
+        # its REGISTER (a resuming hub) tells a new process from the one it heard
+        self.incarnation = "%016x" % random.SystemRandom().getrandbits(64)
         self.socket = self._dealer(name)
         self._stop = threading.Event()
         self._beat = threading.Thread(target=self._heartbeat, daemon=True)
         self._beat.start()
 
-    def _dealer(self, identity):
+    def _dealer(self, identity, connect=True):
         s = self.context.socket(zmq.DEALER)
         s.setsockopt(zmq.IDENTITY, identity.encode())
         s.setsockopt(zmq.LINGER, 1000)
@@ -389,18 +401,21 @@ class Client:
             s.curve_serverkey = self.curve["server_public"]
             s.curve_publickey = self.curve["client_public"]
             s.curve_secretkey = self.curve["client_secret"]
-        s.connect(self.address)
+        if connect:
+            s.connect(self.address)
         return s
 
     def _heartbeat(self):
         """Beats every HEARTBEAT_PERIOD; meanwhile hears the hub's halts and, from the
         connection's events, whether the hub can be reached."""
-        s = self._dealer(self.name + "#heartbeat")
+        # the monitor before the connection, so that its first handshake is not missed
+        s = self._dealer(self.name + "#heartbeat", connect=False)
         link = s.get_monitor_socket(zmq.EVENT_DISCONNECTED | zmq.EVENT_HANDSHAKE_SUCCEEDED)
+        s.connect(self.address)
         poller = zmq.Poller()
         poller.register(s, zmq.POLLIN)
         poller.register(link, zmq.POLLIN)
-        beat = str(int(self.node_type)).encode()
+        beat = ("%d %s" % (int(self.node_type), self.incarnation)).encode()
         due = time.monotonic()
         while not self._stop.is_set():
             if time.monotonic() >= due:
@@ -431,7 +446,7 @@ class Client:
         self.socket.send_multipart(self.message(kind, content, answers=answers).encode())
 
     def register(self):
-        self.send(Msg.REGISTER)
+        self.send(Msg.REGISTER, self.incarnation)
 
     def receive(self, timeout):
         if not self.socket.poll(int(timeout * 1000)):

@@ -243,6 +243,34 @@ def test_a_node_silent_for_half_a_second_is_unreachable_then_back_and_a_halt_rea
         hub.close()
 
 
+def test_a_node_heard_by_its_heartbeat_before_it_registers_is_not_taken_for_restarted():
+    import time
+    from pelea.core import NodeType
+    from pelea.transport import Client, Hub, NodeRestarted, free_port
+    port = free_port()
+    hub = Hub("127.0.0.1", port)
+    hub.join_by_heartbeat = True              # a resuming hub
+    first = Client("127.0.0.1", port, "L2H", NodeType.LOW_TO_HIGH)
+    second = None
+    try:
+        deadline = time.monotonic() + 3
+        while "L2H" not in hub.nodes and time.monotonic() < deadline:
+            hub.receive(0.1)
+        assert hub.nodes.get("L2H") == NodeType.LOW_TO_HIGH      # taken in by its heartbeat
+        first.register()                      # the same process's REGISTER, after it
+        assert hub.wait_for(lambda m: m.type == 1, 3).sender == "L2H"
+        assert hub.restarted == []
+        second = Client("127.0.0.1", port, "L2H", NodeType.LOW_TO_HIGH)    # a new process
+        second.register()
+        with pytest.raises(NodeRestarted):
+            hub.wait_for(lambda m: False, 3)
+    finally:
+        first.close()
+        if second is not None:
+            second.close()
+        hub.close()
+
+
 def test_a_client_hears_that_the_hub_is_gone_and_back():
     import time
     from pelea.core import NodeType
