@@ -229,9 +229,8 @@ class Hub:
         if message.type == Msg.REGISTER:
             # registered again by another process: restarted (the same process, heard by its
             # heartbeat first, is not)
-            if message.sender in self.nodes and (
-                    self.incarnations.get(message.sender) in (None, "")
-                    or self.incarnations[message.sender] != message.content):
+            known = self.incarnations.get(message.sender)
+            if message.sender in self.nodes and (not known or known != message.content):
                 self.restarted.append(message.sender)
             self.nodes[message.sender] = NodeType(message.sender_type)
             self.incarnations[message.sender] = message.content

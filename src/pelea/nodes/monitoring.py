@@ -360,12 +360,13 @@ class Monitoring:
         else:
             targets = self.hub.names_of(NodeType.EXECUTION)
         content = xpddl.to_text(xpddl.low_actions_to_xml([group]))
+        job.reports = {}
         self.send_moves(job, targets, content)
 
     def send_moves(self, job, targets, content):
-        """EXECUTEPLAN (content) to the Executions targets, whose reports the job waits for."""
+        """EXECUTEPLAN (content) to the Executions targets, whose reports the job waits for
+        (they are added to job.reports)."""
         job.waiting = set(targets)
-        job.reports = {}
         job.requests = {target: self.hub.send(target, Message(
             int(Msg.EXECUTEPLAN), self.name, int(NodeType.MONITORING), target,
             int(NodeType.EXECUTION), content)) for target in targets}
@@ -384,9 +385,8 @@ class Monitoring:
         self.log("    onto the grid after the halt: %s" % ", ".join(
             a["robot"] for a in moves))
         targets = self.execution_names({a["robot"].lower() for a in moves})
-        reports = job.reports
+        # the halted reports stay; the new ones replace those of the robots that move
         self.send_moves(job, targets, xpddl.to_text(xpddl.low_actions_to_xml([moves])))
-        job.reports = reports
         return True
 
     def next_report(self, jobs):
