@@ -42,6 +42,7 @@ def main():
     from p3dx_sokoban.msg import GroundTruth
     from pelea import bound
     from pelea.bridge import BridgeClient
+    from p3dx_sokoban import tcpros_guard
 
     master = start_master()
     work = tempfile.mkdtemp(prefix="bench-control-")
@@ -53,7 +54,7 @@ def main():
                               "port:=" + (args.robot or "%s/pty/player_01" % work),
                               "bridge_port:=%d" % port))
     try:
-        rospy.init_node("bench", anonymous=True, disable_signals=True)
+        tcpros_guard.init_node("bench", anonymous=True, disable_signals=True)
         truth = {}
         lock = threading.Lock()
 

@@ -27,6 +27,7 @@ def live_benchmark(robots, seconds):
     from geometry_msgs.msg import Twist
     from p3dx_sokoban.p2os import codec
     from p3dx_sokoban.sim.build import SimConfig, build
+    from p3dx_sokoban import tcpros_guard
     work = tempfile.mkdtemp(prefix="bench-link-")
     rows = ["#" * 24] + ["#@" + " " * 21 + "#"] * robots + ["#" + " " * 22 + "#"] + ["#" * 24]
     problem = write_world("\n".join(rows), work)
@@ -52,7 +53,7 @@ def live_benchmark(robots, seconds):
                                   daemon=True)
     sim_thread.start()
 
-    rospy.init_node("bench", anonymous=True, disable_signals=True)
+    tcpros_guard.init_node("bench", anonymous=True, disable_signals=True)
     launches = []
     names = list(server.ports)
     for name in names:

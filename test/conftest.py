@@ -45,7 +45,8 @@ def rosmaster(tmp_path_factory):
 def ros_node(rosmaster):
     """This test process as a ROS node (init_node works once per process, so session scope)."""
     import rospy
-    rospy.init_node("pytest", anonymous=True, disable_signals=True)
+    from p3dx_sokoban import tcpros_guard
+    tcpros_guard.init_node("pytest", anonymous=True, disable_signals=True)
     yield rospy
     rospy.signal_shutdown("tests done")
 

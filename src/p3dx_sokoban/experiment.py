@@ -37,7 +37,7 @@ from pelea.pddl.reader import load_problem_and_domain
 from pelea.transport import free_port
 from pelea.sokoban import GridError, SokobanGrid, cell_centre, location_name, parse_location
 from p3dx_sokoban.names import pddl_name, ros_name
-from p3dx_sokoban import recording, run_plots
+from p3dx_sokoban import recording, run_plots, tcpros_guard
 from p3dx_sokoban.localization import compose, map_to_odom, yaw_of
 from p3dx_sokoban.sim.profiles import DEFAULT_PROFILE, PROFILES, profile as sim_profile
 
@@ -784,7 +784,7 @@ def _run(args, problem, grid, players, work, config_path, env, watch, pelea, tim
         if time.monotonic() > deadline:
             raise RosSideDied("the ROS master did not start (see %s/ros.log)" % work)
         time.sleep(0.2)
-    rospy.init_node("experiment", anonymous=True, disable_signals=True)
+    tcpros_guard.init_node("experiment", anonymous=True, disable_signals=True)
     if args.record:
         recorder.append(recording.start(work, players, env))
     truth, poses = {}, {}

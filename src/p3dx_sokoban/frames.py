@@ -87,8 +87,9 @@ def replay_frames_main():
     from geometry_msgs.msg import PoseWithCovarianceStamped
     from nav_msgs.msg import Odometry
     from p3dx_sokoban.node_main import required_param
+    from p3dx_sokoban import tcpros_guard
 
-    rospy.init_node("replay_frames")
+    tcpros_guard.init_node("replay_frames")
     robots = str(required_param("robots", "the ROS names of the bag's robots")).split()
     broadcaster = tf2_ros.TransformBroadcaster()
     for robot in robots:

@@ -30,6 +30,7 @@ from p3dx_sokoban.msg import SensorsData
 from p3dx_sokoban.node_main import required_param
 from p3dx_sokoban.names import pddl_name, ros_name
 from p3dx_sokoban.sim.build import load_grid
+from p3dx_sokoban import tcpros_guard
 
 
 # how often at most, and after how large a change (m, rad, scale), the estimate is kept on
@@ -49,7 +50,7 @@ def settings_from_params():
 
 
 def main():
-    rospy.init_node("localizer")
+    tcpros_guard.init_node("localizer")
     problem = required_param("problem", "the Sokoban PDDL problem whose map to use")
     robot = pddl_name(rospy.get_param("~robot", "") or rospy.get_namespace().strip("/"))
     cell = float(rospy.get_param("~cell_size", 0.5))

@@ -15,6 +15,7 @@ from p3dx_sokoban.map_view import legend_lines, occupancy, odom_origins
 from p3dx_sokoban.node_main import required_param
 from p3dx_sokoban.names import ros_name
 from p3dx_sokoban.sim.build import load_grid
+from p3dx_sokoban import tcpros_guard
 
 
 def text_marker(ns, marker_id, text, x, y, stamp, z=0.0, height=0.15):
@@ -35,7 +36,7 @@ def legend_markers(grid, size, stamp):
 
 
 def main():
-    rospy.init_node("map_frames")
+    tcpros_guard.init_node("map_frames")
     problem = required_param("problem", "the Sokoban PDDL problem")
     size = float(rospy.get_param("~cell_size", 0.5))
     grid = load_grid(problem, rospy.get_param("~domain", "") or None)

@@ -199,6 +199,57 @@ def test_one_percent_corrupted_bytes_never_produce_a_wrong_pose(ros_node, launch
     assert (p.x, p.y) == (pytest.approx(final.x, abs=0.002), pytest.approx(final.y, abs=0.002))
 
 
+def tcpros_port(node, topic):
+    """(host, port) of a node's TCPROS server as a subscriber of topic learns it, or None
+    while the node does not publish topic yet."""
+    import xmlrpc.client
+    import rosgraph
+    try:
+        uri = rosgraph.Master("/pytest").lookupNode(node)
+        code, _, protocol = xmlrpc.client.ServerProxy(uri).requestTopic(
+            "/pytest", topic, [["TCPROS"]])
+    except (rosgraph.MasterError, OSError):
+        return None
+    return (protocol[1], protocol[2]) if code == 1 else None
+
+
+def closed_by_peer(sock):
+    """True when the other end closed sock (a reset: it closed with our bytes unread)."""
+    sock.settimeout(5)
+    try:
+        return sock.recv(1) == b""
+    except ConnectionResetError:
+        return True
+
+
+def test_stray_connections_to_the_driver_do_not_cut_its_subscribers_off(
+        ros_node, launch, tmp_path, topics):
+    """rospy reads inbound handshakes one at a time with no timeout: one connection that sends
+    no header (here an HTTP request, as rosmaster sends to the port of a node that died, and
+    a silent one) would keep every later subscriber of the driver waiting for ever."""
+    import socket
+    _, driver = start_robot(launch, tmp_path)
+    address = wait_until(lambda: tcpros_port("/player_01/p2os_driver", "/player_01/pose"), 30,
+                         "the driver to publish its pose")
+    http = socket.create_connection(address)
+    http.sendall(b"POST /RPC2 HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 100\r\n\r\n")
+    silent = socket.create_connection(address)
+    try:
+        t = topics()
+        wait_until(t["pose"].get, 10, "the driver's first pose with two stray connections open")
+        log = lambda: open(driver.log.name).read()
+        wait_until(lambda: "inbound TCPROS connection from 127.0.0.1:%d closed: it is not "
+                           "TCPROS" % http.getsockname()[1] in log(), 10,
+                   lambda: "the driver's warning about the HTTP request:\n" + log())
+        wait_until(lambda: "inbound TCPROS connection from 127.0.0.1:%d closed: it sent no "
+                           "whole header within 5 s" % silent.getsockname()[1] in log(), 10,
+                   lambda: "the driver's warning about the silent connection:\n" + log())
+        assert closed_by_peer(http) and closed_by_peer(silent)
+    finally:
+        http.close()
+        silent.close()
+
+
 def test_driver_reconnects_after_the_simulator_restarts(ros_node, launch, tmp_path, topics):
     t = topics()
     sim, _ = start_robot(launch, tmp_path)

@@ -6,6 +6,7 @@ import unittest
 import rospy
 import rostest
 from p3dx_sokoban.msg import SensorsData
+from p3dx_sokoban import tcpros_guard
 
 
 class SensorsTopic(unittest.TestCase):
@@ -19,5 +20,5 @@ class SensorsTopic(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    rospy.init_node("check_sensors_topic")
+    tcpros_guard.init_node("check_sensors_topic")
     rostest.rosrun("p3dx_sokoban", "sensors_topic", SensorsTopic)

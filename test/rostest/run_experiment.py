@@ -22,6 +22,8 @@ import unittest
 import rospy
 import rostest
 
+from p3dx_sokoban import tcpros_guard
+
 
 class Experiment(unittest.TestCase):
     def test_the_experiment_ends_as_expected_in_the_ground_truth(self):
@@ -60,5 +62,5 @@ class Experiment(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    rospy.init_node("system_test", anonymous=True)
+    tcpros_guard.init_node("system_test", anonymous=True)
     rostest.rosrun("p3dx_sokoban", "system_test", Experiment)

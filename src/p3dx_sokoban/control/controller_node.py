@@ -36,6 +36,7 @@ from p3dx_sokoban.control.moves import (Advance, MoveSettings, Odom, Turn, backo
                                         guard_knows, guarded_front, in_frame,
                                         learned_braking, refinement)
 from p3dx_sokoban.msg import MotorState, RobotConfig, SensorsData
+from p3dx_sokoban import tcpros_guard
 
 
 def sensors_dict(msg, map_to_odom=None):
@@ -591,7 +592,7 @@ class ControllerNode:
 
 
 def main():
-    rospy.init_node("controller")
+    tcpros_guard.init_node("controller")
     try:
         node = ControllerNode()
     except ValueError as e:            # keys.KeyFileError too

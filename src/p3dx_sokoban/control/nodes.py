@@ -20,10 +20,11 @@ from nav_msgs.msg import Odometry
 
 from p3dx_sokoban.control.command_rate import CommandRate
 from p3dx_sokoban.msg import BatteryState, MotorState, SensorsData, SonarArray
+from p3dx_sokoban import tcpros_guard
 
 
 def motion_main():
-    rospy.init_node("motion")
+    tcpros_guard.init_node("motion")
     policy = CommandRate(rate=float(rospy.get_param("~rate", 20.0)),
                          idle_rate=float(rospy.get_param("~idle_rate", 4.0)),
                          move_timeout=float(rospy.get_param("~move_timeout", 1.0)))
@@ -60,7 +61,7 @@ RESUBSCRIBE_AFTER = 3.0     # s
 
 
 def sensors_main():
-    rospy.init_node("sensors")
+    tcpros_guard.init_node("sensors")
     pub = rospy.Publisher("sensors", SensorsData, queue_size=10)
     lock = threading.Lock()
     latest = SensorsData()

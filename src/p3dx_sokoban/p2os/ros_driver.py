@@ -22,6 +22,7 @@ from p3dx_sokoban.p2os import codec
 from p3dx_sokoban.p2os.driver_core import DriverCore, DriverSettings
 from p3dx_sokoban.p2os.link import Link, LinkError
 from p3dx_sokoban.p2os.params import P3DX_SH
+from p3dx_sokoban import tcpros_guard
 
 # How long one read waits for bytes: also the longest a new cmd_vel waits to be sent.
 READ_TIMEOUT = 0.02
@@ -302,5 +303,5 @@ class DriverNode:
 
 
 def main():
-    rospy.init_node("p2os_driver")
+    tcpros_guard.init_node("p2os_driver")
     DriverNode().run()

@@ -19,6 +19,7 @@ from p3dx_sokoban.sim.build import (SimConfig, box_offsets, build, load_grid, pa
 from p3dx_sokoban.sim.server import DEFAULT_PTY_DIR, SerialFaults
 from pelea.sokoban import cell_at
 from p3dx_sokoban.sim.world import STONE_HALF, Faults
+from p3dx_sokoban import tcpros_guard
 
 
 def config_from_params():
@@ -117,7 +118,7 @@ def markers_message(truth, goals, cell=0.5):
 def truth_markers_main():
     """The truth_markers node (p3dx-replay): /sim/markers from a replayed /sim/ground_truth,
     the goals from ~problem."""
-    rospy.init_node("truth_markers")
+    tcpros_guard.init_node("truth_markers")
     grid = load_grid(required_param("problem", "the Sokoban PDDL problem of the bag's run"),
                      rospy.get_param("~domain", "") or None)
     pub = rospy.Publisher("/sim/markers", MarkerArray, queue_size=2)
@@ -127,7 +128,7 @@ def truth_markers_main():
 
 
 def main():
-    rospy.init_node("p3dx_sim")
+    tcpros_guard.init_node("p3dx_sim")
     try:
         config = config_from_params()
         if not config.problem:
