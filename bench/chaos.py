@@ -46,9 +46,10 @@ STACK_NODES = ("motion", "sensors", "controller", "localizer")
 # a ground-truth period or three
 STOP_BOUND = 2.0 + 1.0 + 0.3
 LINK_CUT = 5.0              # s the network between the hosts is down
-# s: the longest a robot may go on after the network went down: the 0.5 s in which both ends
-# notice it, its braking from 0.3 m/s at 0.3 m/s^2, and a ground-truth period or three
-LINK_STOP_BOUND = 0.5 + 1.0 + 0.3
+# s: the longest a robot may go on after the network went down (the 1 s): the 0.5 s
+# in which both ends notice it, the emergency stop from 0.3 m/s at the simulator's top
+# deceleration of 1 m/s^2, and a ground-truth period or two
+LINK_STOP_BOUND = 0.5 + 0.3 + 0.2
 KINDS = ("pelea-node", "stack-node", "driver", "serial", "link")
 MISSION = re.compile(r"\[M1\] mission time ([\d.]+) s")
 

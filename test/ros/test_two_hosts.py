@@ -69,16 +69,17 @@ def test_robot_2_on_a_second_host(hosts, tmp_path):
 
 
 CUT = 5.0       # s the network is down
-STOP = 1.0      # s from the cut until both robots brake
+STOP = 1.0      # s from the cut until both robots stand still
 
 
 def test_the_network_down_for_5_s_mid_push_stops_both_robots_and_the_mission_goes_on(hosts,
                                                                                       tmp_path):
     """The link between the hosts goes down half a second into the first joint push of the
     big box: robot 1's Execution (host A) and robot 2's (host B) can no longer reach each
-    other's host. Both robots must brake within STOP, neither may push on alone, and once the link
-    is back the hub and robot 2's Execution find each other again and the mission is
-    solved."""
+    other's host. Both robots must stand still within STOP (an emergency stop: braking at
+    the configured 0.3 m/s^2 would take a second on its own), neither may push on alone,
+    and once the link is back the hub and robot 2's Execution find each other again and the
+    mission is solved."""
     a, b = hosts
     cut = {}
 
@@ -109,15 +110,15 @@ def test_the_network_down_for_5_s_mid_push_stops_both_robots_and_the_mission_goe
     assert "[M1] the link to PLAYER-02 is back" in main.stdout
     assert main.stdout.count("[M1] registered PLAYER-02") == 1
     assert "onto the grid after the halt" in main.stdout
-    # in the ground truth: both pushed the box when the link went down, both braked within
-    # STOP and stood still well before it came back, short of the cell they pushed to (the
-    # halt, not the push's own stop), and neither went on alone
+    # in the ground truth: both pushed the box when the link went down, both stood still
+    # within STOP, short of the cell they pushed to (the halt, not the push's own stop), and
+    # neither went on alone
     motion = motion_around(run["truth_bag"], cut["down"], cut["up"])
     print("motion after the cut:", motion)
     for robot in ("player-01", "player-02"):
         m = motion[robot]
         assert m["speed"] > 0.1, motion                     # pushing at the cut
         assert m["braking_s"] is not None and m["braking_s"] <= STOP, motion
-        assert m["still_s"] is not None and m["still_s"] <= STOP + 1.5, motion
+        assert m["still_s"] is not None and m["still_s"] <= STOP, motion
         assert m["off_grid_m"] > 0.05, motion
     assert abs(motion["player-01"]["moved_m"] - motion["player-02"]["moved_m"]) < 0.05, motion

@@ -139,6 +139,7 @@ def test_config_packet_decodes_the_limits_and_a_truncated_one_names_where_it_end
                                                                   "player_01")
     assert (config.trans_accel, config.trans_decel, config.trans_vel_max) == (300, 600, 750)
     assert (config.rot_accel, config.rot_decel, config.rot_vel_max) == (100, 100, 100)
+    assert (config.trans_accel_top, config.rot_accel_top) == (1000, 300)   # E_STOP's rates
     assert (config.sip_cycle, config.watchdog, config.firmware) == (100, 2000, "sim-1.0")
     # a firmware that stops after TransDecel still gives every limit
     short = codec.Packet(packet.type, packet.data[:packet.data.index(b"sim-1.0") - 20])

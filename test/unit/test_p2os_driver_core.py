@@ -89,6 +89,22 @@ def test_commands_are_refreshed_so_lost_ones_are_repaired_and_the_watchdog_is_fe
     assert decoded(core.due_commands(1.3)) == [(codec.VEL, 0), (codec.RVEL, 0)]  # a stop too
 
 
+def test_an_emergency_stop_sends_e_stop_alone_and_holds_until_a_zero_cmd_vel():
+    core = DriverCore(P3DX_SH, DriverSettings(cmd_vel_timeout=0, refresh_interval=0.5))
+    core.on_cmd_vel(0.3, 0.2, 0.0)
+    core.due_commands(0.0)
+    core.on_emergency_stop()
+    # no VEL 0 behind it, which the robot would brake at its configured rate again
+    assert decoded(core.due_commands(0.1)) == [(codec.E_STOP, None)]
+    assert core.due_commands(0.2) == []
+    core.on_cmd_vel(0.3, 0.2, 0.25)     # sent before the stop, arriving after it: ignored
+    assert core.due_commands(0.3) == []
+    assert decoded(core.due_commands(0.6)) == [(codec.VEL, 0), (codec.RVEL, 0)]
+    core.on_cmd_vel(0.0, 0.0, 0.7)      # the commander has stopped too
+    core.on_cmd_vel(0.2, 0.0, 0.8)      # and may start the robot again
+    assert decoded(core.due_commands(0.8)) == [(codec.VEL, 200), (codec.RVEL, 0)]
+
+
 def test_motor_request_is_repeated_until_the_robot_shows_it():
     core = DriverCore(P3DX_SH, DriverSettings(motor_retry=0.5, motor_attempts=3))
     core.due_commands(0.0)

@@ -147,11 +147,40 @@ def test_vel2_both_encodings_and_stop_commands():
     b.run(0.2)
     assert b.robot.v_set == 0 and b.robot.w_set == pytest.approx(100 * 0.0056)
     b.send(codec.command(codec.E_STOP))
+    assert b.robot.v_set == 0 and b.robot.w_set == 0
+    b.run(0.3)
     assert b.robot.v == 0 and b.robot.w == 0
     for harmless in (codec.TTY2, codec.GETAUX, codec.BUMPSTALL, codec.JOYDRIVE, 99):
         b.send(codec.command(harmless, 1))
     b.run(0.3)
     assert b.arcos.state == OPEN and b.sips()
+
+
+def test_e_stop_brakes_at_the_top_rate_at_once_and_vel_0_at_the_configured_one():
+    """From 0.3 m/s: E_STOP stands the robot still after 0.3 m/s / 1 m/s^2 (CONFIG's
+    TransAccelTop) with no command lag; VEL 0 after the lag and 0.3 m/s / 0.3 m/s^2."""
+    stopped_after = {}
+    for stop in (codec.command(codec.E_STOP), codec.command(codec.VEL, 0)):
+        b = Bench(text="#" * 40 + "\n#@" + " " * 37 + "#\n" + "#" * 40)
+        b.connect()
+        b.send(codec.command(codec.ENABLE, 1))
+        b.send(codec.command(codec.VEL, 300))
+        b.run(1.5)
+        assert b.robot.v == pytest.approx(0.3)
+        b.send(stop)
+        t = 0.0
+        while b.robot.v > 0:
+            b.run(DT)
+            t += DT
+        stopped_after[stop[3]] = t
+    assert stopped_after[codec.E_STOP] == pytest.approx(0.3, abs=0.015)
+    assert stopped_after[codec.VEL] == pytest.approx(0.05 + 1.0, abs=0.015)
+    # a VEL 0 behind it keeps the hard braking; the next non-zero command ends it
+    b.send(codec.command(codec.E_STOP))
+    b.send(codec.command(codec.VEL, 0))
+    assert b.robot.braking_hard
+    b.send(codec.command(codec.VEL, 300))
+    assert not b.robot.braking_hard
 
 
 def test_seto_resets_odometry_and_setv_limits_speed():

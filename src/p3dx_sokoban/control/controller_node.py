@@ -26,7 +26,7 @@ import time
 import rospy
 import tf2_ros
 from geometry_msgs.msg import Pose, PoseArray, Twist
-from std_msgs.msg import String
+from std_msgs.msg import Empty, String
 
 from pelea import bridge, keys
 from pelea.pddl.reader import load_problem_and_domain
@@ -150,6 +150,7 @@ class ControllerNode:
         self.latest_time = None
         self.session = None
         self.move_pub = rospy.Publisher("move", Twist, queue_size=1)
+        self.e_stop_pub = rospy.Publisher("emergency_stop", Empty, queue_size=1)
         self.motor_pub = rospy.Publisher("cmd_motor_state", MotorState, queue_size=1)
         self.state_pub = rospy.Publisher("bridge_state", String, queue_size=1, latch=True)
         self.boxes_pub = rospy.Publisher("known_boxes", PoseArray, queue_size=1, latch=True)
@@ -266,6 +267,15 @@ class ControllerNode:
 
     def stop_robot(self):
         self.move_pub.publish(Twist())
+
+    def halt_robot(self):
+        """A move cut off (its Execution gone or halted, or it sent something mid-move):
+        stop as fast as the robot can (the driver's E_STOP), not at its configured
+        deceleration, so that a robot of a joint push does not push on alone for a
+        second."""
+        rospy.logwarn("bridge %s: the move was cut off: emergency stop" % self.robot)
+        self.stop_robot()
+        self.e_stop_pub.publish(Empty())
 
     # --- the server ---------------------------------------------------------------------
     def serve_forever(self):
@@ -468,7 +478,12 @@ class ControllerNode:
                     rospy.loginfo("bridge %s: execution finished: socket closed" % self.robot)
                     return
                 continue
-            session.send(self.perform(session, request))
+            try:
+                report = self.perform(session, request)
+            except (SessionEnded, bridge.BridgeError):
+                self.halt_robot()
+                raise
+            session.send(report)
 
     def publish_boxes(self, cells):
         """The boxes that stand still during this move, for the localizer (and rviz); only

@@ -10,7 +10,9 @@ Where p2os_driver has defects (fact sheet section 7) this does better:
 - the current VEL/RVEL (zero too) is re-sent every refresh_interval, so a command lost on a
   noisy line is repaired, and the robot's 2 s watchdog stays fed while the driver lives
   (when the driver dies, the watchdog stops the robot);
-- a motor enable/disable request is repeated until the SIPs show it took effect.
+- a motor enable/disable request is repeated until the SIPs show it took effect;
+- an emergency stop (ARCOS E_STOP: the robot's top deceleration, not its configured one)
+  for a commander that must halt the robot at once (p2os has none).
 """
 import math
 from dataclasses import dataclass
@@ -87,6 +89,10 @@ class DriverCore:
         self._motor_wanted = None       # the last state asked for (restored on reconnects)
         self._motor_sent = -math.inf
         self._motor_attempts = 0
+        self._e_stop_due = False
+        # after an emergency stop, a non-zero cmd_vel (perhaps sent before it, still on its
+        # way) does not start the robot again until a zero one shows the commander knows
+        self._e_stopped = False
         self.warnings: List[str] = []
 
     # --- inputs -------------------------------------------------------------------------
@@ -103,9 +109,19 @@ class DriverCore:
         if abs(rvel) > rlimit:
             self.warnings.append("turn rate demand %.3f rad/s thresholded" % angular_z)
             rvel = int(math.copysign(rlimit, rvel))
-        self._wanted = _Command(vel, rvel)
         self._last_cmd_vel = now
         self._timed_out = False
+        if self._e_stopped:
+            if vel or rvel:
+                return
+            self._e_stopped = False
+        self._wanted = _Command(vel, rvel)
+
+    def on_emergency_stop(self):
+        """Stop as fast as the robot can: E_STOP on the next due_commands; later cmd_vel is
+        ignored until a zero one."""
+        self._wanted = _Command()
+        self._e_stop_due = self._e_stopped = True
 
     def on_motor_state(self, state):
         """cmd_motor_state: 1 enable, 0 disable (sent on the next due_commands, and again
@@ -194,6 +210,13 @@ class DriverCore:
                 out.append(codec.command(codec.ENABLE, self._motor_request))
                 self._motor_sent = now
                 self._motor_attempts += 1
+        if self._e_stop_due:
+            # no VEL 0 / RVEL 0 behind it: in ARCOS a new setpoint brakes at the configured
+            # rate again. The refresh sends them once the robot has stopped.
+            self._e_stop_due = False
+            out.append(codec.command(codec.E_STOP))
+            self._sent = _Command()
+            self._last_send = now
         timeout = self.settings.cmd_vel_timeout
         if (timeout > 0 and self._last_cmd_vel is not None and not self._timed_out
                 and now - self._last_cmd_vel > timeout):

@@ -15,7 +15,7 @@ import serial
 import tf2_ros
 from geometry_msgs.msg import TransformStamped, Twist
 from nav_msgs.msg import Odometry
-from std_msgs.msg import Header
+from std_msgs.msg import Empty, Header
 
 from p3dx_sokoban.msg import BatteryState, MotorState, RobotConfig, SonarArray
 from p3dx_sokoban.p2os import codec
@@ -106,6 +106,7 @@ class DriverNode:
         self.tf = tf2_ros.TransformBroadcaster()
         rospy.Subscriber("cmd_vel", Twist, self.on_cmd_vel, queue_size=1)
         rospy.Subscriber("cmd_motor_state", MotorState, self.on_motor_state, queue_size=1)
+        rospy.Subscriber("emergency_stop", Empty, self.on_emergency_stop, queue_size=1)
         self.link = None
         # odometry starts at 0 where the driver starts, once per launch: a driver process that
         # roslaunch respawned finds when the first one reset it (p2os_driver.launch sets 0)
@@ -139,6 +140,15 @@ class DriverNode:
                     link.send(packet)
             except LinkError as e:
                 rospy.logwarn("link to %s: %s" % (self.port_name, e))
+
+    def on_emergency_stop(self, msg):
+        now = time.monotonic()
+        with self.lock:
+            self.core.on_emergency_stop()
+            commands = self.core.due_commands(now) if self.serving else []
+            link = self.link
+        rospy.logwarn("emergency stop")
+        self.send_all(link, commands)
 
     def on_motor_state(self, msg):
         with self.lock:

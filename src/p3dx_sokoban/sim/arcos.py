@@ -134,7 +134,7 @@ class ArcosRobot:
         elif cmd == codec.STOP:
             r.command_velocity(0.0, 0.0, now)
         elif cmd == codec.E_STOP or cmd == 57:
-            r.emergency_stop()
+            r.emergency_brake()
         elif cmd == codec.SETO:
             r.reset_odometry()
         elif cmd == codec.SETA:
@@ -241,7 +241,7 @@ class ArcosRobot:
         body = bytes([codec.CONFIG_PAC]) + s(self.params.robot_class) + s(self.params.subclass)
         body += s("SIM" + self.name[-4:]) + b"\x00"
         body += u16(math.degrees(m.rot_vel_max)) + u16(m.trans_vel_max * 1000)
-        body += u16(math.degrees(m.rot_accel)) + u16(m.trans_accel * 1000) + u16(1000)
+        body += u16(math.degrees(m.rot_accel_top)) + u16(m.trans_accel_top * 1000) + u16(1000)
         body += s(self.name) + bytes([int(self.sip_cycle * 1000), 0, 0])
         body += u16(0) + u16(1) + b"\x01" + u16(110) + u16(16570)
         body += u16(self.watchdog * 1000) + b"\x00" + u16(0) + u16(0) + u16(0) + u16(0)

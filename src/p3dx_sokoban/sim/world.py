@@ -65,6 +65,11 @@ class Motion:
     trans_vel_max: float = 0.75   # m/s
     rot_vel_max: float = math.radians(100)
     latency: float = 0.05         # s from a command to the motors acting on it (braking lag)
+    # the most the motors can brake (CONFIG's TransAccelTop, RotAccelTop): an E_STOP brakes
+    # at these, at once. An assumption of this simulator, not a published P3-DX figure; a
+    # real robot reports its own in CONFIG (the driver's robot_config)
+    trans_accel_top: float = 1.0
+    rot_accel_top: float = math.radians(300)
 
 
 @dataclass
@@ -83,6 +88,7 @@ class SimRobot:
     motion: Motion = field(default_factory=Motion)
     motors_enabled: bool = False
     halted: bool = False          # watchdog or closed connection: no motion, setpoints kept
+    braking_hard: bool = False    # an E_STOP: braking at the top rates until still
     left_stall: bool = False
     right_stall: bool = False
     battery: float = 13.0         # V
@@ -94,6 +100,8 @@ class SimRobot:
         """New setpoints, effective after the motion latency."""
         if v != 0.0 and self.latest_command()[0] == 0.0:
             self.advance_commanded_at = now
+        if v or w:
+            self.braking_hard = False
         self._pending.append((now + self.motion.latency, v, w))
 
     def latest_command(self):
@@ -103,9 +111,17 @@ class SimRobot:
         return self.v_set, self.w_set
 
     def emergency_stop(self):
+        """Motors off (ENABLE 0, CLOSE): the wheels stop at once."""
         self._pending.clear()
         self.v_set = self.w_set = 0.0
         self.v = self.w = 0.0
+
+    def emergency_brake(self):
+        """ARCOS's E_STOP: setpoints zero at once (no command lag), braking at the top rates;
+        the next non-zero motion command ends it."""
+        self._pending.clear()
+        self.v_set = self.w_set = 0.0
+        self.braking_hard = True
 
     def reset_odometry(self):
         self.odom_x = self.odom_y = self.odom_th = 0.0
@@ -256,8 +272,10 @@ class World:
         w_target = robot.w_set if robot.motors_enabled and not robot.halted else 0.0
         v_target = max(-m.trans_vel_max, min(m.trans_vel_max, v_target))
         w_target = max(-m.rot_vel_max, min(m.rot_vel_max, w_target))
-        robot.v = self._approach(robot.v, v_target, m.trans_accel, m.trans_decel, dt)
-        robot.w = self._approach(robot.w, w_target, m.rot_accel, m.rot_decel, dt)
+        trans_decel, rot_decel = ((m.trans_accel_top, m.rot_accel_top) if robot.braking_hard
+                                  else (m.trans_decel, m.rot_decel))
+        robot.v = self._approach(robot.v, v_target, m.trans_accel, trans_decel, dt)
+        robot.w = self._approach(robot.w, w_target, m.rot_accel, rot_decel, dt)
 
     def _propose(self, robot, dt):
         """Where the robot's wheels would take it (truth), before collisions."""
