@@ -63,10 +63,11 @@ STILL_TURN = 0.05
 def pelea_config(domain_file, problem_file, players, hub_port, bridge_ports, work,
                  planner="lama-first", controller_host="127.0.0.1", hub_host="127.0.0.1",
                  advance_speed=0.3, turn_speed=0.8, debug=False, parallel=False,
-                 battery_min=11.0, homes=None, key_file=None):
+                 battery_min=11.0, homes=None, key_file=None, move_speed=None):
     """The configuration.xml for a run (one Execution per player; homes: player -> the
     home cell where a robot goes when its battery is low, by default its start cell;
-    key_file: the mission key, for the hub's CURVE and the bridges' authentication)."""
+    key_file: the mission key, for the hub's CURVE and the bridges' authentication;
+    move_speed: m/s of moves without a box, by default advance_speed)."""
     homes = homes or {}
     executions = "".join(
         '  <node id="%s"><term name="TYPE" value="2"/><term name="IP" value="%s"/>'
@@ -86,6 +87,7 @@ def pelea_config(domain_file, problem_file, players, hub_port, bridge_ports, wor
   <term name="DEBUG" value="{debug}"/>
   <term name="CELL_SIZE" value="0.5"/>
   <term name="ADVANCE_SPEED" value="{advance}"/>
+  <term name="MOVE_SPEED" value="{move}"/>
   <term name="TURN_SPEED" value="{turn}"/>{key}
   <node id="M1"><term name="TYPE" value="7"/><term name="NETWORK" value="{network}"/>
     <term name="COMPARISON_CLASS" value="standard"/>
@@ -99,7 +101,7 @@ def pelea_config(domain_file, problem_file, players, hub_port, bridge_ports, wor
 {executions}</configuration>
 """.format(name=os.path.basename(problem_file)[:-5], hub_host=hub_host, hub_port=hub_port,
            domain=domain_file, problem=problem_file, work=work, advance=advance_speed,
-           turn=turn_speed, network=network, planner=planner, executions=executions,
+           move=advance_speed if move_speed is None else move_speed, turn=turn_speed, network=network, planner=planner, executions=executions,
            debug="true" if debug else "false", mode="parallel" if parallel else "sequential",
            battery_min=battery_min,
            key='\n  <term name="KEY_FILE" value="%s"/>' % key_file if key_file else "")
@@ -445,6 +447,13 @@ def main(argv=None):
                         "it back)")
     parser.add_argument("--parallel", action="store_true",
                         help="run non-conflicting actions of different robots at once")
+    parser.add_argument("--advance-speed", type=float, default=0.3, metavar="M/S",
+                        help="a push's speed (PELEA's ADVANCE_SPEED; default 0.3)")
+    parser.add_argument("--move-speed", type=float, metavar="M/S",
+                        help="the speed of a move without a box (MOVE_SPEED; default: the "
+                             "advance speed)")
+    parser.add_argument("--turn-speed", type=float, default=0.8, metavar="RAD/S",
+                        help="a turn's speed (TURN_SPEED; default 0.8)")
     parser.add_argument("--battery-min", type=float, default=11.0, metavar="V",
                         help="below this battery voltage a robot goes home and the run stops "
                         "(default 11.0)")
@@ -596,7 +605,8 @@ def _write_run_files(parser, args, work, problem_file, domain_file, players, sim
                              bridge_ports, work, args.planner, debug=args.debug,
                              parallel=args.parallel, battery_min=args.battery_min,
                              homes=_key_values(parser, args.home, "--home"),
-                             key_file=key_file))
+                             key_file=key_file, advance_speed=args.advance_speed,
+                             move_speed=args.move_speed, turn_speed=args.turn_speed))
     return config_path
 
 

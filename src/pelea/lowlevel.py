@@ -18,9 +18,14 @@ ORDER = ("dir-right", "dir-up", "dir-left", "dir-down")     # counter-clockwise
 
 @dataclass
 class Speeds:
-    advance: float = 0.3          # m/s
+    advance: float = 0.3          # m/s: a push's advance (and a robot's way onto the grid)
     turn: float = 0.8             # rad/s
     cell: float = 0.5             # m
+    move: float = None            # m/s: a move's advance (no box); None: advance's
+
+    def __post_init__(self):
+        if self.move is None:
+            self.move = self.advance
 
 
 def turn(heading, direction):
@@ -51,7 +56,7 @@ def expand(step, headings: Dict[str, str], speeds=None) -> List[List[dict]]:
     # push has its box ahead
     advance = {"kind": "advance", "distance": speeds.cell, "speed": speeds.advance}
     if step.action == "move":
-        advance["clear_ahead"] = True
+        advance.update(clear_ahead=True, speed=speeds.move)
     groups.append([dict(advance, robot=robot) for robot, _ in moving])
     for robot, direction in moving:
         headings[robot] = direction

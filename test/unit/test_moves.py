@@ -73,6 +73,25 @@ def test_a_run_in_a_corridor_is_not_stopped_by_its_side_walls_but_by_what_is_in_
     assert robot.odom().x > 0.4                        # and not at the start: it drove
 
 
+def test_a_guarded_run_asked_too_fast_goes_at_the_speed_it_can_stop_from_within_sight():
+    from p3dx_sokoban.control.moves import MoveSettings, guarded_speed_limit
+    limit = guarded_speed_limit(MoveSettings())
+    assert 0.35 < limit < 0.45                           # 0.3 m/s^2 braking, 0.06 s lag
+    assert guarded_speed_limit(MoveSettings(braking_decel=0.2)) < limit
+    assert guarded_speed_limit(MoveSettings(braking_decel=0.6, braking_lag=0.15)) > limit
+    assert Advance(Odom(0, 0, 0, 0, 0, 0.0), 1.5, 0.8).speed == 0.8     # a push: as asked
+    # the run with a box in its third cell, asked at 0.8 m/s (it would need 1.1 m to stop)
+    robot = LoopbackRobot(read_map("##########\n#@  $    #\n##########"))
+    robot.run(0.5)
+    boxes = {name: (b.x, b.y) for name, b in robot.world.boxes.items()}
+    move = Advance(robot.odom(), 1.5, 0.8, clear_ahead=True)
+    assert move.speed == limit
+    status, _ = robot.perform(move)
+    assert status == "failed" and move.reason == "blocked"
+    assert robot.odom().x < 1.25 - 0.22                # its front short of the box's face
+    assert {name: (b.x, b.y) for name, b in robot.world.boxes.items()} == boxes   # untouched
+
+
 # The soak's first map, where a run along row 5 from pos-4-5 passes the wall pos-6-4.
 BESIDE_A_WALL = "########\n#     .#\n# #  $ #\n#    # #\n#  @   #\n# #    #\n########"
 

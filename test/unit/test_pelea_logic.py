@@ -93,6 +93,24 @@ def test_a_robots_actions_straight_on_are_one_advance():
                             {"player-01": "dir-right"})
 
 
+def test_moves_without_a_box_go_at_move_speed_and_pushes_at_advance_speed():
+    speeds = lowlevel.Speeds(advance=0.3, turn=0.8, cell=0.5, move=0.5)
+    assert lowlevel.Speeds(advance=0.25).move == 0.25            # by default as fast as pushes
+    move = lambda a, b: Step("move", ("player-01", a, b, "dir-right"))
+    push = Step("push-to-nongoal", ("player-01", "stone-01", "pos-2-2", "pos-3-2", "pos-4-2",
+                                    "dir-right"))
+    headings = {"player-01": "dir-right"}
+    [[advance]] = lowlevel.expand(move("pos-1-2", "pos-2-2"), headings, speeds)
+    assert advance["speed"] == 0.5 and advance["clear_ahead"]
+    [[advance]] = lowlevel.expand(push, headings, speeds)
+    assert advance["speed"] == 0.3 and "clear_ahead" not in advance
+    [[run]] = lowlevel.expand_run([move("pos-1-2", "pos-2-2"), move("pos-2-2", "pos-3-2")],
+                                  headings, speeds)
+    assert (run["distance"], run["speed"]) == (1.0, 0.5)
+    # onto the grid after a halt: slowly, a box may be ahead
+    assert lowlevel.onto_grid(["player-01"], speeds)[0]["speed"] == 0.3
+
+
 # --- LowToHigh ----------------------------------------------------------------------------
 
 def test_robot_cells_from_odometry_and_pushed_boxes(experiment_3):

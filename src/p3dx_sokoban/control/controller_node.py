@@ -151,6 +151,7 @@ class ControllerNode:
         self.session = None
         self.move_pub = rospy.Publisher("move", Twist, queue_size=1)
         self.e_stop_pub = rospy.Publisher("emergency_stop", Empty, queue_size=1)
+        self.capped_speed = None         # the guarded advances' speed limit, once logged
         self.motor_pub = rospy.Publisher("cmd_motor_state", MotorState, queue_size=1)
         self.state_pub = rospy.Publisher("bridge_state", String, queue_size=1, latch=True)
         self.boxes_pub = rospy.Publisher("known_boxes", PoseArray, queue_size=1, latch=True)
@@ -523,6 +524,11 @@ class ControllerNode:
         if request["type"] == "advance":
             move = Advance(odom(msg), request["distance"], request["speed"],
                            self.settings, request.get("clear_ahead", False))
+            if move.speed < request["speed"] and move.speed != self.capped_speed:
+                self.capped_speed = move.speed
+                rospy.loginfo("bridge %s: a move without a box goes at %.2f m/s, not %.2f: "
+                              "the fastest from which this robot stops within its sonar "
+                              "guard's sight" % (self.robot, move.speed, request["speed"]))
         else:
             move = Turn(odom(msg), request["direction"], request["speed"],
                         self.settings, request.get("quarters", 1))

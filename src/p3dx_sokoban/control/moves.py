@@ -62,10 +62,25 @@ class MoveSettings:
     clear_margin: float = 0.08                # m: an echo this much nearer than the far
                                               # side of the target cell is in the way
     time_slack: float = 10.0
+    guard_latency: float = 0.3                # s from an obstacle coming into the sonar
+                                              # guard's sight to the Controller seeing it (a
+                                              # front transducer's turn in its ring, a SIP)
     step_period: float = 0.01                 # s: how finely the control loop times a stop
                                               # (it wakes when the stop is due)
     refine_position: float = 0.01             # m: a finished move that a fresher estimate
     refine_yaw: float = math.radians(0.8)     # puts this far off its target is corrected
+
+
+def guarded_speed_limit(settings):
+    """The fastest a guarded advance (a move, clear_ahead) may go: from it the robot stops,
+    with its own braking, within the guard's sight. The guard sees a cell's obstacle at the
+    latest when the robot reaches the grid point before it, half a cell from its near face:
+    a cell between the robot's front and the obstacle, less the guard's margin."""
+    sight = settings.cell - settings.clear_margin
+    react = settings.braking_lag + settings.guard_latency
+    a = settings.braking_decel
+    # v^2 / 2a + v react = sight
+    return a * (-react + math.sqrt(react * react + 2 * sight / a))
 
 
 def in_frame(odom, transform):
@@ -288,6 +303,8 @@ class Advance(_Move):
         (less a margin) stops the robot and fails the move with 'blocked'."""
         settings = settings or MoveSettings()
         self.clear_ahead = clear_ahead
+        if clear_ahead:
+            speed = min(speed, guarded_speed_limit(settings))
         super().__init__(settings, start, abs(distance) / speed + speed / settings.braking_decel)
         self.speed = speed
         self.creep = min(settings.creep_speed, speed)

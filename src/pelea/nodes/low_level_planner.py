@@ -10,9 +10,10 @@ class LowLevelPlannerNode(ClientNode):
 
     def __init__(self, config, name):
         super().__init__(config, name)
-        self.speeds = lowlevel.Speeds(config.number("GENERAL", "ADVANCE_SPEED", 0.3),
-                                      config.number("GENERAL", "TURN_SPEED", 0.8),
-                                      config.number("GENERAL", "CELL_SIZE", 0.5))
+        advance = config.number("GENERAL", "ADVANCE_SPEED", 0.3)
+        self.speeds = lowlevel.Speeds(advance, config.number("GENERAL", "TURN_SPEED", 0.8),
+                                      config.number("GENERAL", "CELL_SIZE", 0.5),
+                                      config.number("GENERAL", "MOVE_SPEED", advance))
 
     def handle(self, message):
         if message.type != Msg.TRANSLATEHTL:
