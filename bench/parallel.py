@@ -8,7 +8,8 @@ node up) to the goals reached, TOTALTIME, from Monitoring's start (the nodes' st
 the end, and MISSIONBOUND, the executed schedule's physical limit (pelea/bound.py). The ratio
 is parallel / sequential, of the means over --runs runs; "x bound" is mission / bound.
 
-  source env.bash && python bench/parallel.py [--runs 3] [--sim-profile P] [PROBLEM ...]
+  source env.bash && python bench/parallel.py [--runs 3] [--sim-profile P] [--modes parallel]
+      [--move-speed M/S] [--turn-speed RAD/S] [PROBLEM ...]
 """
 import argparse
 import os
@@ -43,17 +44,30 @@ def main():
                                                    "three-robots.pddl")])
     parser.add_argument("--runs", type=int, default=3, help="runs per problem and mode")
     parser.add_argument("--sim-profile", help="the simulator's robot profile (default: ideal)")
+    parser.add_argument("--modes", nargs="+", choices=("sequential", "parallel"),
+                        default=["sequential", "parallel"])
+    for speed in ("--advance-speed", "--move-speed", "--turn-speed"):
+        parser.add_argument(speed, help="passed to p3dx-experiment")
     args = parser.parse_args()
-    options = ["--sim-profile", args.sim_profile] if args.sim_profile else []
-    print("== mission time on the simulator (%s profile): sequential vs parallel (means of %d "
-          "runs)" % (args.sim_profile or "ideal", args.runs))
+    speeds = [item for name in ("advance_speed", "move_speed", "turn_speed")
+              if getattr(args, name) for item in ("--" + name.replace("_", "-"),
+                                                  getattr(args, name))]
+    options = (["--sim-profile", args.sim_profile] if args.sim_profile else []) + speeds
+    print("== mission time on the simulator (%s profile%s): %s (means of %d runs)"
+          % (args.sim_profile or "ideal", "".join(" " + o for o in speeds),
+             " vs ".join(args.modes), args.runs))
     for problem in args.problems:
-        seq = [mission(problem, False, options) for _ in range(args.runs)]
-        par = [mission(problem, True, options) for _ in range(args.runs)]
-        ratio = lambda k: statistics.mean(r[k] for r in par) / statistics.mean(r[k] for r in seq)
-        print("  %s\n    sequential: %s\n    parallel:   %s\n    ratio parallel/sequential: "
-              "mission %.2f, total %.2f" % (os.path.basename(problem)[:-5], describe(seq),
-                                            describe(par), ratio(1), ratio(2)))
+        runs = {mode: [mission(problem, mode == "parallel", options) for _ in range(args.runs)]
+                for mode in args.modes}
+        print("  %s" % os.path.basename(problem)[:-5])
+        for mode, done in runs.items():
+            print("    %-11s %s" % (mode + ":", describe(done)))
+        if len(runs) == 2:
+            seq, par = runs["sequential"], runs["parallel"]
+            ratio = lambda k: (statistics.mean(r[k] for r in par) /
+                               statistics.mean(r[k] for r in seq))
+            print("    ratio parallel/sequential: mission %.2f, total %.2f" % (ratio(1),
+                                                                              ratio(2)))
 
 
 if __name__ == "__main__":
