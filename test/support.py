@@ -119,6 +119,15 @@ def running_pid(node_name, master_uri=None):
         return None
 
 
+def closed_by_peer(sock, timeout=10):
+    """True when the other end closed sock (a reset too: it closed with our bytes unread)."""
+    sock.settimeout(timeout)
+    try:
+        return sock.recv(1) == b""
+    except ConnectionResetError:
+        return True
+
+
 def node_pid(node_name, master_uri=None):
     """A running ROS node's pid; the test fails when it is not running."""
     pid = running_pid(node_name, master_uri)

@@ -16,7 +16,7 @@ from std_msgs.msg import String
 
 from pelea.bridge import BridgeClient, BridgeError
 from pelea.transport import free_port
-from support import robot_truth, running_pid, wait_until
+from support import closed_by_peer, robot_truth, running_pid, wait_until
 
 OPEN = "\n".join(["#" * 12] + ["#" + " " * 10 + "#"] * 4 + ["#    @     #"]
                  + ["#" + " " * 10 + "#"] * 4 + ["#" * 12])
@@ -198,14 +198,6 @@ def read_reply(sock, timeout=15):
     return [json.loads(line) for line in data.splitlines() if line.strip()]
 
 
-def closed_by_server(sock):
-    sock.settimeout(10)
-    try:
-        return sock.recv(1) == b""
-    except ConnectionResetError:
-        return True
-
-
 HELLO = b'{"type": "hello", "version": 1, "client": "PLAYER-01"}\n'
 
 
@@ -230,7 +222,7 @@ def test_bad_input_gets_a_clear_error_and_the_server_keeps_serving(ros_node, sta
     (error,) = read_reply(sock, timeout=15)
     assert error["type"] == "error" and error["code"] == code, error
     assert error["message"]
-    assert closed_by_server(sock)
+    assert closed_by_peer(sock)
     sock.close()
     wait_until(lambda: stack["state"].get().data == "error %s" % code, 10, "bridge_state error")
     client = connect(stack["port"])                     # and it serves the next Execution

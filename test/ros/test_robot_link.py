@@ -8,7 +8,8 @@ import pytest
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 
-from support import DOMAINS, box_cells, kill_node, node_pid, robot_truth, wait_until, yaw_of
+from support import (DOMAINS, box_cells, closed_by_peer, kill_node, node_pid, robot_truth,
+                     wait_until, yaw_of)
 
 EXPERIMENT_2 = DOMAINS + "/experiment-2.pddl"
 
@@ -211,15 +212,6 @@ def tcpros_port(node, topic):
     except (rosgraph.MasterError, OSError):
         return None
     return (protocol[1], protocol[2]) if code == 1 else None
-
-
-def closed_by_peer(sock):
-    """True when the other end closed sock (a reset: it closed with our bytes unread)."""
-    sock.settimeout(5)
-    try:
-        return sock.recv(1) == b""
-    except ConnectionResetError:
-        return True
 
 
 def test_stray_connections_to_the_driver_do_not_cut_its_subscribers_off(
