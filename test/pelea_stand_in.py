@@ -11,11 +11,20 @@ CRASH_ON_ADVANCE = k makes the process die (exit 3) in its k-th advance, after t
 moved and before the report (once: a restarted stand-in goes on); CRASH_ON_START = 1 makes
 it die (exit 3) as it starts, every time. STOP_RUN = 1 makes its first advance of more than
 one cell (a run) stop after one cell and fail as blocked, as the Controller's sonar guard
-stops a run at something it sees mid-way. Loaded through the block's CLASS."""
+stops a run at something it sees mid-way. CUT_TURN = k makes its k-th turn stop 30 degrees in
+and report ok, as the report after a Controller that was restarted mid-turn says where the
+robot stands. Like the Controller, a turn starts from the nearest right angle and an advance
+first turns onto it. Loaded through the block's CLASS."""
 import json
 import math
 import os
 import time
+
+SQUARE = math.pi / 2
+
+
+def snapped(yaw):
+    return round(yaw / SQUARE) * SQUARE
 
 from pelea import xpddl
 from pelea.core import Msg, NodeType
@@ -37,6 +46,8 @@ class GridExecution(ClientNode):
         self.phantom_reports = config.integer(name, "PHANTOM_REPORTS", 1)
         self.crash_on_advance = config.integer(name, "CRASH_ON_ADVANCE", 0)
         self.stop_run = config.integer(name, "STOP_RUN", 0)
+        self.cut_turn = config.integer(name, "CUT_TURN", 0)
+        self.turns = 0
         if config.integer(name, "CRASH_ON_START", 0):
             self.log("injected crash at start")
             os._exit(3)
@@ -83,7 +94,12 @@ class GridExecution(ClientNode):
                     continue
                 if action["kind"] == "turn":
                     sign = 1 if action["direction"] == "left" else -1
-                    self.yaw += sign * action.get("quarters", 1) * math.pi / 2
+                    self.turns += 1
+                    angle = action.get("quarters", 1) * SQUARE
+                    if self.turns == self.cut_turn:
+                        self.log("injected: turn %d stops 30 degrees in" % self.turns)
+                        angle = math.radians(30)
+                    self.yaw = snapped(self.yaw) + sign * angle
                     self.yaw = math.atan2(math.sin(self.yaw), math.cos(self.yaw))
                 elif action["kind"] == "advance" and action["distance"] == 0:
                     pass                       # onto the grid: a perfect robot is on it
@@ -101,6 +117,7 @@ class GridExecution(ClientNode):
                         reason = "stalled"
                         continue
                     distance = action["distance"]
+                    self.yaw = snapped(self.yaw)
                     if self.stop_run and distance > 0.5 + 1e-6:
                         self.log("injected: the run of %.2f m stops after 0.50 m (blocked)"
                                  % distance)

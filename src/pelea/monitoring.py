@@ -8,6 +8,7 @@ from typing import List, Optional
 
 from lxml import etree
 
+from . import lowlevel
 from .core import OUTCOME_NAMES
 from .pddl.plan import ground
 from .sokoban import cell_centre, location_name, parse_location
@@ -157,6 +158,16 @@ class Job:
         first, last = self.indices[0] + 1, self.indices[-1] + 1
         return "action %d" % first if first == last else "actions %d-%d" % (first, last)
 
+    def unfinished_turns(self, headings):
+        """The robots of the group at the cursor whose turn did not end facing their
+        action's way, given the headings observed now (robot -> direction). A turn cut off
+        (its Controller or Execution restarted mid-turn, which then reports where the robot
+        stands) is not a failure in its report, and headings are not in the PDDL state: this
+        is the only place it shows."""
+        ways = dict(lowlevel.actors(self.steps[0]))
+        return [a["robot"] for a in self.groups[self.cursor]
+                if a["kind"] == "turn" and headings.get(a["robot"]) != ways.get(a["robot"])]
+
     def applicable(self, state):
         """The facts the run needs and that do not hold, in order, from state ([]: it can
         run)."""
@@ -221,7 +232,7 @@ class FailureMemory:
     REPEATS = 2
     # failure reasons that say nothing about the way (the robot had no sensor readings, or
     # its motors were off): however often they repeat, they hold no cell
-    NOT_ABOUT_THE_WAY = ("no_sensors", "motors_off", "halted")
+    NOT_ABOUT_THE_WAY = ("no_sensors", "motors_off", "halted", "turn_unfinished")
 
     def __init__(self, robots=()):
         self.robots = set(robots)

@@ -193,6 +193,28 @@ def test_an_injected_mismatch_triggers_a_replan_and_the_goals_are_still_reached(
             ("failed", "judging"), ("replan", "replanning"), ("result", "finishing")} <= phases
 
 
+def test_a_turn_cut_off_is_not_taken_for_done_the_advance_waits_for_the_replan(tmp_path):
+    # player-01's first turn stops 30 degrees in and reports ok (a Controller restarted
+    # mid-turn): it still faces the old way, so its advance must not go; the action fails,
+    # holds no cell (not about the way), and the replan turns the robot again
+    config = write_config(tmp_path, "experiment-2.pddl", ["PLAYER-01", "PLAYER-02"],
+                          extra={"PLAYER-01": {"CUT_TURN": 1}})
+    proc = launch(config)
+    out, _ = proc.communicate(timeout=240)
+    assert proc.returncode == 0, out[-3000:]
+    cut = out.index("[PLAYER-01] injected: turn 1 stops 30 degrees in")
+    after = out[cut:]
+    failed = re.search(r"\[M1\]     action (\d+): the world is not as expected \(player-01 "
+                       r"turn_unfinished\)", after)
+    assert failed, out[-4000:]
+    # no advance of player-01 between the cut turn and the failure
+    assert "[PLAYER-01] advance" not in after[:failed.start()]
+    assert "held blocked" not in out
+    assert "[M1] result: SOLVED" in out
+    r = results(tmp_path)
+    assert int(r["REPLANING"]) == 1
+
+
 def test_a_run_stopped_mid_way_counts_its_first_cell_and_replans_from_where_it_stopped(
         tmp_path):
     # a robot's first run (one advance across several cells) is stopped after one cell, as

@@ -16,7 +16,7 @@ from std_msgs.msg import String
 
 from pelea.bridge import BridgeClient, BridgeError
 from pelea.transport import free_port
-from support import closed_by_peer, robot_truth, running_pid, wait_until
+from support import closed_by_peer, robot_truth, running_pid, wait_until, yaw_of
 
 OPEN = "\n".join(["#" * 12] + ["#" + " " * 10 + "#"] * 4 + ["#    @     #"]
                  + ["#" + " " * 10 + "#"] * 4 + ["#" * 12])
@@ -418,6 +418,55 @@ def test_a_respawned_driver_and_localizer_go_on_from_where_the_robot_is(
                   if t > killed and abs(m.twist.twist.linear.x) > 0.02]
         assert moving and moving[0] > first_t, (moving[:1], first_t, killed)
         advance_one_cell()
+    finally:
+        client.close()
+
+
+def test_a_turn_cut_off_stops_at_once_and_the_next_advance_first_turns_onto_the_grid(
+        ros_node, stack):
+    """The Execution goes away 20-40 degrees into a 90 degree turn (it was restarted, or it
+    halts its robot): the Controller's emergency stop stands the robot still in about a
+    third of the time its configured deceleration would take. The robot is left off its
+    grid heading, nearer the one it started from; the next advance turns it onto that
+    heading first and ends on the grid point ahead."""
+    import threading
+    client = connect(stack["port"])
+    start = robot_truth(wait_until(stack["truth"].get, 10, "ground truth"), "player-01").pose
+    outcome = {}
+
+    def turn():
+        try:
+            outcome["report"] = client.turn("left", math.radians(45))
+        except BridgeError as e:
+            outcome["error"] = e
+    turning = threading.Thread(target=turn)
+    turning.start()
+    yaw = lambda: yaw_of(stack["truth_odom"].get())
+    wait_until(lambda: yaw() > math.radians(20), 10, "20 degrees of the turn")
+    client.sock.shutdown(socket.SHUT_RDWR)
+    cut = time.monotonic()
+    turning.join(10)
+    assert "error" in outcome, outcome                  # the turn never reported
+    wait_until(lambda: time.monotonic() > cut + 1.0, 2, "a second after the cut")
+    after = [(t, m) for t, m in stack["truth_odom"].history if t > cut]
+    still = next(t for t, m in after if abs(m.twist.twist.angular.z) < 0.01) - cut
+    # 45 deg/s braking at the top 300 deg/s^2 takes 0.15 s; at the configured 100 deg/s^2,
+    # 0.45 s after a 0.05 s command lag
+    assert still < 0.35, [(round(t - cut, 2), round(m.twist.twist.angular.z, 3))
+                          for t, m in after]
+    stopped_at = yaw()
+    assert math.radians(21) < stopped_at < math.radians(42), math.degrees(stopped_at)
+    client.close()
+    client = connect(stack["port"])
+    try:
+        report = client.advance(0.5, 0.3)
+        assert report.ok, report
+        time.sleep(0.3)
+        end = robot_truth(stack["truth"].get(), "player-01").pose
+        assert (end.x - start.x, end.y - start.y) == (pytest.approx(0.5, abs=0.01),
+                                                      pytest.approx(0.0, abs=0.01))
+        assert abs(yaw()) < math.radians(1)
+        assert "turning onto it before the advance" in open(stack["launch"].log.name).read()
     finally:
         client.close()
 

@@ -433,6 +433,20 @@ def test_the_boxes_that_jobs_under_way_push_are_no_landmarks():
     assert monitoring.moved_boxes([walk], boxes) == set()
 
 
+def test_a_turn_that_did_not_end_facing_its_actions_way_is_unfinished():
+    step = Step("push-big", ("player-01", "player-02", "big-01", "a", "b", "c", "d", "e",
+                             "f", "dir-down"))
+    groups = lowlevel.expand(step, {"player-01": "dir-right", "player-02": "dir-down"})
+    job = monitoring.Job([4], [step], [], groups)
+    assert [a["robot"] for a in groups[0]] == ["player-01"]         # only player-01 turns
+    # cut off before half way: still facing right; player-02 did not turn at all
+    assert job.unfinished_turns({"player-01": "dir-right", "player-02": "dir-right"}) == [
+        "player-01"]
+    assert job.unfinished_turns({"player-01": "dir-down", "player-02": "dir-down"}) == []
+    job.cursor = 1                                                  # the advance: no turns
+    assert job.unfinished_turns({"player-01": "dir-right"}) == []
+
+
 def test_a_push_that_stalled_past_the_cell_border_moved_its_box_on():
     # a robot on pos-2-2 pushes the stone on pos-3-2 right; it stalls 0.46 m on (its
     # estimate short of the target: the stone met the wall beyond pos-4-2) and backs off

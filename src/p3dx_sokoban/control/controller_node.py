@@ -34,7 +34,7 @@ from pelea.sokoban import SokobanGrid
 from p3dx_sokoban.localization import yaw_of
 from p3dx_sokoban.control.moves import (Advance, MoveSettings, Odom, Turn, backoff, front_range,
                                         guard_knows, guarded_front, in_frame,
-                                        learned_braking, refinement)
+                                        learned_braking, refinement, snap_angle, wrap)
 from p3dx_sokoban.msg import MotorState, RobotConfig, SensorsData
 from p3dx_sokoban import tcpros_guard
 
@@ -521,6 +521,20 @@ class ControllerNode:
         known = (guard_knows(self.walls, request.get("occupied", ()), self.settings.cell)
                  if guarded and in_map is not None else None)
         odom = lambda msg: self.odom(msg, frame, known)
+        off = wrap(odom(msg).yaw - snap_angle(odom(msg).yaw))
+        if (request["type"] == "advance" and abs(off) > self.settings.square_yaw
+                and not request.get("squared")):
+            # a turn cut off (its Controller or Execution restarted mid-turn) left the robot
+            # off its way: an advance from there would drive off the grid line, or the
+            # wrong way
+            rospy.logwarn("bridge %s: the robot stands %.1f deg off its grid heading: "
+                          "turning onto it before the advance" % (self.robot, math.degrees(off)))
+            squared = self.perform(session, {"type": "turn", "id": request["id"],
+                                             "direction": None,
+                                             "speed": self.settings.square_speed})
+            if squared["status"] != "ok":
+                return squared
+            return self.perform(session, dict(request, squared=True))
         if request["type"] == "advance":
             move = Advance(odom(msg), request["distance"], request["speed"],
                            self.settings, request.get("clear_ahead", False))

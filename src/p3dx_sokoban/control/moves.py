@@ -67,6 +67,9 @@ class MoveSettings:
                                               # front transducer's turn in its ring, a SIP)
     step_period: float = 0.01                 # s: how finely the control loop times a stop
                                               # (it wakes when the stop is due)
+    square_yaw: float = math.radians(5)       # rad: an advance that would start further off
+                                              # its grid heading turns onto it first
+    square_speed: float = 0.5                 # rad/s of that turn
     refine_position: float = 0.01             # m: a finished move that a fresher estimate
     refine_yaw: float = math.radians(0.8)     # puts this far off its target is corrected
 

@@ -558,6 +558,8 @@ class Monitoring:
         self.check_batteries(job.reports)
         failed = [monitoring.Failure(r, rep["reason"]) for r, rep in job.reports.items()
                   if not rep["ok"]]
+        failed = failed or [monitoring.Failure(r, "turn_unfinished")
+                            for r in job.unfinished_turns(self.headings)]
         job.cursor += 1
         if not failed and job.cursor < len(job.groups):
             # before the next move (the advance): the actions must still be possible, e.g.
