@@ -67,6 +67,14 @@ def launch(config, *args, command="pelea-launch", **kwargs):
                             **kwargs)
 
 
+def run_to_end(config, exit_code=0):
+    """pelea-launch on config until it ends: its output, once its exit code is exit_code."""
+    proc = launch(config)
+    out, _ = proc.communicate(timeout=240)
+    assert proc.returncode == exit_code, out[-3000:]
+    return out
+
+
 def results(tmp_path):
     (path,) = list((tmp_path / "out").glob("results_*.xml"))
     e = etree.parse(str(path)).getroot().find("EXPERIMENT")
@@ -76,9 +84,7 @@ def results(tmp_path):
 @pytest.mark.parametrize("problem,players", [("experiment-2.pddl", ["PLAYER-01", "PLAYER-02"]),
                                              ("experiment-3.pddl", ["PLAYER-01", "PLAYER-02"])])
 def test_a_full_run_reaches_the_goals(tmp_path, problem, players):
-    proc = launch(write_config(tmp_path, problem, players))
-    out, _ = proc.communicate(timeout=240)
-    assert proc.returncode == 0, out[-3000:]
+    out = run_to_end(write_config(tmp_path, problem, players))
     assert "[M1] result: SOLVED" in out
     r = results(tmp_path)
     assert r["RESULT"] == "1" and r["REPLANING"] == "0"
@@ -165,9 +171,7 @@ def test_with_the_mission_key_strangers_cannot_join_and_the_run_is_undisturbed(t
 def test_an_injected_mismatch_triggers_a_replan_and_the_goals_are_still_reached(tmp_path):
     config = write_config(tmp_path, "experiment-2.pddl", ["PLAYER-01", "PLAYER-02"],
                           extra={"PLAYER-02": {"FAIL_ADVANCE": 2}})
-    proc = launch(config)
-    out, _ = proc.communicate(timeout=240)
-    assert proc.returncode == 0, out[-3000:]
+    out = run_to_end(config)
     assert "injected fault" in out and "the world is not as expected" in out
     assert "replan 1 from the observed state" in out and "[M1] result: SOLVED" in out
     r = results(tmp_path)
@@ -199,9 +203,7 @@ def test_a_turn_cut_off_is_not_taken_for_done_the_advance_waits_for_the_replan(t
     # holds no cell (not about the way), and the replan turns the robot again
     config = write_config(tmp_path, "experiment-2.pddl", ["PLAYER-01", "PLAYER-02"],
                           extra={"PLAYER-01": {"CUT_TURN": 1}})
-    proc = launch(config)
-    out, _ = proc.communicate(timeout=240)
-    assert proc.returncode == 0, out[-3000:]
+    out = run_to_end(config)
     cut = out.index("[PLAYER-01] injected: turn 1 stops 30 degrees in")
     after = out[cut:]
     failed = re.search(r"\[M1\]     action (\d+): the world is not as expected \(player-01 "
@@ -222,9 +224,7 @@ def test_a_run_stopped_mid_way_counts_its_first_cell_and_replans_from_where_it_s
     # the report, once, and the replan starts from the cell where the robot stopped
     config = write_config(tmp_path, "experiment-3.pddl", ["PLAYER-01", "PLAYER-02"],
                           extra={p: {"STOP_RUN": 1} for p in ("PLAYER-01", "PLAYER-02")})
-    proc = launch(config)
-    out, _ = proc.communicate(timeout=240)
-    assert proc.returncode == 0, out[-3000:]
+    out = run_to_end(config)
     stops = re.findall(r"\[(PLAYER-0\d)\] injected: the run of", out)
     assert stops, out[-3000:]
     for player in stops:
@@ -285,9 +285,7 @@ def test_a_false_echo_that_leaves_no_plan_is_looked_at_again_and_the_goals_are_r
     # the front sonars echo from the goal cell pos-4-4 in the first report only
     config = write_config(tmp_path, goal_ahead_problem(tmp_path), ["PLAYER-01"],
                           extra={"PLAYER-01": {"PHANTOM_RANGE": 0.725}})
-    proc = launch(config)
-    out, _ = proc.communicate(timeout=240)
-    assert proc.returncode == 0, out[-3000:]
+    out = run_to_end(config)
     assert "sonar of player-01: an obstacle in pos-4-4" in out
     assert "no plan with the obstacles only the sonar saw (pos-4-4): forgetting them" in out
     assert "not seen again: pos-4-4; planning without it" in out
@@ -298,9 +296,7 @@ def test_a_false_echo_that_leaves_no_plan_is_looked_at_again_and_the_goals_are_r
 def test_an_obstacle_seen_again_is_a_dead_end_that_names_it(tmp_path):
     config = write_config(tmp_path, goal_ahead_problem(tmp_path), ["PLAYER-01"],
                           extra={"PLAYER-01": {"PHANTOM_RANGE": 0.725, "PHANTOM_REPORTS": 99}})
-    proc = launch(config)
-    out, _ = proc.communicate(timeout=240)
-    assert proc.returncode == 1, out[-3000:]
+    out = run_to_end(config, exit_code=1)
     assert "forgetting them and looking again" in out and "not seen again" not in out
     r = results(tmp_path)
     assert r["RESULTNAME"] == "DEADEND" and r["EXECUTEDACTIONS"] == "0"
@@ -313,9 +309,7 @@ def test_a_low_battery_brings_the_robot_home_and_stops_the_run(tmp_path):
     config = write_config(tmp_path, "experiment-2.pddl", ["PLAYER-01", "PLAYER-02"],
                           extra={"PLAYER-01": {"BATTERY_DROP": 0.1, "HOME": "pos-2-3"}},
                           monitoring={"BATTERY_MIN": 12.2})
-    proc = launch(config)
-    out, _ = proc.communicate(timeout=240)
-    assert proc.returncode == 1, out[-3000:]              # stopped, not solved
+    out = run_to_end(config, exit_code=1)              # stopped, not solved
     assert re.search(r"the battery of player-01 is at 12\.10 V, below 12\.20 V: it goes home "
                      r"to pos-2-3", out)
     assert "replan 1 from the observed state (low battery)" in out
@@ -536,9 +530,7 @@ def test_the_command_line_checks_type_and_mode(tmp_path):
 def test_parallel_mode_runs_the_partial_order_in_fewer_steps(tmp_path):
     config = write_config(tmp_path, "experiment-2.pddl", ["PLAYER-01", "PLAYER-02"],
                           monitoring={"EXECUTION_MODE": "parallel"})
-    proc = launch(config)
-    out, _ = proc.communicate(timeout=240)
-    assert proc.returncode == 0, out[-3000:]
+    out = run_to_end(config)
     steps = int(re.search(r"\[M1\] plan \((\d+) actions, (\d+) parallel steps", out).group(2))
     assert steps < 9
     # the actions run in the partial order, each as soon as it may: an action starts while
