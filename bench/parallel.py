@@ -8,7 +8,7 @@ node up) to the goals reached, TOTALTIME, from Monitoring's start (the nodes' st
 the end, and MISSIONBOUND, the executed schedule's physical limit (pelea/bound.py). The ratio
 is parallel / sequential, of the means over --runs runs; "x bound" is mission / bound.
 
-  source env.bash && python bench/parallel.py [--runs 3] [--sim-profile P] [--modes parallel]
+  source env.bash && python bench/parallel.py [--runs 3] [--sim-profile P] [--mode parallel]
       [--move-speed M/S] [--turn-speed RAD/S] [PROBLEM ...]
 """
 import argparse
@@ -44,11 +44,13 @@ def main():
                                                    "three-robots.pddl")])
     parser.add_argument("--runs", type=int, default=3, help="runs per problem and mode")
     parser.add_argument("--sim-profile", help="the simulator's robot profile (default: ideal)")
-    parser.add_argument("--modes", nargs="+", choices=("sequential", "parallel"),
-                        default=["sequential", "parallel"])
+    parser.add_argument("--mode", action="append", dest="modes",
+                        choices=("sequential", "parallel"),
+                        help="only this mode (again for both; default: both)")
     for speed in ("--advance-speed", "--move-speed", "--turn-speed"):
         parser.add_argument(speed, help="passed to p3dx-experiment")
     args = parser.parse_args()
+    args.modes = args.modes or ["sequential", "parallel"]
     speeds = [item for name in ("advance_speed", "move_speed", "turn_speed")
               if getattr(args, name) for item in ("--" + name.replace("_", "-"),
                                                   getattr(args, name))]
