@@ -73,6 +73,23 @@ def test_a_run_in_a_corridor_is_not_stopped_by_its_side_walls_but_by_what_is_in_
     assert robot.odom().x > 0.4                        # and not at the start: it drove
 
 
+def test_a_move_too_short_for_its_speed_stops_on_target_without_creeping():
+    """0.5 m at 0.45 and 0.6 m/s: at 0.3 m/s^2 the robot is still speeding up (it peaks at
+    0.39 m/s) when the stop is due, and goes on speeding up through the braking lag. A stop
+    timed as if it were at its commanded speed came 0.1 m short, then crept."""
+    settings = MoveSettings(braking_lag=0.05)                     # the simulator's lag
+    seconds = {}
+    for speed in (0.3, 0.45, 0.6):
+        robot = LoopbackRobot(read_map("##########\n#@       #\n##########"))
+        robot.run(0.5)
+        start = robot.now
+        status, _ = robot.perform(move := Advance(robot.odom(), 0.5, speed, settings))
+        seconds[speed] = robot.now - start
+        assert status == "done" and move.corrections == 0, (speed, move.corrections)
+        assert robot.odom().x == pytest.approx(0.5, abs=0.005)
+    assert seconds[0.45] <= seconds[0.3] and seconds[0.6] <= seconds[0.3]
+
+
 def test_a_guarded_run_asked_too_fast_goes_at_the_speed_it_can_stop_from_within_sight():
     from p3dx_sokoban.control.moves import MoveSettings, guarded_speed_limit
     limit = guarded_speed_limit(MoveSettings())

@@ -217,13 +217,23 @@ class _Move:
     def _blocked(self, odom, error):
         return None
 
+    def rolls(self, rate, speed):
+        """How far the robot goes after a stop called now, at rate, commanded speed: through
+        the braking lag it still speeds up towards speed if it has not reached it (a move too
+        short for its speed), then it brakes from there."""
+        lag = getattr(self.s, self.lag_field)
+        reached = min(speed, rate + self.accel() * lag) if rate < speed else rate
+        return (rate + reached) / 2 * lag + reached * reached / (2 * self.decel())
+
     def braking_lag_shown(self, error):
         """The braking lag (s) that the drive's stop showed, now that the robot is still
         `error` from its target: it rolled d from where the stop was called at speed v, and
         d = v^2 / 2a + v lag with the robot's deceleration a. None for a stop too slow to
-        tell (a creep, a short move that never reached speed)."""
+        tell (a creep) or called before the robot reached its speed."""
         remaining, v = self.stop_called
-        if v < 2 * self.creep or v < 0.5 * self.speed:
+        # a stop called while the robot still sped up (a move too short for its speed)
+        # rolled further than the lag alone explains: it tells nothing of the lag
+        if v < 2 * self.creep or v < 0.9 * self.speed:
             return None
         rolled = remaining - error * self.direction
         return (rolled - v * v / (2 * self.decel())) / v
@@ -243,14 +253,18 @@ class _Move:
         if self.phase in ("drive", "correct"):
             speed = self.speed if self.phase == "drive" else self.correction_speed
             age = 0.0 if now is None else max(0.0, now - odom.stamp)
-            remaining = error * self.direction - abs(self.rate(odom)) * age
+            # where the robot is by now, and how fast: still speeding up, if it was below
+            # its speed when the odometry was taken
+            measured = abs(self.rate(odom))
+            rate = min(speed, measured + self.accel() * age) if measured < speed else measured
+            remaining = error * self.direction - (measured + rate) / 2 * age
             # the stop is called at the control step nearest to the right moment, not the
             # first one after it; the loop wakes when the stop is due (stop_due), so a step
             # is only as long as its timing's resolution
-            rate = abs(self.rate(odom))
             early = rate * self.s.step_period / 2 if self.phase == "drive" else 0
             self.stop_due = None
-            if remaining <= self.stop_distance(speed) + early:
+            rolls = self.rolls(rate, speed)
+            if remaining <= rolls + early:
                 if self.phase == "drive":
                     self.stop_called = (remaining, rate)
                 self.phase = "settle"
@@ -265,7 +279,11 @@ class _Move:
             if failure:
                 return self._fail(failure)
             if self.phase == "drive" and rate > 0:
-                self.stop_due = (remaining - self.stop_distance(speed)) / rate
+                # the gap closes at the robot's speed, and faster while it speeds up: its
+                # roll after a stop grows too
+                closing = rate + (self.accel() * (rate / self.decel() + getattr(
+                    self.s, self.lag_field)) if rate < speed else 0.0)
+                self.stop_due = (remaining - rolls) / closing
             return self.command(odom, self.direction * speed) + (RUNNING,)
         # settle: stopped on purpose; wait until still, then judge
         failure = self._watch_progress(odom, False)
@@ -346,14 +364,13 @@ class Advance(_Move):
         ux, uy = math.cos(self.heading), math.sin(self.heading)
         return -(odom.x - self.target[0]) * uy + (odom.y - self.target[1]) * ux
 
-    def stop_distance(self, speed):
-        s = self.s
-        return speed * speed / (2 * s.braking_decel) + speed * s.braking_lag
-
     lag_field = "braking_lag"
 
     def decel(self):
         return self.s.braking_decel
+
+    def accel(self):
+        return self.s.accel
 
     @staticmethod
     def rate(odom):
@@ -394,14 +411,13 @@ class Turn(_Move):
         self.yaw = odom.yaw
         return self.to_go
 
-    def stop_distance(self, speed):
-        s = self.s
-        return speed * speed / (2 * s.rot_braking_decel) + speed * s.rot_braking_lag
-
     lag_field = "rot_braking_lag"
 
     def decel(self):
         return self.s.rot_braking_decel
+
+    def accel(self):
+        return self.s.rot_accel
 
     @staticmethod
     def rate(odom):
