@@ -19,7 +19,7 @@ import struct
 import threading
 import time
 
-HANDSHAKE_TIMEOUT = 5.0        # s for a client to send its whole header (rospy's own: 60 s)
+HANDSHAKE_TIMEOUT = 5.0        # s for a client to send its whole header (rospy: for ever)
 MAX_HEADER = 1 << 20           # bytes: a real header is under a few kB, "POST" reads as 1.4 GB
 _PEEK_PERIOD = 0.01            # s between looks at a header that came in pieces
 
