@@ -142,6 +142,9 @@ class Hub:
         self.socket = self.context.socket(zmq.ROUTER)
         self.socket.setsockopt(zmq.LINGER, 1000)
         self.socket.setsockopt(zmq.ROUTER_HANDOVER, 1)    # a restarted node may register again
+        # a message to a node whose connection is not there is an error, not dropped
+        # silently: see send
+        self.socket.setsockopt(zmq.ROUTER_MANDATORY, 1)
         _link_heartbeats(self.socket)
         self.authenticator = self.monitor = None
         self.log = log
@@ -180,6 +183,8 @@ class Hub:
         # a hub that takes over a mission (Monitoring resuming) takes in the nodes it hears
         # heartbeats from: they registered with the hub before it
         self.join_by_heartbeat = False
+        self.spoken = set()          # nodes heard on their own connection (not heartbeats)
+        self.unsent = {}             # name -> messages for a node known by its heartbeat only
 
     def _note_refusals(self):
         """Count (and log, at most every REFUSAL_LOG_PERIOD) the clients CURVE refused."""
@@ -217,6 +222,7 @@ class Hub:
             if name in self.nodes:
                 self._heard(name)
             return None
+        self._spoke(name)
         message = Message.decode(payload)
         if message.answers is not None:
             if message.answers not in self.outstanding:
@@ -337,16 +343,40 @@ class Hub:
         self.sent += 1
         message.request = "%s-%d" % (self.session, self.sent)
         self.outstanding.add(message.request)
-        self.socket.send_multipart([name.encode()] + message.encode())
+        frames = [name.encode()] + message.encode()
+        try:
+            self.socket.send_multipart(frames)
+        except zmq.ZMQError as e:
+            if e.errno != zmq.EHOSTUNREACH:
+                raise
+            if name in self.spoken:
+                # its connection dropped (a link down): lost, as ZeroMQ would lose it; the
+                # hub asks again once the node is heard again
+                self.log("hub: %s cannot be reached: %s not sent" % (name, message.describe()))
+            else:
+                # a node known by its heartbeat (a resuming hub) whose own connection is
+                # still being made: the message goes as soon as the node is heard on it
+                self.unsent.setdefault(name, []).append(frames)
         return message.request
+
+    def _spoke(self, name):
+        """name was heard on its own connection: it can be sent to; what waited goes."""
+        self.spoken.add(name)
+        for frames in self.unsent.pop(name, []):
+            self.socket.send_multipart(frames)
 
     def forget(self, request):
         """A request no longer waited for (asked again): a late reply to it is dropped."""
         self.outstanding.discard(request)
 
     def halt(self, name):
-        """Tells client name to stop what it is doing (Client.on_halt)."""
-        self.socket.send_multipart([(name + "#heartbeat").encode(), HALT])
+        """Tells client name to stop what it is doing (Client.on_halt); a client that cannot
+        be reached halts itself (it cannot reach the hub either)."""
+        try:
+            self.socket.send_multipart([(name + "#heartbeat").encode(), HALT])
+        except zmq.ZMQError as e:
+            if e.errno != zmq.EHOSTUNREACH:
+                raise
 
     def names_of(self, node_type):
         return sorted(n for n, t in self.nodes.items() if t == node_type)

@@ -289,6 +289,46 @@ def test_a_node_heard_by_its_heartbeat_before_it_registers_is_not_taken_for_rest
         hub.close()
 
 
+def test_a_resuming_hub_keeps_a_message_for_a_node_it_knows_by_its_heartbeat_only():
+    """A resuming hub takes a node in by its heartbeat, whose own connection may come a
+    moment later: what the hub sends it meanwhile (START, a move) waits for that connection,
+    instead of being dropped (the resumed run then waited for ever for the move's report)."""
+    import time
+    import zmq
+    from pelea.core import Message, Msg, NodeType
+    from pelea.transport import Hub, free_port
+    port = free_port()
+    hub = Hub("127.0.0.1", port)
+    hub.join_by_heartbeat = True
+    context = zmq.Context.instance()
+    beat = context.socket(zmq.DEALER)
+    beat.setsockopt(zmq.IDENTITY, b"PLAYER-01#heartbeat")
+    beat.connect("tcp://127.0.0.1:%d" % port)
+    main = None
+    try:
+        deadline = time.monotonic() + 3
+        while "PLAYER-01" not in hub.nodes and time.monotonic() < deadline:
+            beat.send(b"%d 0123456789abcdef" % int(NodeType.EXECUTION))
+            hub.receive(0.1)
+        assert hub.nodes.get("PLAYER-01") == NodeType.EXECUTION
+        request = hub.send("PLAYER-01", Message(int(Msg.EXECUTEPLAN), "M1",
+                                                int(NodeType.MONITORING)))
+        main = context.socket(zmq.DEALER)
+        main.setsockopt(zmq.IDENTITY, b"PLAYER-01")
+        main.connect("tcp://127.0.0.1:%d" % port)
+        main.send_multipart(Message(int(Msg.REGISTER), "PLAYER-01", int(NodeType.EXECUTION),
+                                    content="0123456789abcdef").encode())
+        assert hub.wait_for(lambda m: m.type == Msg.REGISTER, 3).sender == "PLAYER-01"
+        assert main.poll(3000), "the message kept for PLAYER-01 never came"
+        got = Message.decode(main.recv_multipart())
+        assert (got.type, got.request) == (Msg.EXECUTEPLAN, request)
+    finally:
+        beat.close(0)
+        if main is not None:
+            main.close(0)
+        hub.close()
+
+
 def test_a_client_hears_that_the_hub_is_gone_and_back():
     import time
     from pelea.core import NodeType
