@@ -173,6 +173,11 @@ def snap(value, cell):
     return round(value / cell) * cell
 
 
+# a stop called at this fraction of the commanded speed or more was called at speed: only
+# such a stop shows the braking lag (one called while speeding up rolls further)
+AT_SPEED = 0.97
+
+
 class _Move:
     """Common machinery: phases drive -> settle (-> correct -> settle)* -> done."""
 
@@ -233,7 +238,7 @@ class _Move:
         remaining, v = self.stop_called
         # a stop called while the robot still sped up (a move too short for its speed)
         # rolled further than the lag alone explains: it tells nothing of the lag
-        if v < 2 * self.creep or v < 0.9 * self.speed:
+        if v < 2 * self.creep or v < AT_SPEED * self.speed:
             return None
         rolled = remaining - error * self.direction
         return (rolled - v * v / (2 * self.decel())) / v
