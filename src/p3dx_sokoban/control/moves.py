@@ -222,13 +222,19 @@ class _Move:
     def _blocked(self, odom, error):
         return None
 
+    def lag(self):
+        return getattr(self.s, self.lag_field)
+
+    def sped_up(self, rate, speed, seconds):
+        """The robot's rate after seconds more of commanded speed: still speeding up
+        towards it if below it (a move too short for its speed)."""
+        return min(speed, rate + self.accel() * seconds) if rate < speed else rate
+
     def rolls(self, rate, speed):
         """How far the robot goes after a stop called now, at rate, commanded speed: through
-        the braking lag it still speeds up towards speed if it has not reached it (a move too
-        short for its speed), then it brakes from there."""
-        lag = getattr(self.s, self.lag_field)
-        reached = min(speed, rate + self.accel() * lag) if rate < speed else rate
-        return (rate + reached) / 2 * lag + reached * reached / (2 * self.decel())
+        the braking lag it may still speed up, then it brakes from there."""
+        reached = self.sped_up(rate, speed, self.lag())
+        return (rate + reached) / 2 * self.lag() + reached * reached / (2 * self.decel())
 
     def braking_lag_shown(self, error):
         """The braking lag (s) that the drive's stop showed, now that the robot is still
@@ -261,7 +267,7 @@ class _Move:
             # where the robot is by now, and how fast: still speeding up, if it was below
             # its speed when the odometry was taken
             measured = abs(self.rate(odom))
-            rate = min(speed, measured + self.accel() * age) if measured < speed else measured
+            rate = self.sped_up(measured, speed, age)
             remaining = error * self.direction - (measured + rate) / 2 * age
             # the stop is called at the control step nearest to the right moment, not the
             # first one after it; the loop wakes when the stop is due (stop_due), so a step
@@ -286,8 +292,8 @@ class _Move:
             if self.phase == "drive" and rate > 0:
                 # the gap closes at the robot's speed, and faster while it speeds up: its
                 # roll after a stop grows too
-                closing = rate + (self.accel() * (rate / self.decel() + getattr(
-                    self.s, self.lag_field)) if rate < speed else 0.0)
+                closing = rate + (self.accel() * (rate / self.decel() + self.lag())
+                                  if rate < speed else 0.0)
                 self.stop_due = (remaining - rolls) / closing
             return self.command(odom, self.direction * speed) + (RUNNING,)
         # settle: stopped on purpose; wait until still, then judge
@@ -316,7 +322,7 @@ class _Move:
         braking lag would roll it more than half the distance after the stop (a robot that
         reacts late would otherwise overshoot back and forth), but not below a quarter of
         the creep."""
-        lag, decel = getattr(self.s, self.lag_field), self.decel()
+        lag, decel = self.lag(), self.decel()
         # v lag + v^2 / 2 decel = distance / 2
         v = decel * (math.sqrt(lag * lag + distance / decel) - lag)
         return max(self.creep / 4, min(self.creep, v))
