@@ -521,7 +521,8 @@ class ControllerNode:
         known = (guard_knows(self.walls, request.get("occupied", ()), self.settings.cell)
                  if guarded and in_map is not None else None)
         odom = lambda msg: self.odom(msg, frame, known)
-        off = wrap(odom(msg).yaw - snap_angle(odom(msg).yaw))
+        yaw = odom(msg).yaw
+        off = wrap(yaw - snap_angle(yaw))
         if (request["type"] == "advance" and abs(off) > self.settings.square_yaw
                 and not request.get("squared")):
             # a turn cut off (its Controller or Execution restarted mid-turn) left the robot
