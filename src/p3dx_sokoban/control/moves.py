@@ -52,7 +52,9 @@ class MoveSettings:
     max_steer: float = 0.35                   # rad/s
     still_linear: float = 0.002               # m/s: slower than this is still
     still_angular: float = 0.005              # rad/s
-    still_time: float = 0.25                  # s of stillness that ends a move
+    still_time: float = 0.08                  # s of stillness that ends a move: two SIPs
+                                              # in a row (10 Hz) report no motion; a
+                                              # braking robot's wheels do not read zero
     stall_timeout: float = 1.5                # s of commanded motion without any: stalled
     contact_tolerance: float = 0.03           # m: an advance that stalls this close to its
                                               # target has arrived, against a box or a wall
