@@ -108,9 +108,9 @@ class GridExecution(ClientNode):
                         self.log("guarded advance; boxes at %s" % " ".join(
                             "%.2f,%.2f" % c for c in action.get("occupied", ())))
                     # and what the localizer would get
-                    self.log("%s advance; landmarks %d" % (
+                    self.log("%s advance; landmarks %s" % (
                         "guarded" if action.get("clear_ahead") else "pushing",
-                        len(action.get("landmarks", ()))))
+                        len(action["landmarks"]) if "landmarks" in action else "none"))
                     self.advances += 1
                     if self.advances == self.fail_advance:
                         self.log("injected fault: advance %d does not move" % self.advances)

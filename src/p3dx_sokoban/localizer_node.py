@@ -130,6 +130,8 @@ def main():
                          % (robot, msg.header.frame_id))
             return
         pose_filter.set_boxes(cell_at(p.position.x, p.position.y, cell) for p in msg.poses)
+        rospy.loginfo("localizer %s: landmark boxes %s" % (robot, " ".join(
+            "%d,%d" % c for c in sorted(pose_filter.boxes)) or "none"))
         publish_state()
 
     rospy.Subscriber("sensors", SensorsData, on_sensors, queue_size=10)

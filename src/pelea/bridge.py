@@ -377,23 +377,24 @@ class BridgeClient:
                               % (report.id, message["id"]))
         return report
 
-    def advance(self, distance, speed, clear_ahead=False, occupied=(), landmarks=()):
+    def advance(self, distance, speed, clear_ahead=False, occupied=(), landmarks=None):
         """clear_ahead: the cell ahead should be empty (a move, not a push): the Controller
         stops with 'blocked' when the sonar sees something in it. occupied: (x, y) centres
         (m, map frame) of cells known to hold something (boxes), whose echoes are not in the
         way. landmarks: those of the boxes that stand still during the move (the robot's
-        localiser uses them as it uses the walls)."""
+        localiser uses them as it uses the walls; [] says none does; None says nothing, and
+        the localiser keeps the boxes it had)."""
         fields = {"clear_ahead": True} if clear_ahead else {}
         if clear_ahead and occupied:
             fields["occupied"] = _cells(occupied)
-        if landmarks:
+        if landmarks is not None:
             fields["landmarks"] = _cells(landmarks)
         return self.request("advance", distance=distance, speed=speed, **fields)
 
-    def turn(self, direction, speed, quarters=1, landmarks=()):
+    def turn(self, direction, speed, quarters=1, landmarks=None):
         """quarters: 1 (90 degrees) or 2 (a half turn in one piece); landmarks: as advance's."""
         fields = {"quarters": quarters} if quarters != 1 else {}
-        if landmarks:
+        if landmarks is not None:
             fields["landmarks"] = _cells(landmarks)
         return self.request("turn", direction=direction, speed=speed, **fields)
 

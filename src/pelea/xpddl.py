@@ -459,7 +459,8 @@ def low_actions_to_xml(groups):
     1 or 2 right angles), 'distance', 'speed',
     'clear_ahead' (an advance into a cell that should be empty), 'occupied' (of such an
     advance: (x, y) centres, m, map frame, of the cells known to hold a box), 'landmarks' (of
-    an advance or a turn: those of the boxes that stand still meanwhile)}."""
+    an advance or a turn: those of the boxes that stand still meanwhile; given, its count is
+    the attribute landmarks, so that an empty list is told from none)}."""
     el = etree.Element("action-plan", level="l", num_actions=str(sum(len(g) for g in groups)))
     for t, group in enumerate(groups):
         for action in group:
@@ -467,7 +468,8 @@ def low_actions_to_xml(groups):
                 el, "action", name=action["kind"], robot=action["robot"], start_time=t,
                 direction=action.get("direction"), quarters=action.get("quarters"),
                 distance=action.get("distance"), speed=action.get("speed"),
-                clear_ahead="true" if action.get("clear_ahead") else None)
+                clear_ahead="true" if action.get("clear_ahead") else None,
+                landmarks=(str(len(action["landmarks"])) if "landmarks" in action else None))
             for key, tag in CELL_LISTS:
                 for x, y in action.get(key, ()):
                     _sub(action_el, tag, x="%.3f" % x, y="%.3f" % y)
@@ -495,6 +497,12 @@ def low_actions_from_xml(el):
                     raise XpddlError("line %s: <%s> needs x and y (m)" % (c.sourceline, tag))
             if cells:
                 action[key] = cells
+        count = _a(a, "landmarks")
+        if count is not None:
+            if not count.isdigit() or int(count) != len(action.get("landmarks", ())):
+                raise XpddlError("line %s: <action landmarks=\"%s\"> has %d <landmark> children"
+                                 % (a.sourceline, count, len(action.get("landmarks", ()))))
+            action.setdefault("landmarks", [])
         groups.setdefault(int(_a(a, "start_time", "0")), []).append(action)
     return [groups[t] for t in sorted(groups)]
 

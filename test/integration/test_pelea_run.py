@@ -106,6 +106,7 @@ def test_a_full_run_reaches_the_goals(tmp_path, problem, players):
     # this sequential run all of them, but for the box a push moves (a stone's cell, or a
     # big box's two)
     landmarks = re.findall(r"(guarded|pushing) advance; landmarks (\d+)", out)
+    assert "landmarks none" not in out          # an empty list is a list: "none stands still"
     assert {int(n) for kind, n in landmarks if kind == "guarded"} == {box_cells}
     pushes = {int(n) for kind, n in landmarks if kind == "pushing"}
     assert pushes and pushes <= {box_cells - 1, box_cells - 2}, (box_cells, pushes)

@@ -300,6 +300,12 @@ def test_the_boxes_a_move_names_as_landmarks_reach_the_localizer(ros_node, launc
         assert [(p.position.x, p.position.y) for p in msg.poses] == cells
         wait_until(lambda: "landmark boxes 3" in status.get().data, 10,
                    lambda: "the localizer to take them (%s)" % status.get().data)
+        # a push of the only box: none stands still, and the localizer must drop them all
+        # (keeping them, it would take the pushed box for a landmark that stays put)
+        assert client.turn("right", 0.8, landmarks=[]).ok
+        wait_until(lambda: "landmark boxes 0" in status.get().data, 10,
+                   lambda: "the localizer to drop them (%s)" % status.get().data)
+        assert boxes.get().poses == []
     finally:
         client.close()
 

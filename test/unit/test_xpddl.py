@@ -70,8 +70,17 @@ def test_plans_action_plans_and_low_level_documents():
            [{"robot": "player-01", "kind": "advance", "distance": 0.5, "speed": 0.3,
              "clear_ahead": True, "occupied": [(3.0, -1.0), (3.5, -1.0)],
              "landmarks": [(3.5, -1.0)]},
-            {"robot": "player-02", "kind": "advance", "distance": 0.5, "speed": 0.3}]]
+            {"robot": "player-02", "kind": "advance", "distance": 0.5, "speed": 0.3}],
+           # no box stands still (this push moves the only one): an empty list, not none
+           [{"robot": "player-01", "kind": "advance", "distance": 0.5, "speed": 0.3,
+             "landmarks": []}]]
     assert xpddl.low_actions_from_xml(xpddl.low_actions_to_xml(low)) == low
+    assert "landmarks" not in xpddl.low_actions_from_xml(xpddl.low_actions_to_xml(low))[1][1]
+    wrong = xpddl.item('<define><action-plan><action name="turn" robot="p1" direction="left" '
+                       'speed="0.8" landmarks="2">\n<landmark x="1.0" y="-0.5"/></action>'
+                       '</action-plan></define>', "action-plan")
+    with pytest.raises(xpddl.XpddlError, match=r'line 1: <action landmarks="2"> has 1 '):
+        xpddl.low_actions_from_xml(wrong)
     reports = {"player-01": {"ok": False, "reason": "stalled", "sensors": {
         "x": 0.5, "y": -0.001, "yaw": 1.5707, "linear": 0.0, "angular": 0.0, "battery": 12.5,
         "stamp": 17.25, "motors": 1, "frame": "player_01/odom", "sonar": [0.114, 5.0],

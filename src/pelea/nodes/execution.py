@@ -112,11 +112,11 @@ class Execution(ClientNode):
             return self.move(lambda b: b.advance(action["distance"], action["speed"],
                                                     action.get("clear_ahead", False),
                                                     action.get("occupied", ()),
-                                                    action.get("landmarks", ())))
+                                                    action.get("landmarks")))
         if kind == "turn":
             return self.move(lambda b: b.turn(action["direction"], action["speed"],
                                                  action.get("quarters", 1),
-                                                 action.get("landmarks", ())))
+                                                 action.get("landmarks")))
         if kind == "finish":
             return self.request(lambda b: b.finish())
         raise ValueError("unknown low-level action %r" % kind)

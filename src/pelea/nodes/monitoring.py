@@ -351,7 +351,9 @@ class Monitoring:
             list(in_flight) + [job], self.boxes), self.cell)
         group = [dict(a, occupied=boxes) if a.get("clear_ahead") and boxes else a
                  for a in group]
-        group = [dict(a, landmarks=still) if a["kind"] in ("advance", "turn") and still else a
+        # an empty list too: "no box stands still" must reach the localiser, which would
+        # otherwise keep the boxes it had, among them the one this move pushes
+        group = [dict(a, landmarks=still) if a["kind"] in ("advance", "turn") else a
                  for a in group]
         self.record.low_level_moves += len(group)
         self.bound.dispatched(job.indices, group, self.limits)
