@@ -166,7 +166,12 @@ def test_the_controller_learns_the_braking_lag_of_a_robot_that_reacts_late(
     stack = start_stack(launch, tmp_path, world_file(OPEN), listen, ("profile:=maker-p3dx",))
     log = lambda: open(stack["launch"].log.name).read()
     client = connect(stack["port"])
-    for _ in range(8):                           # twice round a square of one cell
+    # the first advance and the first turn: no stop has shown the lag yet, but each move's
+    # start does (the robot speeds up from rest 0.15 s after the command), so even these
+    # stop on their targets instead of rolling past them and creeping back
+    first = [client.advance(0.5, 0.3), client.turn("left", 0.8)]
+    assert all(r.ok for r in first) and [r.corrections for r in first] == [0, 0]
+    for _ in range(7):                           # twice round a square of one cell
         assert client.advance(0.5, 0.3).ok and client.turn("left", 0.8).ok
     for kind in ("braking lag", "rot braking lag"):
         learnt = re.findall(r"bridge player_01: %s (\d+\.\d+) s" % kind, log())

@@ -374,3 +374,26 @@ def test_a_correction_creeps_slower_on_a_robot_that_reacts_late():
     v = late.creep_for(0.006)                # rolls at most half the way after its stop
     assert 0.01 <= v < 0.04 and v * 0.15 + v * v / 1.2 == pytest.approx(0.003, abs=1e-6)
     assert late.creep_for(0.0001) == pytest.approx(0.01)          # a quarter of the creep
+
+
+@pytest.mark.parametrize("profile,decel", [("ideal", 0.3), ("maker-p3dx", 0.6)])
+def test_a_moves_start_shows_the_command_lag_and_its_stop_uses_it(profile, decel):
+    # the launch's guess (0.06 s) against the robot's lag (maker-p3dx: 0.15 s): a move that
+    # measures the lag at its start lands its stop; one that keeps the guess on maker-p3dx
+    # rolls past the target and creeps back
+    for make in (lambda o, s: Advance(o, 0.5, 0.3, s),
+                 lambda o, s: Turn(o, "left", math.radians(45), s)):
+        results = {}
+        for from_start in (True, False):
+            robot = LoopbackRobot(read_map(OPEN), profile=profile)
+            robot.run(0.5)
+            move = make(robot.odom(), MoveSettings(braking_decel=decel))
+            move.lag_from_start = from_start
+            assert robot.perform(move)[0] == "done"
+            results[from_start] = move
+        measured = results[True]
+        # the start and the stop show the same lag (the stop's is exact: where it came to rest)
+        assert measured.start_lag == pytest.approx(measured.lag_shown, abs=0.015)
+        assert measured.corrections == 0
+        if profile == "maker-p3dx":
+            assert results[False].corrections > 0

@@ -244,8 +244,10 @@ class ControllerNode:
             self.lags_learnt.add(move.lag_field)
         after = getattr(self.settings, move.lag_field)
         if abs(after - before) >= 0.005:
-            rospy.loginfo("bridge %s: %s %.3f s (this stop showed %.3f s)" % (
-                self.robot, move.lag_field.replace("_", " "), after, move.lag_shown))
+            rospy.loginfo("bridge %s: %s %.3f s (%s)" % (
+                self.robot, move.lag_field.replace("_", " "), after,
+                "this stop showed %.3f s" % move.lag_shown if move.lag_shown is not None
+                else "this move's start showed %.3f s" % move.start_lag))
 
     def on_sensors(self, msg):
         with self.lock:
@@ -547,6 +549,9 @@ class ControllerNode:
         else:
             move = Turn(odom(msg), request["direction"], request["speed"],
                         self.settings, request.get("quarters", 1))
+        # until a stop has shown this robot's braking lag, the start of each move measures
+        # its command lag, and the move's stop uses that instead of the launch's guess
+        move.lag_from_start = self.learn and move.lag_field not in self.lags_learnt
         first = move
         period = 1.0 / self.control_rate
         status = "running"

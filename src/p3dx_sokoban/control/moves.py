@@ -178,6 +178,12 @@ def snap(value, cell):
 # a stop called at this fraction of the commanded speed or more was called at speed: only
 # such a stop shows the braking lag (one called while speeding up rolls further)
 AT_SPEED = 0.97
+LAG_WEIGHT = 0.5        # of each stop in the braking lag's running average
+MAX_LAG = 0.4           # s: a stop that shows more (a robot held, a wheel caught) is clipped
+# how far a move's start must have gone, still speeding up, to show the command lag: far
+# enough that the odometry's resolution (1 mm; a heading in whole degrees on some robots)
+# matters little, near enough that the robot is still on its ramp
+START_SHOWS = {"braking_lag": 0.005, "rot_braking_lag": math.radians(5)}
 
 
 class _Move:
@@ -198,9 +204,19 @@ class _Move:
         self.correction_speed = 0.0
         self.stop_due = None            # s from now until the drive's stop is due, if known
         self.lag_shown = None           # s: the braking lag this move's stop showed
+        # lag_from_start: the braking lag in settings is only a guess (no stop has shown it
+        # yet): this move takes the command lag its own start shows instead (start_lag)
+        self.lag_from_start = False
+        self.commanded_at = None        # when the drive first commanded motion, from rest
+        self.start_error = None
+        self.start_lag = None           # s: the command lag the start showed, if it did
+        self.start_watched = False      # whether the start has shown what it can
+
+    def _at_rest(self, odom):
+        return abs(odom.linear) < self.s.still_linear and abs(odom.angular) < self.s.still_angular
 
     def _still(self, odom):
-        if abs(odom.linear) < self.s.still_linear and abs(odom.angular) < self.s.still_angular:
+        if self._at_rest(odom):
             if self.still_since is None:
                 self.still_since = odom.stamp
             return odom.stamp - self.still_since >= self.s.still_time
@@ -237,6 +253,25 @@ class _Move:
         the braking lag it may still speed up, then it brakes from there."""
         reached = self.sped_up(rate, speed, self.lag())
         return (rate + reached) / 2 * self.lag() + reached * reached / (2 * self.decel())
+
+    def watch_start(self, odom, error):
+        """The command lag that the start of the drive shows: the robot, at rest when the
+        motion was commanded, speeds up at its acceleration a once the command acts, so that
+        having gone d (still speeding up) at the odometry's stamp t, it began moving at
+        t - sqrt(2 d / a). The same lag delays a stop: with lag_from_start the move's stop
+        uses it."""
+        if self.start_watched:
+            return
+        gone = abs(self.start_error - error)
+        if gone < START_SHOWS[self.lag_field]:
+            return
+        self.start_watched = True
+        if abs(self.rate(odom)) >= AT_SPEED * self.speed:
+            return                          # at speed already: off the ramp, nothing shown
+        began = odom.stamp - math.sqrt(2 * gone / self.accel())
+        self.start_lag = min(max(began - self.commanded_at, 0.0), MAX_LAG)
+        if self.lag_from_start:
+            self.s = dataclasses.replace(self.s, **{self.lag_field: self.start_lag})
 
     def braking_lag_shown(self, error):
         """The braking lag (s) that the drive's stop showed, now that the robot is still
@@ -291,6 +326,12 @@ class _Move:
                 return 0.0, 0.0, DONE
             if failure:
                 return self._fail(failure)
+            if self.phase == "drive":
+                if self.commanded_at is None and not self.start_watched:
+                    self.start_watched = not self._at_rest(odom)   # a start in motion
+                    self.commanded_at = odom.stamp if now is None else now
+                    self.start_error = error
+                self.watch_start(odom, error)
             if self.phase == "drive" and rate > 0:
                 # the gap closes at the robot's speed, and faster while it speeds up: its
                 # roll after a stop grows too
@@ -443,20 +484,20 @@ class Turn(_Move):
         return 0.0, 0.0
 
 
-LAG_WEIGHT = 0.5        # of each stop in the braking lag's running average
-MAX_LAG = 0.4           # s: a stop that shows more (a robot held, a wheel caught) is clipped
-
-
 def learned_braking(settings, move, first=False):
     """settings with the braking lag of the move's kind (translation or rotation) moved
     towards what the move's stop showed: a running average, since the robot's braking
     changes with its load, floor and battery, and no robot says its command lag; the first
-    stop of its kind (first=True) replaces the starting value, which is only a guess. The
-    deceleration is the robot's own (its CONFIG); at the few speeds the moves use, the lag
-    also takes up any error in it."""
-    if move.lag_shown is None:
+    stop of its kind (first=True) replaces the starting value, which is only a guess (and
+    where that stop shows none, the lag the move's start showed does, if it showed one).
+    The deceleration is the robot's own (its CONFIG); at the few speeds the moves use, the
+    lag also takes up any error in it."""
+    shown = move.lag_shown
+    if shown is None and first:
+        shown = move.start_lag
+    if shown is None:
         return settings
     old = getattr(settings, move.lag_field)
-    shown = min(max(move.lag_shown, 0.0), MAX_LAG)
+    shown = min(max(shown, 0.0), MAX_LAG)
     weight = 1.0 if first else LAG_WEIGHT
     return dataclasses.replace(settings, **{move.lag_field: old + weight * (shown - old)})
