@@ -7,7 +7,7 @@ accelerations, as its reports give them: pelea.bound), how many moves crept to t
 target after the stop, and the CPU of one idle robot stack.
 
   source env.bash && python bench/control.py [--moves 30] [--speed 0.3] [--turn-speed 45]
-      [--profile ideal|maker-p3dx|slow-brake]     the simulated robot (sim/profiles.py)
+      [--profile ideal|maker-p3dx|maker-sim|slow-brake]   the simulated robot (sim/profiles.py)
       [--robot socket://HOST:PORT]               another robot instead (e.g. MobileSim): no
                                                  simulator is started, no true pose known
 """

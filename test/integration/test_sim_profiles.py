@@ -66,5 +66,5 @@ def test_the_maker_profile_reports_whole_degrees_and_starts_with_motors_on(tmp_p
 
 def test_an_unknown_profile_is_refused_naming_the_known_ones():
     with pytest.raises(ValueError, match="unknown simulator profile 'mobilesim': choose from "
-                                         "harsh, ideal, maker-p3dx, p3dx, slow-brake"):
+                                         "harsh, ideal, maker-p3dx, maker-sim, p3dx, slow-brake"):
         profile("mobilesim")

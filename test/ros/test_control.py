@@ -152,7 +152,7 @@ def test_the_stop_uses_the_robots_own_deceleration(ros_node, launch, tmp_path, w
     assert abs(travelled[-1] - 0.5) < 0.01, travelled[-1]
     assert max(travelled) < 0.5 + 0.01, max(travelled)          # no overshoot
     # and reports the robot's limits (for Monitoring's physical limit of the schedule)
-    assert report.sensors["decel"] == pytest.approx(0.2)
+    assert report.sensors["decel"] == pytest.approx(0.2, rel=0.05)     # then as it braked
     assert report.sensors["accel"] == pytest.approx(0.3)
     assert report.sensors["rot_decel"] == pytest.approx(math.radians(100), abs=0.01)
     client.finish()

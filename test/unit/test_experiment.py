@@ -83,7 +83,7 @@ def test_an_unknown_simulator_profile_is_refused_before_anything_starts(capsys):
     with pytest.raises(SystemExit) as stop:
         experiment.main(["--sim-profile", "mobilesim"])
     assert stop.value.code == 2
-    assert "unknown simulator profile 'mobilesim': choose from harsh, ideal, maker-p3dx, p3dx, slow-brake" \
+    assert "unknown simulator profile 'mobilesim': choose from harsh, ideal, maker-p3dx, maker-sim, p3dx, slow-brake" \
         in capsys.readouterr().err
 
 

@@ -326,10 +326,10 @@ def test_after_a_stall_the_robot_backs_off_to_the_grid_point_behind_it():
     assert robot.odom().front is not None and robot.odom().front < 0.2     # sees the stone
 
 
-def _moves_on(profile_name, settings, learn, count=10):
+def _moves_on(profile_name, settings, learn, count=10, learn_decel=False):
     """count advances of one cell, each followed by a left turn, on a loopback robot of that
     profile: (the settings in the end, the corrections of each move)."""
-    from p3dx_sokoban.control.moves import learned_braking
+    from p3dx_sokoban.control.moves import DECEL_FIELDS, learned_braking, learned_decel
     robot = LoopbackRobot(read_map(OPEN), profile=profile_name)
     corrections, learnt = [], set()
     for _ in range(count):
@@ -342,6 +342,8 @@ def _moves_on(profile_name, settings, learn, count=10):
             corrections.append(move.corrections)
             if learn:                      # as the Controller does: the first stop of a kind
                 first = move.lag_field not in learnt         # replaces the starting guess
+                if learn_decel:
+                    settings = learned_decel(settings, move, first)
                 settings = learned_braking(settings, move, first)
                 learnt.add(move.lag_field)
     return settings, corrections
@@ -397,3 +399,19 @@ def test_a_moves_start_shows_the_command_lag_and_its_stop_uses_it(profile, decel
         assert measured.corrections == 0
         if profile == "maker-p3dx":
             assert results[False].corrections > 0
+
+
+def test_a_robot_that_brakes_harder_than_its_config_says_is_measured_while_it_brakes():
+    # maker-sim: CONFIG says 0.3 m/s^2, the robot brakes at 0.6 (as the maker's simulator):
+    # the lag alone cannot make up for it (it would have to be negative), every advance
+    # stops short and creeps on; the deceleration measured from the braking SIPs can
+    from p3dx_sokoban.sim.profiles import profile
+    assert profile("maker-sim").config["trans_decel"] == 0.3
+    config = MoveSettings(braking_decel=0.3)
+    _, creeps = _moves_on("maker-sim", config, learn=True)
+    assert sum(c > 0 for c in creeps[-10::2]) >= 4, creeps           # the advances creep
+    settings, creeps = _moves_on("maker-sim", config, learn=True, learn_decel=True)
+    assert settings.braking_decel == pytest.approx(0.6, rel=0.1)
+    assert settings.rot_braking_decel == pytest.approx(math.radians(100), rel=0.1)
+    assert settings.braking_lag == pytest.approx(0.15, abs=0.02)
+    assert sum(c > 0 for c in creeps[-10:]) <= 1, creeps

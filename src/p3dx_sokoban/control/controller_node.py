@@ -32,9 +32,10 @@ from pelea import bridge, keys
 from pelea.pddl.reader import load_problem_and_domain
 from pelea.sokoban import SokobanGrid
 from p3dx_sokoban.localization import yaw_of
-from p3dx_sokoban.control.moves import (Advance, MoveSettings, Odom, Turn, backoff, front_range,
-                                        guard_knows, guarded_front, in_frame,
-                                        learned_braking, refinement, snap_angle, wrap)
+from p3dx_sokoban.control.moves import (DECEL_FIELDS, Advance, MoveSettings, Odom, Turn,
+                                        backoff, front_range, guard_knows, guarded_front, in_frame,
+                                        learned_braking, learned_decel, refinement,
+                                        snap_angle, wrap)
 from p3dx_sokoban.msg import MotorState, RobotConfig, SensorsData
 from p3dx_sokoban import tcpros_guard
 
@@ -130,6 +131,10 @@ class ControllerNode:
         # means the localizer is down (respawning): a move waits for it, up to
         # sensors_back_timeout; 0: no localizer to wait for (map_frames' static transform)
         self.localizer_timeout = float(p("localizer_timeout", 0.0))
+        # s of standing still before a finished move is judged in the localiser's estimate:
+        # its sonar ring fires every disc once in 0.35 s, and the estimate from a ring at
+        # rest is the one to judge by (the move itself ends after still_time)
+        self.localizer_settle = float(p("localizer_settle", 0.35))
         defaults = MoveSettings()
         self.settings = MoveSettings(**{k: float(p(k, v)) if isinstance(v, float) else int(p(k, v))
                                         for k, v in vars(defaults).items()})
@@ -144,6 +149,7 @@ class ControllerNode:
         # ~braking_lag and is learnt from every stop, unless ~learn_braking is false
         self.learn = bool(p("learn_braking", True))
         self.lags_learnt = set()             # the kinds of stop (lag fields) seen so far
+        self.decels_learnt = set()           # the decelerations stops have shown
         self.robot = rospy.get_namespace().strip("/") or "robot"
         self.lock = threading.Lock()
         self.latest = None
@@ -222,8 +228,10 @@ class ControllerNode:
     def on_robot_config(self, msg):
         reported = {"braking_decel": msg.trans_decel, "rot_braking_decel": msg.rot_decel,
                     "accel": msg.trans_accel, "rot_accel": msg.rot_accel}
+        # a deceleration that stops have shown is kept: the CONFIG of a respawned driver
+        # need not say how the robot brakes
         changes = {k: v for k, v in reported.items()
-                   if v > 0 and k not in self.limits_from_launch}
+                   if v > 0 and k not in self.limits_from_launch and k not in self.decels_learnt}
         if changes:
             self.settings = dataclasses.replace(self.settings, **changes)
             rospy.loginfo("bridge %s: braking as the robot's CONFIG says: %.2f m/s^2, "
@@ -237,6 +245,17 @@ class ControllerNode:
         next moves' stop predictions; unless the launch fixed it (~learn_braking false)."""
         if not self.learn:
             return
+        decel_field = DECEL_FIELDS[move.lag_field]
+        if decel_field not in self.limits_from_launch:
+            old = getattr(self.settings, decel_field)
+            self.settings = learned_decel(self.settings, move,
+                                          decel_field not in self.decels_learnt)
+            if move.decel_shown is not None:
+                self.decels_learnt.add(decel_field)
+            new = getattr(self.settings, decel_field)
+            if abs(new - old) >= 0.05 * old:
+                rospy.loginfo("bridge %s: %s %.3f (this stop braked at %.3f)" % (
+                    self.robot, decel_field.replace("_", " "), new, move.decel_shown))
         before = getattr(self.settings, move.lag_field)
         first = move.lag_field not in self.lags_learnt
         self.settings = learned_braking(self.settings, move, first)
@@ -590,9 +609,13 @@ class ControllerNode:
                 move, msg = onto_grid, back
             v, w, status = move.step(odom(msg), rospy.get_time())
             if status == "done" and not refined:
-                # the localiser has seen the robot stand still: judge the move once more
-                # in its newest estimate, and correct it if that puts it off its target
+                # once the localiser has seen the robot stand still (a ring of its sonars):
+                # judge the move once more in its newest estimate, and correct it if that
+                # puts it off its target
                 refined = True
+                if self.localizer_timeout > 0:
+                    session.poll(max(0.0, self.localizer_settle - self.settings.still_time))
+                    msg = self.fresh_sensors() or msg
                 fresh = self.map_to_odom(msg)
                 follow = fresh and refinement(move, in_frame(odom_of(msg), fresh),
                                               self.settings)

@@ -211,6 +211,9 @@ class _Move:
         self.start_error = None
         self.start_lag = None           # s: the command lag the start showed, if it did
         self.start_watched = False      # whether the start has shown what it can
+        self.braking = []               # (stamp, rate) of each odometry while it brakes
+        self.stop_judged = False        # the drive's stop has been judged (robot still)
+        self.decel_shown = None         # m/s^2 or rad/s^2: how hard this move's stop braked
 
     def _at_rest(self, odom):
         return abs(odom.linear) < self.s.still_linear and abs(odom.angular) < self.s.still_angular
@@ -284,7 +287,25 @@ class _Move:
         if v < 2 * self.creep or v < AT_SPEED * self.speed:
             return None
         rolled = remaining - error * self.direction
-        return (rolled - v * v / (2 * self.decel())) / v
+        return (rolled - v * v / (2 * (self.decel_shown or self.decel()))) / v
+
+    def braking_decel_shown(self):
+        """How hard the drive's stop braked: the slope of the robot's rate over the SIPs
+        between 85 % and 15 % of the speed it braked from (past the braking lag, before the
+        stop), least squares; None from fewer than three such SIPs or a creep's stop. A
+        robot's CONFIG need not say how it brakes (the maker's simulator says 0.3 m/s^2 and
+        brakes at 0.6)."""
+        v = self.stop_called[1]
+        if v < 2 * self.creep:
+            return None
+        mid = [(t, r) for t, r in self.braking if 0.15 * v < r < 0.85 * v]
+        if len(mid) < 3:
+            return None
+        t0 = sum(t for t, _ in mid) / len(mid)
+        r0 = sum(r for _, r in mid) / len(mid)
+        spread = sum((t - t0) ** 2 for t, _ in mid)
+        slope = sum((t - t0) * (r - r0) for t, r in mid) / spread if spread > 0 else 0.0
+        return -slope if slope < 0 else None
 
     def _fail(self, reason):
         self.phase = FAILED
@@ -340,12 +361,17 @@ class _Move:
                 self.stop_due = (remaining - rolls) / closing
             return self.command(odom, self.direction * speed) + (RUNNING,)
         # settle: stopped on purpose; wait until still, then judge
+        if self.stop_called is not None and not self.stop_judged and (
+                not self.braking or odom.stamp > self.braking[-1][0]):
+            self.braking.append((odom.stamp, abs(self.rate(odom))))
         failure = self._watch_progress(odom, False)
         if failure:
             return self._fail(failure)
         if not self._still(odom):
             return self.hold(odom, 0.0) + (RUNNING,)
-        if self.stop_called is not None and self.lag_shown is None:
+        if self.stop_called is not None and not self.stop_judged:
+            self.stop_judged = True
+            self.decel_shown = self.braking_decel_shown()
             self.lag_shown = self.braking_lag_shown(error)
         if abs(error) <= self.tolerance:
             self.phase = DONE
@@ -501,3 +527,21 @@ def learned_braking(settings, move, first=False):
     shown = min(max(shown, 0.0), MAX_LAG)
     weight = 1.0 if first else LAG_WEIGHT
     return dataclasses.replace(settings, **{move.lag_field: old + weight * (shown - old)})
+
+
+DECEL_FIELDS = {"braking_lag": "braking_decel", "rot_braking_lag": "rot_braking_decel"}
+
+
+def learned_decel(settings, move, first=False):
+    """settings with the deceleration of the move's kind moved towards how hard its stop
+    braked (braking_decel_shown), as learned_braking does the lag: the first stop of its
+    kind (first=True) replaces the CONFIG's value, later ones move it half way. A stop that
+    shows less than a quarter or more than four times the value it had is not believed."""
+    if move.decel_shown is None:
+        return settings
+    field = DECEL_FIELDS[move.lag_field]
+    old = getattr(settings, field)
+    if not 0.25 * old <= move.decel_shown <= 4 * old:
+        return settings
+    weight = 1.0 if first else LAG_WEIGHT
+    return dataclasses.replace(settings, **{field: old + weight * (move.decel_shown - old)})

@@ -6,6 +6,7 @@ name, class, subclass; OPEN starts the SIP stream with the motors disabled; CLOS
 stops the robot and disables the motors; 2 s without a command stops the robot until the next
 command (the watchdog). Motion commands are ignored while the motors are disabled.
 """
+import dataclasses
 import math
 import struct
 
@@ -18,7 +19,7 @@ WAIT, CONNECTED, OPEN = "wait", "connected", "open"
 class ArcosRobot:
     def __init__(self, robot, world, params=P3DX_SH, name=None, sip_cycle=0.1, watchdog=2.0,
                  motors_start_enabled=False, sonar_cycle=0.04, log=None, malformed=(),
-                 heading_step=0.0):
+                 heading_step=0.0, config_reports=None):
         self.robot = robot            # the world's SimRobot
         self.world = world
         self.params = params
@@ -38,6 +39,8 @@ class ArcosRobot:
         self._sonar_new = []          # readings since the last SIP
         self.unknown_commands = 0
         self.heading_step = heading_step   # rad: the SIP's heading rounded to this (0: none)
+        # Motion fields that CONFIG reports otherwise than they are (a profile's config)
+        self.config_reports = dict(config_reports or {})
         self.opened_at = None         # time of the last OPEN
         # malformed packets still to send (server.MALFORMED), and the SIP fault due next
         self._malformed = set(malformed)
@@ -235,7 +238,7 @@ class ArcosRobot:
 
     def config_packet(self):
         """CONFIGpac (0x20) for ARIA clients, which ask for it after connecting."""
-        m = self.robot.motion
+        m = dataclasses.replace(self.robot.motion, **self.config_reports)
         u16 = lambda v: struct.pack("<H", max(0, min(0xFFFF, int(round(v)))))
         s = lambda t: t.encode("latin-1") + b"\0"
         body = bytes([codec.CONFIG_PAC]) + s(self.params.robot_class) + s(self.params.subclass)

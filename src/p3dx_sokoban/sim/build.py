@@ -64,7 +64,8 @@ def build(config: SimConfig, log=print):
                                   motors_start_enabled=(config.motors_start_enabled
                                                         or robot_profile.motors_start_enabled),
                                   log=log, malformed=config.serial_faults.malformed,
-                                  heading_step=robot_profile.heading_step)
+                                  heading_step=robot_profile.heading_step,
+                                  config_reports=robot_profile.config)
         tcp = config.tcp_base_port + i if config.tcp_base_port else None
         ports[name] = RobotPort(os.path.join(config.pty_dir, ros), tcp, config.tcp_host)
         log("robot %s: serial %s -> %s%s" % (name, ports[name].link_path, ports[name].slave_path,

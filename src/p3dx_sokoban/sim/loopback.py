@@ -25,6 +25,7 @@ class LoopbackRobot:
         name = name or next(iter(self.world.robots))
         self.robot = self.world.robots[name]
         self.arcos = ArcosRobot(self.robot, self.world, heading_step=robot_profile.heading_step,
+                                config_reports=robot_profile.config,
                                 motors_start_enabled=robot_profile.motors_start_enabled)
         self.frame = (0.0, 0.0, 0.0)         # odom() is in this frame's parent
         self.guard_knows = None

@@ -8,6 +8,9 @@ Pure data; build.py applies a profile to every robot of a world.
   maker-p3dx  like the robot maker's simulator's p3dx model, as measured side by side: it
               brakes at 0.6 m/s^2 after a longer command lag, reports its heading in whole
               degrees and starts with its motors on
+  maker-sim   maker-p3dx whose CONFIG packet says ARCOS's default 0.3 m/s^2 deceleration
+              while it brakes at 0.6, as the maker's simulator (AMRISim/MobileSim) does: a
+              robot's CONFIG need not say how it really brakes
   slow-brake  a robot with a worn or soft brake: 0.2 m/s^2 translational deceleration
   p3dx        ideal's dynamics with the odometry and sonar error of a real P3-DX (below)
   harsh       twice p3dx's error levels
@@ -39,6 +42,9 @@ class SimProfile:
     odometry: Dict[str, float] = field(default_factory=dict)  # world.Faults' odometry fields,
                                                               # added to any fault given
     sonar: Dict[str, float] = field(default_factory=dict)     # world.SonarModel fields
+    config: Dict[str, float] = field(default_factory=dict)    # world.Motion fields that the
+                                                              # CONFIG packet reports
+                                                              # otherwise than they are
 
 
 PROFILES = {p.name: p for p in (
@@ -47,6 +53,10 @@ PROFILES = {p.name: p for p in (
                "heading in whole degrees, motors on at start",
                motion={"trans_decel": 0.6, "latency": 0.15}, heading_step=math.radians(1.0),
                motors_start_enabled=True),
+    SimProfile("maker-sim", "maker-p3dx, its CONFIG saying 0.3 m/s^2 while it brakes at 0.6 "
+               "(as the maker's simulator does)",
+               motion={"trans_decel": 0.6, "latency": 0.15}, heading_step=math.radians(1.0),
+               motors_start_enabled=True, config={"trans_decel": 0.3}),
     SimProfile("slow-brake", "0.2 m/s^2 translational deceleration",
                motion={"trans_decel": 0.2}),
     SimProfile("p3dx", "a real P3-DX's odometry error (1 % slip, 0.3 deg/m drift, 2 % noise) "
