@@ -47,9 +47,13 @@ def test_the_bag_holds_every_listed_topic_over_the_run(recorded):
     assert info["/sim/joint_pushes"].message_count == 2
     assert info["/player_01/sensors"].message_count > 100
     assert recorded["recorder_cpu_seconds"] > 0                 # the kernel's figure
-    # the bag spans the run (the wall time less the start-up before the master is up)
-    assert duration > 0.8 * (recorded["wall_seconds"] - 15), (duration, recorded["wall_seconds"])
-    assert max(poses) - min(poses) > 0.8 * (recorded["wall_seconds"] - 15)
+    # the bag spans the run: the recorder starts with the master, before the robots' stacks
+    # and PELEA, and stops after the mission has ended, so the bag, and the robot's pose in
+    # it, last longer than the mission (the start-up before them is not the run's: it took
+    # 15-25 s, longer in a fresh root)
+    mission = recorded["mission_seconds"]
+    assert duration > mission > 10, (duration, mission)
+    assert max(poses) - min(poses) > mission, (max(poses) - min(poses), mission)
 
 
 def test_the_run_is_slower_than_its_physical_limit(recorded):
