@@ -110,6 +110,9 @@ def main():
                 "true_pos": math.hypot(p.x - start.x - tx, p.y - start.y - ty) if start else None,
                 "odom_yaw": abs(math.degrees(math.atan2(math.sin(s["yaw"] - yaw),
                                                         math.cos(s["yaw"] - yaw)))),
+                "true_yaw": abs(math.degrees(math.atan2(math.sin(p.theta - start.theta - yaw),
+                                                        math.cos(p.theta - start.theta - yaw))))
+                if start else None,
                 "seconds": report.move_seconds, "ideal": ideal, "limit": limit,
                 "crept": report.corrections > 0, "ok": report.ok})
         client.finish()
@@ -131,6 +134,8 @@ def main():
         if items[0]["true_pos"] is not None:
             print("    position error, true:        mean %.1f mm, max %.1f mm" % tuple(1000 * v for v in f("true_pos")))
         print("    heading error, odometry:     mean %.2f deg, max %.2f deg" % f("odom_yaw"))
+        if items[0]["true_yaw"] is not None:
+            print("    heading error, true:         mean %.2f deg, max %.2f deg" % f("true_yaw"))
         print("    time per move: mean %.2f s (max %.2f s) against its physical limit %.2f s "
               "(x%.2f; %.2f s at the commanded speed alone)" % (
                   f("seconds") + (f("limit")[0], f("seconds")[0] / f("limit")[0],
