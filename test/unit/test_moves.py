@@ -329,7 +329,7 @@ def test_after_a_stall_the_robot_backs_off_to_the_grid_point_behind_it():
 def _moves_on(profile_name, settings, learn, count=10, learn_decel=False):
     """count advances of one cell, each followed by a left turn, on a loopback robot of that
     profile: (the settings in the end, the corrections of each move)."""
-    from p3dx_sokoban.control.moves import DECEL_FIELDS, learned_braking, learned_decel
+    from p3dx_sokoban.control.moves import learned_braking, learned_decel
     robot = LoopbackRobot(read_map(OPEN), profile=profile_name)
     corrections, learnt = [], set()
     for _ in range(count):

@@ -32,7 +32,7 @@ from pelea import bridge, keys
 from pelea.pddl.reader import load_problem_and_domain
 from pelea.sokoban import SokobanGrid
 from p3dx_sokoban.localization import yaw_of
-from p3dx_sokoban.control.moves import (DECEL_FIELDS, Advance, MoveSettings, Odom, Turn,
+from p3dx_sokoban.control.moves import (Advance, MoveSettings, Odom, Turn,
                                         backoff, front_range, guard_knows, guarded_front, in_frame,
                                         learned_braking, learned_decel, refinement,
                                         snap_angle, wrap)
@@ -245,7 +245,7 @@ class ControllerNode:
         next moves' stop predictions; unless the launch fixed it (~learn_braking false)."""
         if not self.learn:
             return
-        decel_field = DECEL_FIELDS[move.lag_field]
+        decel_field = move.decel_field
         if decel_field not in self.limits_from_launch:
             old = getattr(self.settings, decel_field)
             self.settings = learned_decel(self.settings, move,

@@ -246,6 +246,9 @@ class _Move:
     def lag(self):
         return getattr(self.s, self.lag_field)
 
+    def decel(self):
+        return getattr(self.s, self.decel_field)
+
     def sped_up(self, rate, speed, seconds):
         """The robot's rate after seconds more of commanded speed: still speeding up
         towards it if below it (a move too short for its speed)."""
@@ -445,9 +448,7 @@ class Advance(_Move):
         return -(odom.x - self.target[0]) * uy + (odom.y - self.target[1]) * ux
 
     lag_field = "braking_lag"
-
-    def decel(self):
-        return self.s.braking_decel
+    decel_field = "braking_decel"
 
     def accel(self):
         return self.s.accel
@@ -492,9 +493,7 @@ class Turn(_Move):
         return self.to_go
 
     lag_field = "rot_braking_lag"
-
-    def decel(self):
-        return self.s.rot_braking_decel
+    decel_field = "rot_braking_decel"
 
     def accel(self):
         return self.s.rot_accel
@@ -516,8 +515,7 @@ def learned_braking(settings, move, first=False):
     changes with its load, floor and battery, and no robot says its command lag; the first
     stop of its kind (first=True) replaces the starting value, which is only a guess (and
     where that stop shows none, the lag the move's start showed does, if it showed one).
-    The deceleration is the robot's own (its CONFIG); at the few speeds the moves use, the
-    lag also takes up any error in it."""
+    The deceleration is learnt beside it (learned_decel)."""
     shown = move.lag_shown
     if shown is None and first:
         shown = move.start_lag
@@ -529,9 +527,6 @@ def learned_braking(settings, move, first=False):
     return dataclasses.replace(settings, **{move.lag_field: old + weight * (shown - old)})
 
 
-DECEL_FIELDS = {"braking_lag": "braking_decel", "rot_braking_lag": "rot_braking_decel"}
-
-
 def learned_decel(settings, move, first=False):
     """settings with the deceleration of the move's kind moved towards how hard its stop
     braked (braking_decel_shown), as learned_braking does the lag: the first stop of its
@@ -539,7 +534,7 @@ def learned_decel(settings, move, first=False):
     shows less than a quarter or more than four times the value it had is not believed."""
     if move.decel_shown is None:
         return settings
-    field = DECEL_FIELDS[move.lag_field]
+    field = move.decel_field
     old = getattr(settings, field)
     if not 0.25 * old <= move.decel_shown <= 4 * old:
         return settings
