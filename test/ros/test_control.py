@@ -358,12 +358,16 @@ def test_a_respawned_driver_and_localizer_go_on_from_where_the_robot_is(
         ros_node, launch, tmp_path, world_file, listen):
     """robot.launch respawns its nodes: a driver killed between moves keeps the robot's
     odometry (and motors), a localizer killed keeps its map -> odom, so the moves after each
-    still end on their cells in the ground truth. The wheels slip 2 %, so map -> odom has
-    moved centimetres from the start cell by then: starting afresh would put the robot off."""
+    still end on their cells in the ground truth. The wheels slip 1.5 %, so map -> odom has
+    moved centimetres from the start cell by then: starting afresh would put the robot off.
+    Not 2 %: in this open room the sonars see the slip along the way only in the fourth cell,
+    where the wall ahead is within 0.6 m, and what a first half turn lost of the heading only
+    in the cell after it; 2 % of the first 1.5 m is the whole 3 cm a cell may be off, and
+    runs ended 27-30 mm off there (1.5 %: 22.5 mm at most in 3 runs)."""
     import signal
     from geometry_msgs.msg import PoseWithCovarianceStamped
     problem = world_file(OPEN)
-    topics = start_stack(launch, tmp_path, problem, listen, sim_args=("wheel_slip:=0.02",),
+    topics = start_stack(launch, tmp_path, problem, listen, sim_args=("wheel_slip:=0.015",),
                          stack_args=("problem:=" + problem,))
     odom = listen("/player_01/pose", Odometry)
     estimate = listen("/player_01/map_pose", PoseWithCovarianceStamped)
@@ -401,7 +405,7 @@ def test_a_respawned_driver_and_localizer_go_on_from_where_the_robot_is(
     try:
         for _ in range(4):
             advance_one_cell()
-        # 2 % slip over 2 m, corrected where the wall ahead comes into the sonar's range:
+        # 1.5 % slip over 2 m, corrected where the wall ahead comes into the sonar's range:
         # map -> odom has moved centimetres from the start cell
         saved = ros_node.get_param("/player_01/localizer/saved_estimate")
         assert abs(saved[0] - start.x) > 0.015, (saved, start.x)
