@@ -2,6 +2,11 @@
 """Run every test of the package and print one summary: pytest (pure modules, planner, ROS
 node-level tests with a private master), then each rostest file in test/rostest/.
 
+The rostest files run ROSTEST_JOBS at a time (default 2): each is an experiment whose robots
+move in real time, so the suite waits on them more than it computes (one two-robot
+experiment keeps 0.7 of a core busy), and each rostest has its own master on a free port
+and its own ROS_HOME. Each one's output is printed whole when it ends.
+
 Called by tools/test.sh after set-up, inside the package's environment (env.bash).
 The last line is 'N passed, N failed'; the exit status is non-zero when any test failed.
 """
@@ -11,6 +16,7 @@ import shutil
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
+from concurrent.futures import ThreadPoolExecutor
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 RESULTS = os.path.join(ROOT, "test-results")
@@ -50,10 +56,13 @@ def run_rostest(test_file):
     name = os.path.splitext(os.path.basename(test_file))[0]
     ros_home = os.path.join(RESULTS, "rostest-" + name)
     env = dict(os.environ, ROS_HOME=ros_home)
-    print("\n=== rostest %s" % os.path.relpath(test_file, ROOT), flush=True)
     # Not --text: with it rostest writes no result files and always exits 0.
-    code = subprocess.call(["rostest", "p3dx_sokoban", os.path.basename(test_file)],
-                           env=env, cwd=ROOT)
+    run = subprocess.run(["rostest", "p3dx_sokoban", os.path.basename(test_file)],
+                         env=env, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                         text=True, errors="replace")
+    code = run.returncode
+    print("\n=== rostest %s\n%s" % (os.path.relpath(test_file, ROOT), run.stdout), end="",
+          flush=True)
     passed = failed = 0
     names = []
     for xml in glob.glob(os.path.join(ros_home, "test_results", "p3dx_sokoban", "rosunit-*.xml")):
@@ -69,9 +78,11 @@ def main():
     shutil.rmtree(RESULTS, ignore_errors=True)
     os.makedirs(RESULTS)
     passed, failed, names, _ = run_pytest(sys.argv[1:])
-    for test_file in sorted(glob.glob(os.path.join(ROOT, "test", "rostest", "*.test"))):
-        p, f, n, _ = run_rostest(test_file)
-        passed, failed, names = passed + p, failed + f, names + n
+    jobs = int(os.environ.get("ROSTEST_JOBS", "2"))
+    test_files = sorted(glob.glob(os.path.join(ROOT, "test", "rostest", "*.test")))
+    with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
+        for p, f, n, _ in pool.map(run_rostest, test_files):
+            passed, failed, names = passed + p, failed + f, names + n
     print("\n=== summary (pytest + rostest; results in %s)" % os.path.relpath(RESULTS, ROOT))
     for n in names:
         print("FAILED " + n)
