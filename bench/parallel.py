@@ -6,7 +6,9 @@ actions it must follow have finished), for experiments 2 and 3 and the three-rob
 Three times per run, from Monitoring's results file: MISSIONTIME, from START (every PELEA
 node up) to the goals reached, TOTALTIME, from Monitoring's start (the nodes' start-up too) to
 the end, and MISSIONBOUND, the executed schedule's physical limit (pelea/bound.py). The ratio
-is parallel / sequential, of the means over --runs runs; "x bound" is mission / bound.
+is parallel / sequential, of the means over --runs runs; "x bound" is mission / bound. The
+mission time holds the planner's time (SEQUENCE: each planning episode's), which the bound,
+the motion's limit, does not: "x bound moving" is (mission - planning) / bound.
 
   source env.bash && python bench/parallel.py [--runs 3] [--sim-profile P] [--mode parallel]
       [--move-speed M/S] [--turn-speed RAD/S] [PROBLEM ...]
@@ -19,21 +21,25 @@ from common import ROOT, run_experiment
 
 
 def mission(problem, parallel, options):
-    """(solved, mission s, total s, low-level moves, bound s) of one run."""
+    """(solved, mission s, total s, low-level moves, bound s, planning s) of one run."""
     s, record, _ = run_experiment(problem, *(["--parallel"] if parallel else []), *options)
     if not record:
-        return False, float("nan"), float("nan"), "?", float("nan")
+        return False, float("nan"), float("nan"), "?", float("nan"), float("nan")
+    planning = sum(float(t) for t in (record.get("SEQUENCE") or "").split(";") if t)
     return (s["solved"], float(record["MISSIONTIME"] or "nan"),
             float(record["TOTALTIME"] or "nan"), record["LOWLEVELMOVES"],
-            float(record.get("MISSIONBOUND") or "nan"))
+            float(record.get("MISSIONBOUND") or "nan"), planning)
 
 
 def describe(runs):
     solved = sum(r[0] for r in runs)
     mission, bound = (statistics.mean(r[k] for r in runs) for k in (1, 4))
-    return ("mission %5.1f s, total %5.1f s, bound %5.1f s, x%.2f bound (%d/%d solved, %s moves)"
+    return ("mission %5.1f s, total %5.1f s, bound %5.1f s, x%.2f bound, planning %.1f s, "
+            "x%.2f bound moving (%d/%d solved, %s moves)"
             % (mission, statistics.mean(r[2] for r in runs), bound,
-               statistics.mean(r[1] / r[4] for r in runs), solved, len(runs),
+               statistics.mean(r[1] / r[4] for r in runs),
+               statistics.mean(r[5] for r in runs),
+               statistics.mean((r[1] - r[5]) / r[4] for r in runs), solved, len(runs),
                "/".join(sorted({r[3] for r in runs}))))
 
 

@@ -91,7 +91,7 @@ class BoundTracker:
 
     def dispatched(self, indices: List[int], group: List[Mapping],
                    limits_of: Mapping[str, Limits]):
-        """A group of the actions `indices` (one, or a robot's run done in one advance): its
+        """A group of the actions `indices` (one, or a run done in one advance): its
         time counts for the last of them, which the run's successors follow."""
         for i in indices:
             self.durations.setdefault(i, 0.0)

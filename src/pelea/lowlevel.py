@@ -64,28 +64,37 @@ def expand(step, headings: Dict[str, str], speeds=None) -> List[List[dict]]:
 
 
 def continues(a, b) -> bool:
-    """Whether action b goes straight on from action a without a stop: the same robot, the
-    same direction, from where a ends, and the same kind (two moves, or two pushes of the
-    same stone). A move then a push cannot: the move's sonar guard would see the stone."""
+    """Whether action b goes straight on from action a without a stop: the same robots, the
+    same direction, from where a ends, and the same kind (two moves, two pushes of the same
+    stone, or two pushes of the same big box by the same two robots). A move then a push
+    cannot: the move's sonar guard would see the stone."""
     if a.action == "move" and b.action == "move":
         return a.args[0] == b.args[0] and a.args[3] == b.args[3] and b.args[1] == a.args[2]
-    single_push = lambda s: s.action.startswith("push") and not s.action.startswith("push-big")
+    big_push = lambda s: s.action.startswith("push-big")
+    single_push = lambda s: s.action.startswith("push") and not big_push(s)
     if single_push(a) and single_push(b):
         # (player stone player-cell stone-cell stone-target direction)
         return (a.args[:2] == b.args[:2] and a.args[5] == b.args[5] and b.args[2] == a.args[3]
                 and b.args[3] == a.args[4])
+    if big_push(a) and big_push(b):
+        # (player1 player2 big player1-cell player2-cell from1 from2 to1 to2 direction
+        # side-by-side direction): each pusher goes on from the box's cells before
+        return (a.args[:3] == b.args[:3] and a.args[9:] == b.args[9:]
+                and b.args[3:5] == a.args[5:7] and b.args[5:7] == a.args[7:9])
     return False
 
 
 def expand_run(steps, headings: Dict[str, str], speeds=None) -> List[List[dict]]:
-    """The groups of a run: one robot's actions, each continuing the one before, done as the
-    first action's turn and one advance across every cell (headings updated)."""
+    """The groups of a run: actions of the same robots, each continuing the one before, done
+    as the first action's turns and one advance of each robot across every cell (headings
+    updated)."""
     groups = expand(steps[0], headings, speeds)
     for before, step in zip(steps, steps[1:]):
         if not continues(before, step):
             raise ValueError("%s does not continue %s in one advance" % (step, before))
         (more,) = expand(step, headings, speeds)          # no turn: the same direction
-        groups[-1][0]["distance"] += more[0]["distance"]
+        for advance, further in zip(groups[-1], more):
+            advance["distance"] += further["distance"]
     return groups
 
 

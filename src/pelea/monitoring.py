@@ -139,7 +139,7 @@ class Run:
 
 @dataclass
 class Job:
-    """One high-level action under way, or a robot's run of them done in one advance
+    """One high-level action under way, or a run of them done in one advance
     (Schedule.run_from): its low-level groups, sent one after another."""
     indices: list               # the schedule's actions, in order
     steps: list

@@ -401,8 +401,8 @@ def low_state_from_xml(el) -> Dict[str, dict]:
 
 def action_plan_to_xml(steps: Sequence[Step], domain=None, problem=None, start=0, run=False):
     """<action-plan num_actions="N"> of high-level actions (terms typed when the model is
-    given, as LPELEA's executors expect). run: the actions are one robot's, one after
-    another, to be done in one advance (run="true"; pelea.lowlevel.expand_run)."""
+    given, as LPELEA's executors expect). run: the actions are the same robots', one
+    after another, to be done in one advance (run="true"; pelea.lowlevel.expand_run)."""
     el = etree.Element("action-plan", num_actions=str(len(steps)))
     if run:
         el.set("run", "true")

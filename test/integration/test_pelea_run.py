@@ -306,15 +306,16 @@ def test_an_obstacle_seen_again_is_a_dead_end_that_names_it(tmp_path):
 
 
 def test_a_low_battery_brings_the_robot_home_and_stops_the_run(tmp_path):
-    # player-01's battery loses 0.1 V per advance: below 12.2 V after its fourth
+    # player-01's battery loses 0.1 V per advance: below 12.3 V after its third (its fourth
+    # is the last, in one run with the big box's last push)
     config = write_config(tmp_path, "experiment-2.pddl", ["PLAYER-01", "PLAYER-02"],
                           extra={"PLAYER-01": {"BATTERY_DROP": 0.1, "HOME": "pos-2-3"}},
-                          monitoring={"BATTERY_MIN": 12.2})
+                          monitoring={"BATTERY_MIN": 12.3})
     out = run_to_end(config, exit_code=1)              # stopped, not solved
-    assert re.search(r"the battery of player-01 is at 12\.10 V, below 12\.20 V: it goes home "
+    assert re.search(r"the battery of player-01 is at 12\.20 V, below 12\.30 V: it goes home "
                      r"to pos-2-3", out)
     assert "replan 1 from the observed state (low battery)" in out
-    assert ("the battery of player-01 is at 12.10 V, below 12.20 V: it went back to its home "
+    assert ("the battery of player-01 is at 12.20 V, below 12.30 V: it went back to its home "
             "cell pos-2-3 and the run stopped") in out
     # the stand-in's last position: pos-2-3 is 0.5 m below its start cell pos-2-2
     last = re.findall(r"\[PLAYER-01\] advance -> x (\S+) y (\S+)", out)[-1]
@@ -545,6 +546,10 @@ def test_parallel_mode_runs_the_partial_order_in_fewer_steps(tmp_path):
         else:
             running.discard(done)
     assert overlapped and not running and len(events) == 18
-    # the joint pushes: both robots' advances in one low-level group, sent together
-    assert len(re.findall(r"low level: player-01 advance 0.50 m, player-02 advance", out)) == 2
+    # the two joint pushes of the big box straight on: one run, both robots' advances of
+    # both cells in one low-level group, sent together
+    assert re.search(r"\] action \d+ of 9: \(push-big-\S+ player-01 player-02 [^\n]*"
+                     r"\(in one run with action \d+\)", out)
+    assert len(re.findall(r"low level: player-01 advance 1.00 m, player-02 advance 1.00 m",
+                          out)) == 1
     assert "[M1] result: SOLVED" in out

@@ -56,7 +56,9 @@ def test_pu005_the_first_action_is_performed(run):
 
 def test_pu007_simultaneous_moves_push_the_big_box(run):
     out, summary = run
-    assert re.search(r"low level: player-01 advance 0\.50 m, player-02 advance 0\.50 m", out)
+    # both robots' advances in one group, of the same length (the two pushes straight on
+    # are one run: 1 m each)
+    assert re.search(r"low level: player-01 advance (\d\.\d\d) m, player-02 advance \1 m", out)
     big = next(o for o in summary["objects"] if o["name"] == "big-01")
     assert big["ok"] and big["cells"] == [[4, 6], [5, 6]]
 

@@ -93,6 +93,26 @@ def test_a_robots_actions_straight_on_are_one_advance():
                             {"player-01": "dir-right"})
 
 
+def test_two_robots_pushes_of_a_big_box_straight_on_are_one_advance_of_each():
+    def big(row, name="push-big-to-nongoal", pair=("player-01", "player-02"), way="dir-down"):
+        # the pushers on row, the box on the next two rows, pushed down (rows grow downwards)
+        cells = ["pos-7-%d" % r for r in (row, row + 1, row + 2)]
+        right = ["pos-8-%d" % r for r in (row, row + 1, row + 2)]
+        return Step(name, pair + ("big-01", cells[0], right[0], cells[1], right[1], cells[2],
+                                  right[2], way, "dir-right"))
+    assert lowlevel.continues(big(2), big(3, "push-big-to-goal"))
+    assert not lowlevel.continues(big(2), big(4))                       # not from where it ended
+    assert not lowlevel.continues(big(2), big(3, pair=("player-01", "player-03")))
+    assert not lowlevel.continues(big(2), big(3, way="dir-up"))
+    headings = {"player-01": "dir-right", "player-02": "dir-down"}
+    groups = lowlevel.expand_run([big(2), big(3), big(4, "push-big-to-goal")], headings)
+    assert groups == [[{"robot": "player-01", "kind": "turn", "direction": "right",
+                        "quarters": 1, "speed": 0.8}],
+                      [{"robot": "player-01", "kind": "advance", "distance": 1.5, "speed": 0.3},
+                       {"robot": "player-02", "kind": "advance", "distance": 1.5, "speed": 0.3}]]
+    assert headings == {"player-01": "dir-down", "player-02": "dir-down"}
+
+
 def test_moves_without_a_box_go_at_move_speed_and_pushes_at_advance_speed():
     speeds = lowlevel.Speeds(advance=0.3, turn=0.8, cell=0.5, move=0.5)
     assert lowlevel.Speeds(advance=0.25).move == 0.25            # by default as fast as pushes

@@ -23,7 +23,7 @@ class LowLevelPlannerNode(ClientNode):
         if "finish" in items:
             groups = lowlevel.finish(sorted(headings))
         elif xpddl.action_plan_is_run(items["action-plan"]):
-            # a robot's run (Monitoring checked that each action continues the one before)
+            # a run (Monitoring checked that each action continues the one before)
             groups = lowlevel.expand_run(xpddl.action_plan_from_xml(items["action-plan"]),
                                          headings, self.speeds)
         else:
