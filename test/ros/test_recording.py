@@ -44,7 +44,7 @@ def test_the_bag_holds_every_listed_topic_over_the_run(recorded):
     expected = set(recording.topics(["player-01", "player-02"])) - {"/tf_static"}
     assert expected <= set(info), sorted(expected - set(info))
     assert "/tf" not in info
-    assert info["/sim/joint_pushes"].message_count == 2
+    assert info["/sim/joint_pushes"].message_count == 1      # the big box's two pushes, one run
     assert info["/player_01/sensors"].message_count > 100
     assert recorded["recorder_cpu_seconds"] > 0                 # the kernel's figure
     # the bag spans the run: the recorder starts with the master, before the robots' stacks

@@ -64,8 +64,9 @@ def test_robot_2_on_a_second_host(hosts, tmp_path):
     assert main.stdout.count("[M1] registered PLAYER-02") == 1
     assert "[PLAYER-02] STOP" in remote_log and "player-02 advance" in remote_log
     assert big_box_cells(run["truth"]) == ("4, 5", "6, 6"), run["truth"][-1500:]
-    # the plan's two joint pushes, each recorded by the simulator with both robots' commands
-    assert len(run["joint_pushes"]) == 2, run["joint_pushes"]
+    # the plan's two joint pushes straight on, one run: one joint push, recorded by the
+    # simulator with both robots' commands
+    assert len(run["joint_pushes"]) == 1, run["joint_pushes"]
 
 
 CUT = 5.0       # s the network is down
