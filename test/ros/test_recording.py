@@ -61,8 +61,9 @@ def test_the_run_is_slower_than_its_physical_limit(recorded):
     record = read_results(recorded["results"][-1])
     mission, bound = recorded["mission_seconds"], recorded["bound_seconds"]
     assert (mission, bound) == (float(record["MISSIONTIME"]), float(record["MISSIONBOUND"]))
-    # experiment 2: at least its two joint pushes, each at least an advance's 2.67 s
-    assert 2 * 2.6 < bound < mission, (bound, mission)
+    # experiment 2: at least its joint push of the big box two cells on (one run), 1 m at
+    # 0.3 m/s and 0.3 m/s^2: 4.33 s
+    assert 4.3 < bound < mission, (bound, mission)
     assert "the schedule's physical limit %.1f s; ratio %.2f" % (
         bound, mission / bound) in recorded["stdout"]
 

@@ -2,7 +2,8 @@
 namespaces joined by a veth pair (p3dx_sokoban.two_hosts). Host A runs its ROS master, the
 simulator, robot 1's stack and PELEA but robot 2's Execution; host B its own master, robot 2's
 stack and robot 2's Execution, configured with A's address. Experiment 2 (the big box) must be
-solved in the simulator's ground truth, both joint pushes starting the two robots together."""
+solved in the simulator's ground truth, the joint push (the big box's two pushes, one run)
+starting the two robots together."""
 import os
 import re
 import sys
