@@ -168,9 +168,19 @@ def test_the_controller_learns_the_braking_lag_of_a_robot_that_reacts_late(
     client = connect(stack["port"])
     # the first advance and the first turn: no stop has shown the lag yet, but each move's
     # start does (the robot speeds up from rest 0.15 s after the command), so even these
-    # stop on their targets instead of rolling past them and creeping back
-    first = [client.advance(0.5, 0.3), client.turn("left", 0.8)]
-    assert all(r.ok for r in first) and [r.corrections for r in first] == [0, 0]
+    # stop on their targets instead of rolling past them: with the launch's 0.06 s the
+    # advance would roll 3 cm past and creep back, the turn 4 degrees. The turn may still
+    # roll a degree past and creep back: this robot reports its heading in whole degrees
+    # (its tolerance is 0.4), so the lag its start shows, 5 degrees on, is that coarse too
+    # (runs: 89.7 to 91.1 degrees at most)
+    report = client.advance(0.5, 0.3)
+    assert report.ok and report.corrections == 0, report
+    yaw = lambda m: math.degrees(yaw_of(m))
+    asked = time.monotonic()
+    start_yaw = yaw(stack["truth_odom"].get())
+    assert client.turn("left", 0.8).ok
+    turned = [yaw(m) - start_yaw for t, m in stack["truth_odom"].history if t > asked]
+    assert max(turned) < 90 + 2.0 and abs(turned[-1] - 90) < 1.0, (max(turned), turned[-1])
     for _ in range(7):                           # twice round a square of one cell
         assert client.advance(0.5, 0.3).ok and client.turn("left", 0.8).ok
     for kind in ("braking lag", "rot braking lag"):
