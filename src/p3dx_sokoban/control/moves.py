@@ -9,6 +9,7 @@ grid line, and when the robot has settled outside the tolerance it creeps to the
 """
 import dataclasses
 import math
+import statistics
 from dataclasses import dataclass
 from typing import Callable, Optional, Tuple
 
@@ -304,10 +305,7 @@ class _Move:
         mid = [(t, r) for t, r in self.braking if 0.15 * v < r < 0.85 * v]
         if len(mid) < 3:
             return None
-        t0 = sum(t for t, _ in mid) / len(mid)
-        r0 = sum(r for _, r in mid) / len(mid)
-        spread = sum((t - t0) ** 2 for t, _ in mid)
-        slope = sum((t - t0) * (r - r0) for t, r in mid) / spread if spread > 0 else 0.0
+        slope = statistics.linear_regression(*zip(*mid)).slope
         return -slope if slope < 0 else None
 
     def _fail(self, reason):
@@ -523,8 +521,7 @@ def learned_braking(settings, move, first=False):
         return settings
     old = getattr(settings, move.lag_field)
     shown = min(max(shown, 0.0), MAX_LAG)
-    weight = 1.0 if first else LAG_WEIGHT
-    return dataclasses.replace(settings, **{move.lag_field: old + weight * (shown - old)})
+    return dataclasses.replace(settings, **{move.lag_field: _towards(old, shown, first)})
 
 
 def learned_decel(settings, move, first=False):
@@ -538,5 +535,10 @@ def learned_decel(settings, move, first=False):
     old = getattr(settings, field)
     if not 0.25 * old <= move.decel_shown <= 4 * old:
         return settings
-    weight = 1.0 if first else LAG_WEIGHT
-    return dataclasses.replace(settings, **{field: old + weight * (move.decel_shown - old)})
+    return dataclasses.replace(settings, **{field: _towards(old, move.decel_shown, first)})
+
+
+def _towards(old, shown, first):
+    """A running average's next value: the first stop of its kind replaces the starting
+    value (a guess, or the CONFIG's), later ones move it LAG_WEIGHT of the way."""
+    return old + (1.0 if first else LAG_WEIGHT) * (shown - old)
