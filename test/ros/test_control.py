@@ -447,6 +447,38 @@ def test_a_respawned_driver_and_localizer_go_on_from_where_the_robot_is(
         client.close()
 
 
+def test_a_move_that_pushes_nothing_is_reported_at_once_and_put_right_while_the_robot_waits(
+        ros_node, launch, tmp_path, world_file, listen):
+    """A guarded advance leaves no box behind, so its report does not wait for the
+    localiser's ring at rest (the next move starts from the newest estimate and snaps to the
+    grid anyway); but a robot that then waits is still put on its cell. The wheels slip 2 %
+    down a corridor whose side walls show nothing along the way: the robot believes it is on
+    its target, 4 cm short, until at rest its front sonars see the end wall 0.55 m ahead."""
+    problem = world_file("########\n#@     #\n########")
+    topics = start_stack(launch, tmp_path, problem, listen, sim_args=("wheel_slip:=0.02",),
+                         stack_args=("problem:=" + problem,))
+    client = connect(topics["port"])
+    start = robot_truth(wait_until(topics["truth"].get, 10, "ground truth"), "player-01").pose
+    try:
+        report = client.advance(2.0, 0.3, clear_ahead=True)
+        reported = time.monotonic()
+        assert report.ok, report
+        moving = [t for t, m in list(topics["truth_odom"].history)
+                  if abs(m.twist.twist.linear.x) > 0.005]
+        # still_time (0.08 s: two SIPs) and the report's way; not the 0.27 s more of a ring
+        assert reported - moving[-1] < 0.3, reported - moving[-1]
+        short = start.x + 2.0 - robot_truth(topics["truth"].get(), "player-01").pose.x
+        assert short > 0.02, short           # what the report's estimate could not know
+
+        def on_cell():
+            truth = robot_truth(topics["truth"].get(), "player-01").pose
+            return abs(truth.x - start.x - 2.0) < 0.012 and abs(truth.y - start.y) < 0.012
+        wait_until(on_cell, 10, lambda: "the robot to be put on its cell (truth %s)"
+                   % robot_truth(topics["truth"].get(), "player-01").pose)
+    finally:
+        client.close()
+
+
 def test_a_turn_cut_off_stops_at_once_and_the_next_advance_first_turns_onto_the_grid(
         ros_node, stack):
     """The Execution goes away 20-40 degrees into a 90 degree turn (it was restarted, or it

@@ -162,6 +162,7 @@ class ControllerNode:
         self.state_pub = rospy.Publisher("bridge_state", String, queue_size=1, latch=True)
         self.boxes_pub = rospy.Publisher("known_boxes", PoseArray, queue_size=1, latch=True)
         self.published_boxes = None
+        self.deferred = None             # (the last move, the sensors it ended on): judge_deferred
         rospy.Subscriber("sensors", SensorsData, self.on_sensors, queue_size=1)
         rospy.Subscriber("robot_config", RobotConfig, self.on_robot_config, queue_size=1)
         self.tf = tf2_ros.Buffer()
@@ -203,6 +204,25 @@ class ControllerNode:
                 tf2_ros.ExtrapolationException):
             return None
         return (rospy.Time.now() - stamp).to_sec()
+
+    def estimate_at_rest(self, session, msg, interruptible=False):
+        """Wait until the localizer's map -> odom comes from a SIP ~localizer_settle after
+        the one that ended the move (msg; minus still_time, which it stood still before
+        that): the localizer uses every sonar at rest once a ring period has passed since
+        the robot stopped, so that estimate is the one to judge the stop by. At most
+        ~localizer_settle more; interruptible: or until a request comes."""
+        ready = msg.odometry.header.stamp.to_sec() + self.localizer_settle - self.settings.still_time
+        deadline = time.monotonic() + 2 * self.localizer_settle
+        while time.monotonic() < deadline and not (interruptible and session.pending):
+            try:
+                stamp = self.tf.lookup_transform("map", msg.odometry.header.frame_id,
+                                                 rospy.Time(0)).header.stamp.to_sec()
+            except (tf2_ros.LookupException, tf2_ros.ConnectivityException,
+                    tf2_ros.ExtrapolationException):
+                stamp = None
+            if stamp is not None and stamp >= ready:
+                return
+            session.poll(0.01)
 
     def localizer_down(self, msg):
         """Whether the robot has a localizer (~localizer_timeout > 0) and it is down."""
@@ -489,10 +509,15 @@ class ControllerNode:
                 "corrections": corrections, "sensors": sensors}
 
     def serve(self, session):
+        self.deferred = None
         while not rospy.is_shutdown():
+            if self.deferred is not None:
+                self.judge_deferred(session)
             request = bridge.check_request(session.next_message(self.idle_timeout))
             kind = request["type"]
             if kind in ("stand_still", "finish"):
+                if self.deferred is not None:     # the robot stays: judge its last move
+                    self.judge_deferred(session, until_done=True)
                 self.stop_robot()
                 session.send(self.report(request["id"], self.fresh_sensors(wait=1.0), None))
                 if kind == "finish":
@@ -506,6 +531,41 @@ class ControllerNode:
                 self.halt_robot()
                 raise
             session.send(report)
+
+    def judge_deferred(self, session, until_done=False):
+        """The last move, which left no box behind (perform), judged once the robot has
+        stood still for ~localizer_settle, in the localiser's newest estimate, and corrected
+        if that puts it off its target, unless a request comes first (until_done: whatever
+        comes): that one's move starts from the newest estimate."""
+        move, stopped = self.deferred
+        self.deferred = None
+        busy = lambda: session.pending and not until_done
+        self.estimate_at_rest(session, stopped, interruptible=not until_done)
+        msg = self.fresh_sensors()
+        if busy() or msg is None or self.localizer_down(msg):
+            return
+        fresh = self.map_to_odom(msg)
+        odom = lambda msg: in_frame(odom_of(msg), fresh)
+        correction = fresh and refinement(move, odom(msg), self.settings)
+        if not correction:
+            return
+        rospy.loginfo("bridge %s: at rest, the localiser's newest estimate puts the robot "
+                      "off its last target: correcting" % self.robot)
+        period = 1.0 / self.control_rate
+        status = "running"
+        while status == "running" and not busy() and not rospy.is_shutdown():
+            msg = self.fresh_sensors()
+            if msg is None:
+                break
+            v, w, status = correction.step(odom(msg), rospy.get_time())
+            twist = Twist()
+            twist.linear.x, twist.angular.z = v, w
+            self.move_pub.publish(twist)
+            due = correction.stop_due
+            session.poll(period if due is None else min(period, max(STOP_TIMING, due)))
+        self.stop_robot()
+        if status == "running":       # a request came: it starts once the robot stands
+            self.still_sensors(self.fresh_sensors(wait=0.5) or msg)
 
     def publish_boxes(self, cells):
         """The boxes that stand still during this move, for the localizer (and rviz); only
@@ -525,6 +585,7 @@ class ControllerNode:
 
     def perform(self, session, request):
         start = time.monotonic()
+        self.deferred = None
         if "landmarks" in request:
             self.publish_boxes(request["landmarks"])
         msg, reason = self.ready_sensors(enable=False)
@@ -611,18 +672,24 @@ class ControllerNode:
             if status == "done" and not refined:
                 # once the localiser has seen the robot stand still (a ring of its sonars):
                 # judge the move once more in its newest estimate, and correct it if that
-                # puts it off its target
+                # puts it off its target. A move that leaves no box behind (a turn, a
+                # guarded advance) is judged later, while the robot waits for its next
+                # request (serve): the next move starts from the newest estimate and snaps
+                # to the grid anyway, so only a robot that stays has to be put right
                 refined = True
-                if self.localizer_timeout > 0:
-                    session.poll(max(0.0, self.localizer_settle - self.settings.still_time))
-                    msg = self.fresh_sensors() or msg
-                fresh = self.map_to_odom(msg)
-                follow = fresh and refinement(move, in_frame(odom_of(msg), fresh),
-                                              self.settings)
-                if follow:
-                    rospy.loginfo("bridge %s: the localiser's newest estimate puts the robot "
-                                  "off its target: correcting" % self.robot)
-                    move, frame, status = follow, fresh, "running"
+                if self.localizer_timeout > 0 and moves_no_box(request):
+                    self.deferred = (move, msg)
+                else:
+                    if self.localizer_timeout > 0:
+                        self.estimate_at_rest(session, msg)
+                        msg = self.fresh_sensors() or msg
+                    fresh = self.map_to_odom(msg)
+                    follow = fresh and refinement(move, in_frame(odom_of(msg), fresh),
+                                                  self.settings)
+                    if follow:
+                        rospy.loginfo("bridge %s: the localiser's newest estimate puts the "
+                                      "robot off its target: correcting" % self.robot)
+                        move, frame, status = follow, fresh, "running"
             if status == "failed" and move.reason == "stalled" and stalled is None:
                 # stop pushing: back to the grid point behind, where the sonar sees what
                 # stopped the robot and the localiser has a stop; the report stays stalled
@@ -653,6 +720,12 @@ class ControllerNode:
                            time.monotonic() - start, ended,
                            first.corrections + (move.corrections if move is not first else 0),
                            stalled_at)
+
+
+def moves_no_box(request):
+    """Whether a request's move pushes nothing: a turn, or an advance into a cell that
+    should be empty (clear_ahead)."""
+    return request["type"] == "turn" or bool(request.get("clear_ahead"))
 
 
 def main():
