@@ -195,31 +195,31 @@ class ControllerNode:
             return None
         return (t.transform.translation.x, t.transform.translation.y, yaw_of(t.transform.rotation))
 
-    def localizer_age(self, msg):
-        """s since the localizer's newest map -> odom (None: there is none)."""
+    def localizer_stamp(self, msg):
+        """The stamp of the localizer's newest map -> odom, s (None: there is none): that of
+        the SIP it last took in."""
         try:
-            stamp = self.tf.lookup_transform("map", msg.odometry.header.frame_id,
-                                             rospy.Time(0)).header.stamp
+            return self.tf.lookup_transform("map", msg.odometry.header.frame_id,
+                                            rospy.Time(0)).header.stamp.to_sec()
         except (tf2_ros.LookupException, tf2_ros.ConnectivityException,
                 tf2_ros.ExtrapolationException):
             return None
-        return (rospy.Time.now() - stamp).to_sec()
+
+    def localizer_age(self, msg):
+        """s since the localizer's newest map -> odom (None: there is none)."""
+        stamp = self.localizer_stamp(msg)
+        return None if stamp is None else rospy.get_time() - stamp
 
     def estimate_at_rest(self, session, msg, interruptible=False):
         """Wait until the localizer's map -> odom comes from a SIP ~localizer_settle after
         the one that ended the move (msg; minus still_time, which it stood still before
         that): the localizer uses every sonar at rest once a ring period has passed since
         the robot stopped, so that estimate is the one to judge the stop by. At most
-        ~localizer_settle more; interruptible: or until a request comes."""
+        twice ~localizer_settle; interruptible: or until a request comes."""
         ready = msg.odometry.header.stamp.to_sec() + self.localizer_settle - self.settings.still_time
         deadline = time.monotonic() + 2 * self.localizer_settle
         while time.monotonic() < deadline and not (interruptible and session.pending):
-            try:
-                stamp = self.tf.lookup_transform("map", msg.odometry.header.frame_id,
-                                                 rospy.Time(0)).header.stamp.to_sec()
-            except (tf2_ros.LookupException, tf2_ros.ConnectivityException,
-                    tf2_ros.ExtrapolationException):
-                stamp = None
+            stamp = self.localizer_stamp(msg)
             if stamp is not None and stamp >= ready:
                 return
             session.poll(0.01)
