@@ -2,15 +2,14 @@
 and the EKF (p3dx_sokoban.localization) on a simulated robot in simulated time (world physics,
 ARCOS and the driver's logic: sim/loopback.py), under the p3dx and harsh profiles."""
 import math
-import random
 
 import pytest
 
-from pelea.sokoban import cell_at, read_map
+from pelea.sokoban import read_map
 from pelea.sonar import P3DX_SONAR_POSES, first_echo, ray_to_cells
 from p3dx_sokoban.control.moves import Advance, Turn
 from p3dx_sokoban.localization import PoseFilter, compose, inverse
-from p3dx_sokoban.sim.loopback import LoopbackRobot
+from p3dx_sokoban.sim.loopback import LoopbackRobot, random_tour
 
 ROOMS = "\n".join(["##########", "#   ##   #", "# @      #", "#   ##   #", "## #### ##",
                    "#        #", "##########"])
@@ -94,41 +93,8 @@ def test_a_wrong_initial_pose_converges_over_a_few_stops():
 
 
 def tour(profile, localize, seed, moves=40, text=ROOMS, boxes_known=False):
-    """Random moves between free cells; after each, (truth's distance from its cell centre,
-    the estimate's position and heading error). boxes_known: the filter has the boxes'
-    cells as landmarks."""
-    robot = LoopbackRobot(read_map(text), profile=profile, localize=localize)
-    boxes = {cell_at(b.x, b.y) for b in robot.world.boxes.values()}
-    if boxes_known:
-        robot.filter.set_boxes(boxes)
-    robot.world.rng.seed(seed)
-    robot.world.sonar_rng.seed(seed + 1)
-    robot.frame = (robot.robot.x, robot.robot.y, 0.0)      # odometry from the start cell
-    rng = random.Random(seed)
-    out = []
-    for _ in range(moves):
-        if localize:
-            robot.localize()
-        o = robot.odom()
-        quarter = round(o.yaw / (math.pi / 2)) % 4
-        dx, dy = [(1, 0), (0, -1), (-1, 0), (0, 1)][quarter]
-        c = cell_at(o.x, o.y)
-        ahead = (c[0] + dx, c[1] + dy)
-        if rng.random() < 0.6 and not robot.world.is_wall(ahead) and ahead not in boxes:
-            robot.perform(Advance(o, 0.5, 0.3))
-        else:
-            robot.perform(Turn(o, rng.choice(["left", "right"]), 0.8))
-        robot.run(0.5)
-        r = robot.robot
-        centre = cell_at(r.x, r.y)
-        truth_error = math.hypot(r.x - (centre[0] - 1) * 0.5, r.y + (centre[1] - 1) * 0.5)
-        if localize:
-            p = robot.filter.pose
-            out.append((truth_error, math.hypot(p[0] - r.x, p[1] - r.y),
-                        abs(math.atan2(math.sin(p[2] - r.th), math.cos(p[2] - r.th)))))
-        else:
-            out.append((truth_error, None, None))
-    return robot, out
+    """random_tour on a map's text (see there)."""
+    return random_tour(read_map(text), seed, profile, moves, localize, boxes_known)
 
 
 def test_on_a_p3dx_the_estimate_follows_the_truth_and_odometry_alone_does_not():

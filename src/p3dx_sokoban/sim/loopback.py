@@ -6,9 +6,16 @@ is tested in test/ros.
 With localize=True a PoseFilter follows the robot as the localizer node does, and localize()
 puts odom() in the map frame of its latest estimate, as the Controller does before each move.
 With guard_knows set (moves.guard_knows), odom()'s front range leaves out the echoes of the
-cells it knows, as the Controller's does for a guarded advance (frame: the map's)."""
-from p3dx_sokoban.control.moves import (Odom, backoff, front_range, guarded_front, in_frame,
-                                        refinement)
+cells it knows, as the Controller's does for a guarded advance (frame: the map's).
+
+random_tour drives one through seeded random moves and measures the filter against the truth
+(test_localization, bench/filter.py)."""
+import math
+import random
+
+from pelea.sokoban import cell_at
+from p3dx_sokoban.control.moves import (Advance, Odom, Turn, backoff, front_range, guarded_front,
+                                        in_frame, refinement)
 from p3dx_sokoban.localization import PoseFilter
 from p3dx_sokoban.p2os import codec
 from p3dx_sokoban.p2os.driver_core import DriverCore, DriverSettings
@@ -19,7 +26,8 @@ from p3dx_sokoban.sim.profiles import profile as find_profile
 
 
 class LoopbackRobot:
-    def __init__(self, grid, name=None, faults=None, dt=0.01, profile=None, localize=False):
+    def __init__(self, grid, name=None, faults=None, dt=0.01, profile=None, localize=False,
+                 filter_settings=None):
         robot_profile = find_profile(profile)
         self.world = make_world(grid, robot_profile, faults=faults)
         name = name or next(iter(self.world.robots))
@@ -30,7 +38,7 @@ class LoopbackRobot:
         self.frame = (0.0, 0.0, 0.0)         # odom() is in this frame's parent
         self.guard_knows = None
         self.filter = (PoseFilter(self.world.is_wall, (self.robot.x, self.robot.y, self.robot.th),
-                                  self.world.cell) if localize else None)
+                                  self.world.cell, filter_settings) if localize else None)
         self.core = DriverCore(P3DX_SH, DriverSettings(cmd_vel_timeout=0))
         self.deframer = codec.Deframer()
         self.dt = dt
@@ -106,3 +114,46 @@ class LoopbackRobot:
             # as the Controller: the next step when the stop is due, if sooner
             due = move.stop_due
             self.run(period if due is None else min(period, max(self.dt, due)))
+
+
+def random_tour(grid, seed, profile="p3dx", moves=40, localize=True, boxes_known=False,
+                filter_settings=None):
+    """The first robot of grid on seeded random moves (an advance into the free cell ahead
+    six times in ten, a turn otherwise), each followed by half a second at rest. Returns
+    (the LoopbackRobot, [(truth's distance from its cell centre, the estimate's position
+    error m, its heading error rad) after each move]); without localize the last two are
+    None. boxes_known: the filter has the boxes' cells as landmarks."""
+    robot = LoopbackRobot(grid, profile=profile, localize=localize,
+                          filter_settings=filter_settings)
+    cell = robot.world.cell
+    boxes = {cell_at(b.x, b.y, cell) for b in robot.world.boxes.values()}
+    if boxes_known:
+        robot.filter.set_boxes(boxes)
+    robot.world.rng.seed(seed)
+    robot.world.sonar_rng.seed(seed + 1)
+    robot.frame = (robot.robot.x, robot.robot.y, 0.0)      # odometry from the start cell
+    rng = random.Random(seed)
+    out = []
+    for _ in range(moves):
+        if localize:
+            robot.localize()
+        o = robot.odom()
+        quarter = round(o.yaw / (math.pi / 2)) % 4
+        dx, dy = [(1, 0), (0, -1), (-1, 0), (0, 1)][quarter]
+        c = cell_at(o.x, o.y, cell)
+        ahead = (c[0] + dx, c[1] + dy)
+        if rng.random() < 0.6 and not robot.world.is_wall(ahead) and ahead not in boxes:
+            robot.perform(Advance(o, cell, 0.3))
+        else:
+            robot.perform(Turn(o, rng.choice(["left", "right"]), 0.8))
+        robot.run(0.5)
+        r = robot.robot
+        centre = cell_at(r.x, r.y, cell)
+        truth_error = math.hypot(r.x - (centre[0] - 1) * cell, r.y + (centre[1] - 1) * cell)
+        if localize:
+            p = robot.filter.pose
+            out.append((truth_error, math.hypot(p[0] - r.x, p[1] - r.y),
+                        abs(math.atan2(math.sin(p[2] - r.th), math.cos(p[2] - r.th)))))
+        else:
+            out.append((truth_error, None, None))
+    return robot, out
