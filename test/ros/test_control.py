@@ -447,34 +447,37 @@ def test_a_respawned_driver_and_localizer_go_on_from_where_the_robot_is(
         client.close()
 
 
+@pytest.mark.parametrize("then", ["wait", "finish"])
 def test_a_move_that_pushes_nothing_is_reported_at_once_and_put_right_while_the_robot_waits(
-        ros_node, launch, tmp_path, world_file, listen):
+        ros_node, launch, tmp_path, world_file, listen, then):
     """A guarded advance leaves no box behind, so its report does not wait for the
-    localiser's ring at rest (the next move starts from the newest estimate and snaps to the
-    grid anyway); but a robot that then waits is still put on its cell. The wheels slip 2 %
-    down a corridor whose side walls show nothing along the way: the robot believes it is on
-    its target, 4 cm short, until at rest its front sonars see the end wall 0.55 m ahead."""
+    localiser's ring at rest as a push's does (the next move starts from the newest estimate
+    and snaps to the grid anyway); but a robot that then waits, or whose Execution finishes,
+    is still put on its cell. The wheels slip 2 % down a corridor whose side walls show
+    nothing along the way: the robot believes it is on its target, 4 cm short, until at rest
+    its front sonars see the end wall 0.55 m ahead."""
     problem = world_file("########\n#@     #\n########")
     topics = start_stack(launch, tmp_path, problem, listen, sim_args=("wheel_slip:=0.02",),
                          stack_args=("problem:=" + problem,))
     client = connect(topics["port"])
     start = robot_truth(wait_until(topics["truth"].get, 10, "ground truth"), "player-01").pose
-    try:
-        report = client.advance(2.0, 0.3, clear_ahead=True)
-        reported = time.monotonic()
-        assert report.ok, report
-        moving = [t for t, m in list(topics["truth_odom"].history)
-                  if abs(m.twist.twist.linear.x) > 0.005]
-        # still_time (0.08 s: two SIPs) and the report's way; not the 0.27 s more of a ring
-        assert reported - moving[-1] < 0.3, reported - moving[-1]
-        short = start.x + 2.0 - robot_truth(topics["truth"].get(), "player-01").pose.x
-        assert short > 0.02, short           # what the report's estimate could not know
 
-        def on_cell():
-            truth = robot_truth(topics["truth"].get(), "player-01").pose
-            return abs(truth.x - start.x - 2.0) < 0.012 and abs(truth.y - start.y) < 0.012
-        wait_until(on_cell, 10, lambda: "the robot to be put on its cell (truth %s)"
-                   % robot_truth(topics["truth"].get(), "player-01").pose)
+    def off_cell():
+        truth = robot_truth(topics["truth"].get(), "player-01").pose
+        return truth.x - start.x - 2.0, truth.y - start.y
+
+    try:
+        assert client.advance(2.0, 0.3, clear_ahead=True).ok
+        # reported before the ring at rest showed the robot short (judged before its report,
+        # as a push is, it would be on its cell by now)
+        assert off_cell()[0] < -0.015, off_cell()
+        on_cell = lambda: max(abs(e) for e in off_cell()) < 0.012
+        if then == "wait":
+            wait_until(on_cell, 10, lambda: "the robot to be put on its cell (%.3f %.3f m "
+                       "off)" % off_cell())
+        else:
+            assert client.finish().ok
+            assert on_cell(), off_cell()
     finally:
         client.close()
 

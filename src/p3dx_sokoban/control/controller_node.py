@@ -538,11 +538,13 @@ class ControllerNode:
         if that puts it off its target, unless a request comes first (until_done: whatever
         comes): that one's move starts from the newest estimate."""
         move, stopped = self.deferred
-        self.deferred = None
         busy = lambda: session.pending and not until_done
         self.estimate_at_rest(session, stopped, interruptible=not until_done)
+        if busy():
+            return              # kept for a stand_still or finish; a move's perform drops it
+        self.deferred = None
         msg = self.fresh_sensors()
-        if busy() or msg is None or self.localizer_down(msg):
+        if msg is None or self.localizer_down(msg):
             return
         fresh = self.map_to_odom(msg)
         odom = lambda msg: in_frame(odom_of(msg), fresh)
