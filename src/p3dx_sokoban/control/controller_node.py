@@ -515,9 +515,12 @@ class ControllerNode:
                 self.judge_deferred(session)
             request = bridge.check_request(session.next_message(self.idle_timeout))
             kind = request["type"]
+            if self.deferred is not None and (kind in ("stand_still", "finish") or
+                                              not moves_no_box(request)):
+                # the robot stays, or pushes a box next: a push starts from its estimate and
+                # leaves the box where it ends, so the last move is judged first
+                self.judge_deferred(session, until_done=True)
             if kind in ("stand_still", "finish"):
-                if self.deferred is not None:     # the robot stays: judge its last move
-                    self.judge_deferred(session, until_done=True)
                 self.stop_robot()
                 session.send(self.report(request["id"], self.fresh_sensors(wait=1.0), None))
                 if kind == "finish":
@@ -536,7 +539,8 @@ class ControllerNode:
         """The last move, which left no box behind (perform), judged once the robot has
         stood still for ~localizer_settle, in the localiser's newest estimate, and corrected
         if that puts it off its target, unless a request comes first (until_done: whatever
-        comes): that one's move starts from the newest estimate."""
+        comes): a move then starts from the newest estimate, and a push, a stand_still or a
+        finish has it judged first (serve)."""
         move, stopped = self.deferred
         busy = lambda: session.pending and not until_done
         self.estimate_at_rest(session, stopped, interruptible=not until_done)
