@@ -541,11 +541,11 @@ class ControllerNode:
         if that puts it off its target, unless a request comes first (until_done: whatever
         comes): a move then starts from the newest estimate, and a push, a stand_still or a
         finish has it judged first (serve)."""
-        move, stopped = self.deferred
+        move, ended_on = self.deferred
         busy = lambda: session.pending and not until_done
-        self.estimate_at_rest(session, stopped, interruptible=not until_done)
+        self.estimate_at_rest(session, ended_on, interruptible=not until_done)
         if busy():
-            return              # kept for a stand_still or finish; a move's perform drops it
+            return              # kept for a push, stand_still or finish; a move drops it
         self.deferred = None
         msg = self.fresh_sensors()
         if msg is None or self.localizer_down(msg):
@@ -557,21 +557,27 @@ class ControllerNode:
             return
         rospy.loginfo("bridge %s: at rest, the localiser's newest estimate puts the robot "
                       "off its last target: correcting" % self.robot)
-        period = 1.0 / self.control_rate
         status = "running"
         while status == "running" and not busy() and not rospy.is_shutdown():
             msg = self.fresh_sensors()
             if msg is None:
                 break
             v, w, status = correction.step(odom(msg), rospy.get_time())
-            twist = Twist()
-            twist.linear.x, twist.angular.z = v, w
-            self.move_pub.publish(twist)
-            due = correction.stop_due
-            session.poll(period if due is None else min(period, max(STOP_TIMING, due)))
+            self.command_until_next_step(session, v, w, correction)
         self.stop_robot()
         if status == "running":       # a request came: it starts once the robot stands
             self.still_sensors(self.fresh_sensors(wait=0.5) or msg)
+
+    def command_until_next_step(self, session, v, w, move):
+        """Command (v, w), and read the session until the move's next control step: after
+        a period, or when its stop is due if that is sooner (at 45 deg/s a 50 Hz step is
+        0.9 deg, more than a turn's tolerance)."""
+        twist = Twist()
+        twist.linear.x, twist.angular.z = v, w
+        self.move_pub.publish(twist)
+        period = 1.0 / self.control_rate
+        due = move.stop_due
+        session.poll(period if due is None else min(period, max(STOP_TIMING, due)))
 
     def publish_boxes(self, cells):
         """The boxes that stand still during this move, for the localizer (and rviz); only
@@ -639,7 +645,6 @@ class ControllerNode:
         # its command lag, and the move's stop uses that instead of the launch's guess
         move.lag_from_start = self.learn and move.lag_field not in self.lags_learnt
         first = move
-        period = 1.0 / self.control_rate
         status = "running"
         refined = False
         stalled = None                   # the move that stalled, while the robot backs off
@@ -680,8 +685,8 @@ class ControllerNode:
                 # judge the move once more in its newest estimate, and correct it if that
                 # puts it off its target. A move that leaves no box behind (a turn, a
                 # guarded advance) is judged later, while the robot waits for its next
-                # request (serve): the next move starts from the newest estimate and snaps
-                # to the grid anyway, so only a robot that stays has to be put right
+                # request (serve): a move that comes first starts from the newest estimate
+                # and snaps to the grid anyway; a push, or a robot that stays, has it judged
                 refined = True
                 if self.localizer_timeout > 0 and moves_no_box(request):
                     self.deferred = (move, msg)
@@ -705,15 +710,9 @@ class ControllerNode:
                                   % self.robot)
                     stalled, move, status = move, back, "running"
                     stalled_at = odom(msg)
-            twist = Twist()
-            twist.linear.x, twist.angular.z = v, w
-            self.move_pub.publish(twist)
             # the client must stay quiet during a move: anything it sends (or its going away)
-            # is handled now, stopping the robot if it is an error. The next step comes
-            # after a period, or when the stop is due if that is sooner: at 45 deg/s a 50 Hz
-            # step is 0.9 deg, more than a turn's tolerance
-            due = move.stop_due
-            session.poll(period if due is None else min(period, max(STOP_TIMING, due)))
+            # is handled now, stopping the robot if it is an error
+            self.command_until_next_step(session, v, w, move)
             if rospy.is_shutdown():
                 raise SessionEnded("shutting down")
         self.stop_robot()
