@@ -28,14 +28,17 @@ from p3dx_sokoban.sim.loopback import random_tour
 
 def settings_from(assignments):
     """LocalizerSettings with NAME=VALUE overrides (numbers)."""
-    fields = {f.name for f in dataclasses.fields(LocalizerSettings)}
+    defaults = LocalizerSettings()
+    numbers = {f.name: type(getattr(defaults, f.name)) for f in dataclasses.fields(defaults)
+               if type(getattr(defaults, f.name)) in (int, float)}
     values = {}
     for item in assignments:
         name, _, value = item.partition("=")
-        if name not in fields or not value:
-            raise SystemExit("--set %s: not NAME=VALUE of a LocalizerSettings field (%s)"
-                             % (item, ", ".join(sorted(fields))))
-        values[name] = int(value) if name == "rays" else float(value)
+        try:
+            values[name] = numbers[name](value)
+        except (KeyError, ValueError):
+            raise SystemExit("--set %s: not NAME=VALUE of a numeric LocalizerSettings field "
+                             "(%s)" % (item, ", ".join(sorted(numbers)))) from None
     return LocalizerSettings(**values)
 
 
