@@ -256,11 +256,13 @@ def test_a_node_silent_for_half_a_second_is_unreachable_then_back_and_a_halt_rea
         # the node's heartbeats stop (as when its link goes down): unreachable, not dead
         client._stop.set()
         client._beat.join(2)
-        silent = time.monotonic()
         with pytest.raises(LinkChanged) as down:
             hub.wait_for(lambda m: False, 3.0, links=True)
         assert down.value.name == "PLAYER-02" and not down.value.reachable
-        assert UNREACHABLE_AFTER <= time.monotonic() - silent < UNREACHABLE_AFTER + 0.3
+        # timed from the last heartbeat the hub read: the client's last beat went up to a
+        # beat period before its thread stopped, so the thread's end is no reference
+        heard = hub.last_seen["PLAYER-02"]
+        assert UNREACHABLE_AFTER <= time.monotonic() - heard < UNREACHABLE_AFTER + 0.3
         assert hub.unreachable == {"PLAYER-02"}
         # without links=True the change is kept for later, and the node is not dead yet
         with pytest.raises(TimeoutError):
