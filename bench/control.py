@@ -8,6 +8,7 @@ target after the stop, and the CPU of one idle robot stack.
 
   source env.bash && python bench/control.py [--moves 30] [--speed 0.3] [--turn-speed 45]
       [--profile ideal|maker-p3dx|maker-sim|slow-brake]   the simulated robot (sim/profiles.py)
+      [--each]                                   also print every move as it ends
       [--robot socket://HOST:PORT]               another robot instead (e.g. MobileSim): no
                                                  simulator is started, no true pose known
 """
@@ -35,6 +36,7 @@ def main():
     parser.add_argument("--turn-speed", type=float, default=45.0, help="deg/s")
     parser.add_argument("--idle-seconds", type=float, default=20.0)
     parser.add_argument("--profile", default="ideal", help="the simulator's robot profile")
+    parser.add_argument("--each", action="store_true", help="also print every move")
     parser.add_argument("--robot", help="the robot's port instead of the simulator's pty, e.g. "
                         "socket://127.0.0.1:8101 (MobileSim)")
     args = parser.parse_args()
@@ -115,6 +117,12 @@ def main():
                 if start else None,
                 "seconds": report.move_seconds, "ideal": ideal, "limit": limit,
                 "crept": report.corrections > 0, "ok": report.ok})
+            if args.each:
+                r = rows[kind][-1]
+                print("  move %2d %-7s %.2f s, limit %.2f s (x%.2f)%s%s" % (
+                    sum(map(len, rows.values())), kind, r["seconds"], limit,
+                    r["seconds"] / limit, ", crept %d times" % report.corrections
+                    if r["crept"] else "", "" if report.ok else ", FAILED"), flush=True)
         client.finish()
     finally:
         stop_launches(launches)
