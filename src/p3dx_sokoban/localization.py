@@ -52,7 +52,12 @@ class LocalizerSettings:
     rot_noise: float = 0.03            # fraction of each rotation
     drift_noise: float = 0.01          # rad per m travelled
     scale_sd: float = 0.03             # the odometry's rotation and translation scales:
-    scale_walk: float = 1e-4           # initial std-dev, random walk (variance) per rad or m
+    scale_walk: float = 1e-5           # initial std-dev, random walk (variance) per rad or m.
+                                       # Slow: a floor's or a wheel's effect changes little in
+                                       # a run. At 1e-4 the rotation scale forgot what it had
+                                       # learnt in ten quarter turns, the heading's std-dev
+                                       # grew to 5-10 deg over a few turns one way, and single
+                                       # echoes then swung it by degrees (bench/filter.py)
     translation_scale_sd: float = 0.03
     # the sonar, as the filter models it
     sonar_noise: float = 0.02          # m

@@ -136,7 +136,11 @@ def test_boxes_that_stand_still_make_the_estimate_better():
     mean = lambda rows: sum(p for _, p, _ in rows) / len(rows)
     assert sum(map(mean, known)) < 0.9 * sum(map(mean, unknown))
     assert max(p for rows in known for _, p, _ in rows) < 0.025
-    assert max(math.degrees(h) for rows in known for _, _, h in rows) < 4.0
+    # the heading: once the first ten moves have shown the odometry's scales, within 2 deg
+    # (1.4 deg when written; 2.9 deg while the scales' random walk was 1e-4 per rad); before
+    # that, a few turns one way with the rotation scale not yet known can leave it 5 deg off
+    assert max(math.degrees(h) for rows in known for _, _, h in rows[10:]) < 2.0
+    assert max(math.degrees(h) for rows in known for _, _, h in rows) < 5.0
 
 
 def test_the_filter_learns_that_the_wheels_slip_on_turns():
