@@ -4,8 +4,9 @@ problem, in each execution mode, once per seed, on a simulator profile (sim/prof
 p3dx is a real P3-DX's error, harsh twice that). For each problem and mode it prints how many
 runs were solved in the ground truth, the final distance of every box and robot from its
 cell centre (worst over the runs), each robot's localisation error against the ground truth
-(mean of the runs' means, worst of their maxima; position and heading), the mean mission
-time and replans; and every failed run with its reason and work folder.
+(mean of the runs' means, worst of their maxima; position and heading), with the seed of
+each worst, the mean mission time and replans; and every failed run with its reason and
+work folder.
 
   source env.bash && python bench/localization.py [--profile p3dx] [--seeds 10]
       [--modes sequential,parallel] [PROBLEM ...]
@@ -61,16 +62,19 @@ def main():
             done = [r for r in runs if "box_error" in r]
             worst = lambda key: max((r[key] for r in done if not math.isnan(r[key])),
                                     default=float("nan"))
+            worst_seed = lambda key: max((r for r in done if not math.isnan(r[key])),
+                                         key=lambda r: r[key], default={"seed": 0})["seed"]
             mean = lambda key: statistics.mean(r[key] for r in done if not math.isnan(r[key])) \
                 if any(not math.isnan(r[key]) for r in done) else float("nan")
-            print("  %-18s %-10s solved %2d/%d; final error max: boxes %.1f mm, robots %.1f mm; "
-                  "localisation: mean %.1f mm / %.2f deg, max %.1f mm / %.2f deg; mission %.1f s,"
-                  " replans %.1f" % (
+            print("  %-18s %-10s solved %2d/%d; final error max: boxes %.1f mm (seed %d), "
+                  "robots %.1f mm (seed %d); localisation: mean %.1f mm / %.2f deg, max %.1f mm "
+                  "/ %.2f deg (the heading: seed %d); mission %.1f s, replans %.1f" % (
                       os.path.basename(problem), mode, sum(r["solved"] for r in runs), len(runs),
-                      1000 * worst("box_error"), 1000 * worst("robot_error"),
+                      1000 * worst("box_error"), worst_seed("box_error"),
+                      1000 * worst("robot_error"), worst_seed("robot_error"),
                       1000 * mean("loc_mean_m"), math.degrees(mean("loc_mean_rad")),
                       1000 * worst("loc_max_m"), math.degrees(worst("loc_max_rad")),
-                      mean("mission"), mean("replans")), flush=True)
+                      worst_seed("loc_max_rad"), mean("mission"), mean("replans")), flush=True)
             for r in runs:
                 if not r["solved"]:
                     print("      seed %d NOT SOLVED: %s (%s)" % (r["seed"], r["reason"], r["work"]),
