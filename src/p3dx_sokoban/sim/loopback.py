@@ -89,8 +89,8 @@ class LoopbackRobot:
     def perform(self, move, period=0.02):
         """Run a move to its end, stepping it every period, as the Controller's loop does: with
         a filter, a move that ends done is judged once more in the estimate of a ring of
-        sonars at rest and corrected; after a stall the robot backs off. Returns (status, seconds): the first
-        move's."""
+        sonars at rest and corrected; after a stall the robot backs off. Returns (status,
+        seconds): the first move's."""
         start = self.now
         refined = self.filter is None
         stalled = None
