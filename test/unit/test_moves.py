@@ -329,12 +329,9 @@ def test_after_a_stall_the_robot_backs_off_to_the_grid_point_behind_it():
 def _moves_on(profile_name, settings, learn, count=10, learn_decel=False):
     """count advances of one cell, each followed by a left turn, on a loopback robot of that
     profile: (the settings in the end, the corrections of each move)."""
-    from p3dx_sokoban.control.moves import BrakingEstimates
+    from p3dx_sokoban.control.moves import learned_braking, learned_decel
     robot = LoopbackRobot(read_map(OPEN), profile=profile_name)
-    corrections = []
-    # as the Controller: the decelerations are learnt too, or kept as the CONFIG says
-    estimates = BrakingEstimates(fixed=() if learn_decel else ("braking_decel",
-                                                                "rot_braking_decel"))
+    corrections, learnt = [], set()
     for _ in range(count):
         for make in (lambda s: Advance(robot.odom(), 0.5, 0.3, s),
                      lambda s: Turn(robot.odom(), "left", 0.8, s)):
@@ -343,8 +340,12 @@ def _moves_on(profile_name, settings, learn, count=10, learn_decel=False):
             assert status == "done", move.reason
             robot.run(0.2)
             corrections.append(move.corrections)
-            if learn:
-                settings = estimates.learned(settings, move)
+            if learn:                      # as the Controller does: the first stop of a kind
+                first = move.lag_field not in learnt         # replaces the starting guess
+                if learn_decel:
+                    settings = learned_decel(settings, move, first)
+                settings = learned_braking(settings, move, first)
+                learnt.add(move.lag_field)
     return settings, corrections
 
 
@@ -414,34 +415,3 @@ def test_a_robot_that_brakes_harder_than_its_config_says_is_measured_while_it_br
     assert settings.rot_braking_decel == pytest.approx(math.radians(100), rel=0.1)
     assert settings.braking_lag == pytest.approx(0.15, abs=0.02)
     assert sum(c > 0 for c in creeps[-10:]) <= 1, creeps
-
-
-def test_the_braking_estimate_ignores_a_stop_measured_wrong_and_follows_a_real_change():
-    from types import SimpleNamespace
-    from p3dx_sokoban.control.moves import BrakingEstimates
-    stop = lambda lag, decel=None, start=None: SimpleNamespace(
-        lag_field="rot_braking_lag", lag_shown=lag, start_lag=start,
-        decel_field="rot_braking_decel", decel_shown=decel)
-    estimates = BrakingEstimates()
-    settings = MoveSettings()                       # the guess: 0.06 s
-    # until a stop shows the lag, a move's start does
-    settings = estimates.learned(settings, stop(None, start=0.14))
-    assert settings.rot_braking_lag == 0.14 and not estimates.knows("rot_braking_lag")
-    # a robot reacting in 0.144 s, whose stops now and then show a heading quantum off
-    for lag in (0.144, 0.144, 0.129, 0.144, 0.159, 0.144, 0.129):
-        settings = estimates.learned(settings, stop(lag))
-        assert settings.rot_braking_lag == pytest.approx(0.144)
-    # its lag really grows (a heavier load): followed at the third stop
-    lags = []
-    for _ in range(3):
-        settings = estimates.learned(settings, stop(0.2))
-        lags.append(settings.rot_braking_lag)
-    assert lags[0] == pytest.approx(0.144) and 0.144 <= lags[1] < 0.2
-    assert lags[2] == pytest.approx(0.2)
-    # a deceleration four times off what it was is not believed; one the launch fixed is kept
-    decel = settings.rot_braking_decel
-    assert estimates.learned(settings, stop(0.2, decel=5 * decel)).rot_braking_decel == decel
-    assert estimates.learned(settings, stop(0.2, decel=1.2 * decel)).rot_braking_decel == \
-        pytest.approx(1.2 * decel)
-    fixed = BrakingEstimates(fixed=("rot_braking_decel",))
-    assert fixed.learned(settings, stop(0.2, decel=1.2 * decel)).rot_braking_decel == decel
