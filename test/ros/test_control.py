@@ -158,11 +158,29 @@ def test_the_stop_uses_the_robots_own_deceleration(ros_node, launch, tmp_path, w
     client.finish()
 
 
+def advance_in_truth(client, stack, heading):
+    """An advance of one cell at 0.3 m/s: (its report, how far the robot went in the ground
+    truth along heading (rad) when it ended, the furthest it went on the way)."""
+    asked = time.monotonic()
+    start = stack["truth_odom"].get().pose.pose.position
+    report = client.advance(0.5, 0.3)
+    gone = [(m.pose.pose.position.x - start.x) * math.cos(heading)
+            + (m.pose.pose.position.y - start.y) * math.sin(heading)
+            for t, m in stack["truth_odom"].history if t > asked]
+    return report, gone[-1], max(gone)
+
+
 def test_the_controller_learns_the_braking_lag_of_a_robot_that_reacts_late(
         ros_node, launch, tmp_path, world_file, listen):
     """On a robot whose commands act 0.15 s late (profile maker-p3dx; the default lag is
     0.06 s) the Controller learns the lag from its stops, for advances and turns, and then
-    stops on its targets without rolling past them."""
+    stops on its targets without rolling past them.
+
+    What is asserted is the roll past the target in the ground truth, not that no move
+    crept: with the launch's 0.06 s an advance rolls 27 mm past (0.09 s late at 0.3 m/s),
+    while a stop that a busy host sends 20 ms late rolls 6 mm past, outside the 5 mm
+    tolerance, and creeps back. Such a stop is the host's, not the lag's (runs: 1 first
+    advance in 12 on a host with a core kept busy, 0 in 12 on a quiet one)."""
     stack = start_stack(launch, tmp_path, world_file(OPEN), listen, ("profile:=maker-p3dx",))
     log = lambda: open(stack["launch"].log.name).read()
     client = connect(stack["port"])
@@ -173,27 +191,30 @@ def test_the_controller_learns_the_braking_lag_of_a_robot_that_reacts_late(
     # roll a degree past and creep back: this robot reports its heading in whole degrees
     # (its tolerance is 0.4), so the lag its start shows, 5 degrees on, is that coarse too
     # (runs: 89.7 to 91.1 degrees at most)
-    report = client.advance(0.5, 0.3)
-    assert report.ok and report.corrections == 0, report
+    report, ended, furthest = advance_in_truth(client, stack, 0.0)
+    assert report.ok and abs(ended - 0.5) < 0.01 and furthest < 0.5 + 0.012, (
+        report, ended, furthest)
     yaw = lambda m: math.degrees(yaw_of(m))
     asked = time.monotonic()
     start_yaw = yaw(stack["truth_odom"].get())
     assert client.turn("left", 0.8).ok
     turned = [yaw(m) - start_yaw for t, m in stack["truth_odom"].history if t > asked]
     assert max(turned) < 90 + 2.0 and abs(turned[-1] - 90) < 1.0, (max(turned), turned[-1])
+    heading, rolls = math.pi / 2, []
     for _ in range(7):                           # twice round a square of one cell
-        assert client.advance(0.5, 0.3).ok and client.turn("left", 0.8).ok
+        report, ended, furthest = advance_in_truth(client, stack, heading)
+        assert report.ok and abs(ended - 0.5) < 0.01, (report, ended)
+        rolls.append(furthest - 0.5)
+        assert client.turn("left", 0.8).ok
+        heading += math.pi / 2
     for kind in ("braking lag", "rot braking lag"):
         learnt = re.findall(r"bridge player_01: %s (\d+\.\d+) s" % kind, log())
         assert learnt and float(learnt[-1]) == pytest.approx(0.15, abs=0.02), (kind, learnt)
-    start = robot_truth(stack["truth"].get(), "player-01").pose.x
-    asked = time.monotonic()
-    report = client.advance(0.5, 0.3)
-    assert report.ok and report.corrections == 0      # no creep: the stop landed
-    travelled = [m.pose.pose.position.x - start for t, m in stack["truth_odom"].history
-                 if t > asked]
-    assert abs(travelled[-1] - 0.5) < 0.01 and max(travelled) < 0.5 + 0.01, (
-        travelled[-1], max(travelled))
+    # the advances after the first stop showed the lag land: none rolls 12 mm past its target
+    report, ended, furthest = advance_in_truth(client, stack, heading)
+    rolls.append(furthest - 0.5)
+    assert report.ok and abs(ended - 0.5) < 0.01, (report, ended)
+    assert max(rolls) < 0.012, rolls
     client.finish()
 
 
