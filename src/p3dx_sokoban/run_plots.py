@@ -13,6 +13,7 @@ ACTION_DONE = re.compile(r"^\[M1\]\s+action (\d+) done")
 ACTION_FAILED = re.compile(r"^\[M1\]\s+action (\d+): the world is not as expected")
 REPLAN = re.compile(r"^\[M1\] replan (\d+) from the observed state \((.*)\)")
 FINISHED = re.compile(r"^\[M1\] (the goals hold|result:)")
+PLAN = re.compile(r"^\[M1\] plan \(")
 LOW_MOVE = re.compile(r"(player-\d+) (advance|turn|finish)")
 PLAYER = re.compile(r"player-\d+")
 
@@ -47,37 +48,44 @@ class Timeline:
 
 
 def timeline(events):
-    """A Timeline from [(seconds, line)]: Monitoring's lines with the time each arrived."""
-    actions: Dict[int, Action] = {}
+    """A Timeline from [(seconds, line)]: Monitoring's lines with the time each arrived.
+    Each plan (the first, and each replan's) numbers its actions from 1, and a line names
+    an action of the latest plan: the actions are kept per plan, so that a replan's
+    action 1 is a bar of its own beside the first plan's action 1."""
+    actions: Dict[Tuple[int, int], Action] = {}      # (plan, index) -> its action
     in_run: Dict[int, int] = {}         # an action done in one advance with an earlier one
-    replans, end = [], None
+    replans, end, plan = [], None, 0
     for seconds, line in events:
         line = line.rstrip("\n")
+        if PLAN.match(line):
+            plan += 1
+            in_run = {}
+            continue
         m = ACTION_START.match(line)
-        if m and m.group(3) and int(m.group(3)) in actions:
+        if m and m.group(3) and (plan, int(m.group(3))) in actions:
             # one bar for the run: the first action's, labelled with every action of it
-            first = actions[int(m.group(3))]
+            first = actions[plan, int(m.group(3))]
             first.text += " " + m.group(2)
             first.last = int(m.group(1))
             in_run[int(m.group(1))] = first.index
             continue
         if m:
             index = int(m.group(1))
-            in_run.pop(index, None)          # a new plan's action of that number
-            actions[index] = Action(index, m.group(2), sorted(set(PLAYER.findall(m.group(2)))),
-                                    seconds)
+            in_run.pop(index, None)
+            actions[plan, index] = Action(index, m.group(2),
+                                          sorted(set(PLAYER.findall(m.group(2)))), seconds)
             continue
         m = LOW_LEVEL.match(line)
-        if m and int(m.group(2)) in actions:
-            action = actions[int(m.group(2))]
+        if m and (plan, int(m.group(2))) in actions:
+            action = actions[plan, int(m.group(2))]
             action.moves += [(seconds, robot, kind) for robot, kind in LOW_MOVE.findall(m.group(1))]
             action.robots = sorted(set(action.robots) | {robot for _, robot, _ in action.moves})
             continue
         m = ACTION_DONE.match(line) or ACTION_FAILED.match(line)
         if m and int(m.group(1)) in in_run:
             continue                         # the run's first action says when it ended
-        if m and int(m.group(1)) in actions:
-            action = actions[int(m.group(1))]
+        if m and (plan, int(m.group(1))) in actions:
+            action = actions[plan, int(m.group(1))]
             action.end, action.ok = seconds, ACTION_DONE.match(line) is not None
             continue
         m = REPLAN.match(line)
@@ -86,7 +94,7 @@ def timeline(events):
             continue
         if FINISHED.match(line) and end is None:
             end = seconds
-    ordered = [actions[i] for i in sorted(actions)]
+    ordered = [actions[k] for k in sorted(actions)]
     start = min((a.start for a in ordered), default=None)
     return Timeline(ordered, replans, start, end)
 

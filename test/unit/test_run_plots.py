@@ -16,8 +16,10 @@ EVENTS = [
     (14.0, "[M1]     low level: player-01 advance 0.50 m (action 2)"),
     (16.0, "[M1]     action 2: the world is not as expected: missing (at stone-01 pos-5-2)"),
     (16.5, "[M1] replan 1 from the observed state (the world is not as expected)"),
-    (17.0, "[M1] action 3 of 3: (move player-02 pos-2-3 pos-3-3 dir-right)"),
-    (19.0, "[M1]     action 3 done"),
+    # the new plan numbers its actions from 1 again
+    (16.8, "[M1] plan (1 actions, 0.3 s):"),
+    (17.0, "[M1] action 1 of 1: (move player-02 pos-2-3 pos-3-3 dir-right)"),
+    (19.0, "[M1]     action 1 done"),
     (19.2, "[M1] the goals hold: execution finished"),
     (19.3, "[PLAYER-01] STOP"),
 ]
@@ -44,14 +46,15 @@ def test_a_run_of_actions_in_one_advance_is_one_bar():
 
 def test_monitorings_lines_make_the_timeline():
     line = run_plots.timeline(EVENTS)
-    assert [a.index for a in line.actions] == [1, 2, 3]
+    # the replan's action 1 is a bar of its own: the first plan's action 1 stays
+    assert [a.index for a in line.actions] == [1, 2, 1]
     first, second, third = line.actions
     assert (first.start, first.end, first.ok, first.robots) == (11.0, 13.0, True, ["player-01"])
     assert second.ok is False and second.end == 16.0
     assert second.robots == ["player-01", "player-02"]       # player-02 turned in it
     assert second.moves == [(13.2, "player-01", "turn"), (13.2, "player-02", "turn"),
                             (14.0, "player-01", "advance")]
-    assert third.robots == ["player-02"]
+    assert third.robots == ["player-02"] and (third.start, third.end) == (17.0, 19.0)
     assert line.replans == [(16.5, "the world is not as expected")]
     assert (line.start, line.end) == (11.0, 19.2)
     assert line.robots == ["player-01", "player-02"]
