@@ -415,3 +415,44 @@ def test_a_robot_that_brakes_harder_than_its_config_says_is_measured_while_it_br
     assert settings.rot_braking_decel == pytest.approx(math.radians(100), rel=0.1)
     assert settings.braking_lag == pytest.approx(0.15, abs=0.02)
     assert sum(c > 0 for c in creeps[-10:]) <= 1, creeps
+
+
+@pytest.mark.parametrize("profile_name, decel, latency", [("ideal", 0.3, 0.05),
+                                                          ("maker-p3dx", 0.6, 0.15)])
+def test_a_move_ends_at_the_first_sip_at_rest_once_its_braking_is_over(profile_name, decel,
+                                                                      latency):
+    # the robot's braking learnt from its own stops, as the Controller does: a move ends at
+    # the first SIP that shows the robot at rest (SIPs come every 0.1 s: on average half a
+    # period after it), not a SIP period later (then: 0.16 s on ideal, 0.12 s on maker-p3dx)
+    from p3dx_sokoban.control.moves import learned_braking
+    settings = MoveSettings(braking_decel=decel, braking_lag=latency, rot_braking_lag=latency)
+    robot = LoopbackRobot(read_map(OPEN), profile=profile_name)
+    robot.run(0.5)
+    after_rest = []
+    for k in range(8):
+        move = (Advance(robot.odom(), 0.5, 0.3, settings) if k % 2 == 0 else
+                Turn(robot.odom(), "left", math.radians(45), settings))
+        at_rest = None                      # when the true robot stopped moving
+        while True:
+            v, w, status = move.step(robot.odom(), robot.now)
+            robot.drive(v, w)
+            if status != "running":
+                break
+            robot.run(0.01)
+            truly_still = abs(robot.robot.v) < 1e-6 and abs(robot.robot.w) < 1e-6
+            if move.phase == "settle" and truly_still and at_rest is None:
+                at_rest = robot.now
+            elif not truly_still:
+                at_rest = None
+        assert status == "done"
+        settings = learned_braking(settings, move)
+        if k >= 2:                          # the first advance and turn learn the braking
+            # (a turn on maker-p3dx that ends 0.45 deg off in whole degrees creeps back: a
+            # correction's stop still waits for two SIPs at rest)
+            assert move.corrections == 0 or (k % 2, profile_name) == (1, "maker-p3dx")
+            if move.corrections == 0:
+                after_rest.append(robot.now - at_rest)
+        robot.run(0.3)
+    assert len(after_rest) >= 4
+    assert max(after_rest) <= 0.1 + 0.02
+    assert sum(after_rest) / len(after_rest) <= 0.09, after_rest

@@ -210,13 +210,16 @@ class ControllerNode:
         stamp = self.localizer_stamp(msg)
         return None if stamp is None else rospy.get_time() - stamp
 
-    def estimate_at_rest(self, session, msg, interruptible=False):
+    def estimate_at_rest(self, session, move, msg, interruptible=False):
         """Wait until the localizer's map -> odom comes from a SIP ~localizer_settle after
-        the one that ended the move (msg; minus still_time, which it stood still before
-        that): the localizer uses every sonar at rest once a ring period has passed since
+        the first one that showed the robot at rest at the end of move (msg: the one that
+        ended it): the localizer uses every sonar at rest once a ring period has passed since
         the robot stopped, so that estimate is the one to judge the stop by. At most
         twice ~localizer_settle; interruptible: or until a request comes."""
-        ready = msg.odometry.header.stamp.to_sec() + self.localizer_settle - self.settings.still_time
+        at_rest = move.still_since
+        if at_rest is None:            # ended without standing still (against its box)
+            at_rest = msg.odometry.header.stamp.to_sec() - self.settings.still_time
+        ready = at_rest + self.localizer_settle
         deadline = time.monotonic() + 2 * self.localizer_settle
         while time.monotonic() < deadline and not (interruptible and session.pending):
             stamp = self.localizer_stamp(msg)
@@ -543,7 +546,7 @@ class ControllerNode:
         finish has it judged first (serve)."""
         move, ended_on = self.deferred
         busy = lambda: session.pending and not until_done
-        self.estimate_at_rest(session, ended_on, interruptible=not until_done)
+        self.estimate_at_rest(session, move, ended_on, interruptible=not until_done)
         if busy():
             return              # kept for a push, stand_still or finish; a move drops it
         self.deferred = None
@@ -692,7 +695,7 @@ class ControllerNode:
                     self.deferred = (move, msg)
                 else:
                     if self.localizer_timeout > 0:
-                        self.estimate_at_rest(session, msg)
+                        self.estimate_at_rest(session, move, msg)
                         msg = self.fresh_sensors() or msg
                     fresh = self.map_to_odom(msg)
                     follow = fresh and refinement(move, in_frame(odom_of(msg), fresh),

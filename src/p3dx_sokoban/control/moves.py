@@ -202,6 +202,7 @@ class _Move:
         self.direction = 1.0
         self.contact_tolerance = 0.0
         self.stop_called = None         # (distance still to go, speed) when the drive stopped
+        self.rest_due = None            # odometry time by which the drive's braking is over
         self.correction_speed = 0.0
         self.stop_due = None            # s from now until the drive's stop is due, if known
         self.lag_shown = None           # s: the braking lag this move's stop showed
@@ -220,10 +221,15 @@ class _Move:
         return abs(odom.linear) < self.s.still_linear and abs(odom.angular) < self.s.still_angular
 
     def _still(self, odom):
+        """Whether the robot has come to rest: two SIPs in a row show no motion (still_time),
+        or, once its braking should be over (rest_due), one does; a SIP during the braking
+        may read no motion (a heading in whole degrees, a wheel's last tick), one after it
+        is the robot at rest, and waiting for a second would cost a SIP period per move."""
         if self._at_rest(odom):
             if self.still_since is None:
                 self.still_since = odom.stamp
-            return odom.stamp - self.still_since >= self.s.still_time
+            return (odom.stamp - self.still_since >= self.s.still_time or
+                    (self.rest_due is not None and odom.stamp >= self.rest_due))
         self.still_since = None
         return False
 
@@ -337,6 +343,8 @@ class _Move:
             if remaining <= rolls + early:
                 if self.phase == "drive":
                     self.stop_called = (remaining, rate)
+                    # the brakes act after the lag and stop it from at most its speed
+                    self.rest_due = odom.stamp + age + self.lag() + speed / self.decel()
                 self.phase = "settle"
                 self.still_since = None
                 self.no_motion_since = None
@@ -382,6 +390,7 @@ class _Move:
             return 0.0, 0.0, DONE
         self.corrections += 1
         self.phase = "correct"
+        self.rest_due = None                  # a correction's stop: two SIPs at rest
         self.direction = 1.0 if error > 0 else -1.0
         self.correction_speed = self.creep_for(abs(error))
         self.no_motion_since = None

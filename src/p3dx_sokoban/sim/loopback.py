@@ -88,8 +88,8 @@ class LoopbackRobot:
 
     def perform(self, move, period=0.02):
         """Run a move to its end, stepping it every period, as the Controller's loop does: with
-        a filter, a move that ends done is judged once more in the newest estimate and
-        corrected; after a stall the robot backs off. Returns (status, seconds): the first
+        a filter, a move that ends done is judged once more in the estimate of a ring of
+        sonars at rest and corrected; after a stall the robot backs off. Returns (status, seconds): the first
         move's."""
         start = self.now
         refined = self.filter is None
@@ -98,6 +98,12 @@ class LoopbackRobot:
             v, w, status = move.step(self.odom(), self.now)
             if status == "done" and not refined:
                 refined = True
+                # as the Controller: judged in the estimate of a ring of the sonars at rest
+                # (the filter uses them all a ring period after the stop, at the next SIP)
+                self.drive(0.0, 0.0)
+                rest = self.now if move.still_since is None else move.still_since
+                self.run(max(self.dt, rest + self.filter.s.ring_period +
+                             self.filter.s.sip_period - self.now))
                 self.localize()
                 follow = refinement(move, self.odom(), move.s)
                 if follow is not None:
