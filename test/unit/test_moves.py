@@ -329,9 +329,12 @@ def test_after_a_stall_the_robot_backs_off_to_the_grid_point_behind_it():
 def _moves_on(profile_name, settings, learn, count=10, learn_decel=False):
     """count advances of one cell, each followed by a left turn, on a loopback robot of that
     profile: (the settings in the end, the corrections of each move)."""
-    from p3dx_sokoban.control.moves import learned_braking, learned_decel
+    from p3dx_sokoban.control.moves import BrakingEstimates
     robot = LoopbackRobot(read_map(OPEN), profile=profile_name)
-    corrections, learnt = [], set()
+    corrections = []
+    # as the Controller: the decelerations are learnt too, or kept as the CONFIG says
+    estimates = BrakingEstimates(fixed=() if learn_decel else ("braking_decel",
+                                                                "rot_braking_decel"))
     for _ in range(count):
         for make in (lambda s: Advance(robot.odom(), 0.5, 0.3, s),
                      lambda s: Turn(robot.odom(), "left", 0.8, s)):
@@ -340,12 +343,8 @@ def _moves_on(profile_name, settings, learn, count=10, learn_decel=False):
             assert status == "done", move.reason
             robot.run(0.2)
             corrections.append(move.corrections)
-            if learn:                      # as the Controller does: the first stop of a kind
-                first = move.lag_field not in learnt         # replaces the starting guess
-                if learn_decel:
-                    settings = learned_decel(settings, move, first)
-                settings = learned_braking(settings, move, first)
-                learnt.add(move.lag_field)
+            if learn:
+                settings = estimates.learned(settings, move)
     return settings, corrections
 
 
@@ -417,6 +416,41 @@ def test_a_robot_that_brakes_harder_than_its_config_says_is_measured_while_it_br
     assert sum(c > 0 for c in creeps[-10:]) <= 1, creeps
 
 
+def test_the_braking_estimate_ignores_a_stop_measured_wrong_and_follows_a_real_change():
+    from types import SimpleNamespace
+    from p3dx_sokoban.control.moves import BrakingEstimates
+    stop = lambda lag, decel=None, start=None: SimpleNamespace(
+        lag_field="rot_braking_lag", lag_shown=lag, start_lag=start,
+        decel_field="rot_braking_decel", decel_shown=decel)
+    estimates = BrakingEstimates()
+    settings = MoveSettings()                       # the guess: 0.06 s
+    # until a stop shows the lag, a move's start does
+    settings = estimates.learned(settings, stop(None, start=0.14))
+    assert settings.rot_braking_lag == 0.14 and not estimates.knows("rot_braking_lag")
+    # a robot reacting in 0.144 s, whose stops now and then show a heading quantum off: one
+    # such stop among five moves the estimate not at all, two the same way by 5 ms (a
+    # running average moved 7 ms at each)
+    for lag in (0.144, 0.144, 0.129, 0.144, 0.159, 0.144):
+        settings = estimates.learned(settings, stop(lag))
+        assert settings.rot_braking_lag == pytest.approx(0.144)
+    settings = estimates.learned(settings, stop(0.129))
+    assert settings.rot_braking_lag == pytest.approx(0.139, abs=0.001)
+    # its lag really grows (a heavier load): followed, and reached at the fourth stop
+    lags = []
+    for _ in range(4):
+        settings = estimates.learned(settings, stop(0.2))
+        lags.append(settings.rot_braking_lag)
+    assert lags == sorted(lags) and 0.144 <= lags[0] < lags[2] < 0.2
+    assert lags[3] == pytest.approx(0.2)
+    # a deceleration four times off what it was is not believed; one the launch fixed is kept
+    decel = settings.rot_braking_decel
+    assert estimates.learned(settings, stop(0.2, decel=5 * decel)).rot_braking_decel == decel
+    assert estimates.learned(settings, stop(0.2, decel=1.2 * decel)).rot_braking_decel == \
+        pytest.approx(1.2 * decel)
+    fixed = BrakingEstimates(fixed=("rot_braking_decel",))
+    assert fixed.learned(settings, stop(0.2, decel=1.2 * decel)).rot_braking_decel == decel
+
+
 @pytest.mark.parametrize("profile_name, decel, latency", [("ideal", 0.3, 0.05),
                                                           ("maker-p3dx", 0.6, 0.15)])
 def test_a_move_ends_at_the_first_sip_at_rest_once_its_braking_is_over(profile_name, decel,
@@ -424,7 +458,8 @@ def test_a_move_ends_at_the_first_sip_at_rest_once_its_braking_is_over(profile_n
     # the robot's braking learnt from its own stops, as the Controller does: a move ends at
     # the first SIP that shows the robot at rest (SIPs come every 0.1 s: on average half a
     # period after it), not a SIP period later (then: 0.16 s on ideal, 0.12 s on maker-p3dx)
-    from p3dx_sokoban.control.moves import learned_braking
+    from p3dx_sokoban.control.moves import BrakingEstimates
+    estimates = BrakingEstimates()
     settings = MoveSettings(braking_decel=decel, braking_lag=latency, rot_braking_lag=latency)
     robot = LoopbackRobot(read_map(OPEN), profile=profile_name)
     robot.run(0.5)
@@ -445,7 +480,7 @@ def test_a_move_ends_at_the_first_sip_at_rest_once_its_braking_is_over(profile_n
             elif not truly_still:
                 at_rest = None
         assert status == "done"
-        settings = learned_braking(settings, move)
+        settings = estimates.learned(settings, move)
         if k >= 2:                          # the first advance and turn learn the braking
             # (a turn on maker-p3dx that ends 0.45 deg off in whole degrees creeps back: a
             # correction's stop still waits for two SIPs at rest)

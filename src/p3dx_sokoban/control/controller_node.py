@@ -32,10 +32,9 @@ from pelea import bridge, keys
 from pelea.pddl.reader import load_problem_and_domain
 from pelea.sokoban import SokobanGrid
 from p3dx_sokoban.localization import yaw_of
-from p3dx_sokoban.control.moves import (Advance, MoveSettings, Odom, Turn,
+from p3dx_sokoban.control.moves import (Advance, BrakingEstimates, MoveSettings, Odom, Turn,
                                         backoff, front_range, guard_knows, guarded_front, in_frame,
-                                        learned_braking, learned_decel, refinement,
-                                        snap_angle, wrap)
+                                        refinement, snap_angle, wrap)
 from p3dx_sokoban.msg import MotorState, RobotConfig, SensorsData
 from p3dx_sokoban import tcpros_guard
 
@@ -148,8 +147,7 @@ class ControllerNode:
         # the braking lag (s from the stop command to the brakes acting) starts at
         # ~braking_lag and is learnt from every stop, unless ~learn_braking is false
         self.learn = bool(p("learn_braking", True))
-        self.lags_learnt = set()             # the kinds of stop (lag fields) seen so far
-        self.decels_learnt = set()           # the decelerations stops have shown
+        self.braking = BrakingEstimates(fixed=self.limits_from_launch)
         self.robot = rospy.get_namespace().strip("/") or "robot"
         self.lock = threading.Lock()
         self.latest = None
@@ -254,7 +252,7 @@ class ControllerNode:
         # a deceleration that stops have shown is kept: the CONFIG of a respawned driver
         # need not say how the robot brakes
         changes = {k: v for k, v in reported.items()
-                   if v > 0 and k not in self.limits_from_launch and k not in self.decels_learnt}
+                   if v > 0 and k not in self.limits_from_launch and not self.braking.knows(k)}
         if changes:
             self.settings = dataclasses.replace(self.settings, **changes)
             rospy.loginfo("bridge %s: braking as the robot's CONFIG says: %.2f m/s^2, "
@@ -264,30 +262,21 @@ class ControllerNode:
                               self.settings.accel, math.degrees(self.settings.rot_accel)))
 
     def learn_braking(self, move):
-        """The braking lag as this move's stop showed it (moves.learned_braking), for the
-        next moves' stop predictions; unless the launch fixed it (~learn_braking false)."""
+        """The braking lag and deceleration as this move's stop showed them, with the latest
+        stops' (moves.BrakingEstimates), for the next moves' stop predictions; unless the
+        launch fixed them (~learn_braking false; a ~*decel param)."""
         if not self.learn:
             return
-        decel_field = move.decel_field
-        if decel_field not in self.limits_from_launch:
-            old = getattr(self.settings, decel_field)
-            self.settings = learned_decel(self.settings, move,
-                                          decel_field not in self.decels_learnt)
-            if move.decel_shown is not None:
-                self.decels_learnt.add(decel_field)
-            new = getattr(self.settings, decel_field)
-            if abs(new - old) >= 0.05 * old:
-                rospy.loginfo("bridge %s: %s %.3f (this stop braked at %.3f)" % (
-                    self.robot, decel_field.replace("_", " "), new, move.decel_shown))
-        before = getattr(self.settings, move.lag_field)
-        first = move.lag_field not in self.lags_learnt
-        self.settings = learned_braking(self.settings, move, first)
-        if move.lag_shown is not None:
-            self.lags_learnt.add(move.lag_field)
-        after = getattr(self.settings, move.lag_field)
-        if abs(after - before) >= 0.005:
+        before = self.settings
+        self.settings = self.braking.learned(self.settings, move)
+        old, new = getattr(before, move.decel_field), getattr(self.settings, move.decel_field)
+        if abs(new - old) >= 0.05 * old:
+            rospy.loginfo("bridge %s: %s %.3f (this stop braked at %.3f)" % (
+                self.robot, move.decel_field.replace("_", " "), new, move.decel_shown))
+        old, new = getattr(before, move.lag_field), getattr(self.settings, move.lag_field)
+        if abs(new - old) >= 0.005:
             rospy.loginfo("bridge %s: %s %.3f s (%s)" % (
-                self.robot, move.lag_field.replace("_", " "), after,
+                self.robot, move.lag_field.replace("_", " "), new,
                 "this stop showed %.3f s" % move.lag_shown if move.lag_shown is not None
                 else "this move's start showed %.3f s" % move.start_lag))
 
@@ -646,7 +635,7 @@ class ControllerNode:
                         self.settings, request.get("quarters", 1))
         # until a stop has shown this robot's braking lag, the start of each move measures
         # its command lag, and the move's stop uses that instead of the launch's guess
-        move.lag_from_start = self.learn and move.lag_field not in self.lags_learnt
+        move.lag_from_start = self.learn and not self.braking.knows(move.lag_field)
         first = move
         status = "running"
         refined = False

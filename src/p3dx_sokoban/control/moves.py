@@ -7,6 +7,7 @@ distance (v^2 / 2a plus the distance covered during the braking lag), then the m
 until the robot is still. Beyond the thesis: while advancing it holds the heading and the
 grid line, and when the robot has settled outside the tolerance it creeps to the target.
 """
+import collections
 import dataclasses
 import math
 import statistics
@@ -179,7 +180,13 @@ def snap(value, cell):
 # a stop called at this fraction of the commanded speed or more was called at speed: only
 # such a stop shows the braking lag (one called while speeding up rolls further)
 AT_SPEED = 0.97
-LAG_WEIGHT = 0.5        # of each stop in the braking lag's running average
+# the stops of each kind whose trimmed mean is the braking estimate: one stop's measure is
+# now and then off by a heading quantum (robots that report whole degrees) or a late SIP (a
+# busy host). A running average takes a share of every such error into the next stop; the
+# mean of the middle three of five takes none of one outlier, and unlike a median it does
+# not lock onto one side of a quantum (a lag of 0.15 s shown as 0.129 or 0.156 s). A real
+# change (load, floor, battery) is reached within four stops.
+BRAKING_HISTORY = 5
 MAX_LAG = 0.4           # s: a stop that shows more (a robot held, a wheel caught) is clipped
 # how far a move's start must have gone, still speeding up, to show the command lag: far
 # enough that the odometry's resolution (1 mm; a heading in whole degrees on some robots)
@@ -516,38 +523,42 @@ class Turn(_Move):
         return 0.0, 0.0
 
 
-def learned_braking(settings, move, first=False):
-    """settings with the braking lag of the move's kind (translation or rotation) moved
-    towards what the move's stop showed: a running average, since the robot's braking
-    changes with its load, floor and battery, and no robot says its command lag; the first
-    stop of its kind (first=True) replaces the starting value, which is only a guess (and
-    where that stop shows none, the lag the move's start showed does, if it showed one).
-    The deceleration is learnt beside it (learned_decel)."""
-    shown = move.lag_shown
-    if shown is None and first:
-        shown = move.start_lag
-    if shown is None:
-        return settings
-    old = getattr(settings, move.lag_field)
-    shown = min(max(shown, 0.0), MAX_LAG)
-    return dataclasses.replace(settings, **{move.lag_field: _towards(old, shown, first)})
+class BrakingEstimates:
+    """The robot's braking lags (s from the stop command to the brakes acting) and
+    decelerations, for translation and for rotation, as its own stops showed them: the
+    mean of each kind's last BRAKING_HISTORY stops without the highest and the lowest. No robot says its command lag, and its
+    CONFIG need not say how it really brakes; both change with load, floor and battery.
+    fixed: the deceleration fields that are not learnt (the launch set them)."""
 
+    def __init__(self, fixed=()):
+        self.fixed = frozenset(fixed)
+        self.shown = {}                  # field -> the values its latest stops showed
 
-def learned_decel(settings, move, first=False):
-    """settings with the deceleration of the move's kind moved towards how hard its stop
-    braked (braking_decel_shown), as learned_braking does the lag: the first stop of its
-    kind (first=True) replaces the CONFIG's value, later ones move it half way. A stop that
-    shows less than a quarter or more than four times the value it had is not believed."""
-    if move.decel_shown is None:
-        return settings
-    field = move.decel_field
-    old = getattr(settings, field)
-    if not 0.25 * old <= move.decel_shown <= 4 * old:
-        return settings
-    return dataclasses.replace(settings, **{field: _towards(old, move.decel_shown, first)})
+    def knows(self, field):
+        """Whether a stop has shown this field (until then the starting value is a guess, or
+        the CONFIG's)."""
+        return field in self.shown
 
+    def learned(self, settings, move):
+        """settings with the move's lag and deceleration fields at the trimmed mean of what
+        the latest stops of its kind showed, this one's included. Until a stop shows the lag,
+        the lag the move's start showed (if it did) replaces the starting guess. A
+        deceleration under a quarter or over four times the value it had is not believed."""
+        values = {}
+        if move.lag_shown is not None:
+            values[move.lag_field] = self._add(move.lag_field,
+                                               min(max(move.lag_shown, 0.0), MAX_LAG))
+        elif move.start_lag is not None and not self.knows(move.lag_field):
+            values[move.lag_field] = move.start_lag
+        field, decel = move.decel_field, move.decel_shown
+        if decel is not None and field not in self.fixed and \
+                0.25 * getattr(settings, field) <= decel <= 4 * getattr(settings, field):
+            values[field] = self._add(field, decel)
+        return dataclasses.replace(settings, **values)
 
-def _towards(old, shown, first):
-    """A running average's next value: the first stop of its kind replaces the starting
-    value (a guess, or the CONFIG's), later ones move it LAG_WEIGHT of the way."""
-    return old + (1.0 if first else LAG_WEIGHT) * (shown - old)
+    def _add(self, field, value):
+        history = self.shown.setdefault(field, collections.deque(maxlen=BRAKING_HISTORY))
+        history.append(value)
+        ordered = sorted(history)
+        middle = ordered[1:-1] if len(ordered) >= 3 else ordered
+        return statistics.fmean(middle)
