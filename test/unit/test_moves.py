@@ -491,3 +491,18 @@ def test_a_move_ends_at_the_first_sip_at_rest_once_its_braking_is_over(profile_n
     assert len(after_rest) >= 4
     assert max(after_rest) <= 0.1 + 0.02
     assert sum(after_rest) / len(after_rest) <= 0.09, after_rest
+
+
+def test_an_advance_steers_by_the_newest_estimate_and_stops_in_its_own_frame():
+    # under way, the localiser finds the robot 2 degrees right of its heading and 1 cm off
+    # its grid line (the estimate the move began in had it square): the advance turns back
+    # by the newest estimate; its distance to go, and so its stop, stay in its own frame
+    start = Odom(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    move = Advance(start, 0.5, 0.3)
+    odom = Odom(0.2, 0.0, 0.0, 0.3, 0.0, 1.0)                    # in the move's frame
+    newest = Odom(0.21, -0.01, math.radians(-2.0), 0.3, 0.0, 1.0)
+    v, w, status = move.step(odom, 1.0, newest)
+    assert status == "running" and v == 0.3 and w > 0.05         # back left, onto the line
+    alone = Advance(start, 0.5, 0.3)
+    assert alone.step(odom, 1.0)[1] == pytest.approx(0.0)        # square in its own frame
+    assert move.error(odom) == pytest.approx(0.3) and move.stop_due == alone.stop_due

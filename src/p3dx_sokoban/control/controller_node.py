@@ -246,6 +246,21 @@ class ControllerNode:
                       "transform as it is" % (self.robot, "missing" if age is None else
                                               "%.1f s old" % age))
 
+    def wait_for_estimate_of(self, msg, timeout=0.2):
+        """Until the localizer's map -> odom has taken in msg's SIP, at most timeout s. The
+        Controller and the localizer get each SIP at the same moment, and the transform
+        comes a filter update later: a move that took the frame at once would start from
+        the SIP before, and right after a stop that is the estimate before the stop's sonar
+        correction (seen: a half turn 2.3 degrees short, which the localizer had measured,
+        driven on as if it were square, into the corridor's wall)."""
+        wanted = msg.odometry.header.stamp.to_sec()
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline and not rospy.is_shutdown():
+            stamp = self.localizer_stamp(msg)
+            if stamp is not None and stamp >= wanted:
+                return
+            time.sleep(0.002)
+
     def on_robot_config(self, msg):
         reported = {"braking_decel": msg.trans_decel, "rot_braking_decel": msg.rot_decel,
                     "accel": msg.trans_accel, "rot_accel": msg.rot_accel}
@@ -598,6 +613,7 @@ class ControllerNode:
         if self.localizer_timeout > 0:
             self.wait_for_localizer(msg)
             msg = self.fresh_sensors() or msg
+            self.wait_for_estimate_of(msg)
         # the whole move in one frame: the localiser's corrections wait for the next move
         in_map = self.map_to_odom(msg)
         frame = in_map or (0.0, 0.0, 0.0)
@@ -671,7 +687,10 @@ class ControllerNode:
                 rospy.loginfo("bridge %s: the sensors are back: onto the nearest grid point"
                               % self.robot)
                 move, msg = onto_grid, back
-            v, w, status = move.step(odom(msg), rospy.get_time())
+            # steered by the newest estimate, stopped in the move's own frame (Move.step)
+            newest = self.map_to_odom(msg) if in_map is not None else None
+            v, w, status = move.step(odom(msg), rospy.get_time(),
+                                     in_frame(odom_of(msg), newest) if newest else None)
             if status == "done" and not refined:
                 # once the localiser has seen the robot stand still (a ring of its sonars):
                 # judge the move once more in its newest estimate, and correct it if that

@@ -326,10 +326,16 @@ class _Move:
         self.reason = reason
         return 0.0, 0.0, FAILED
 
-    def step(self, odom, now=None) -> Tuple[float, float, str]:
+    def step(self, odom, now=None, steer=None) -> Tuple[float, float, str]:
         """(linear, angular, status) for the latest odometry, at time now (default: the
         odometry's stamp). Called more often than odometry arrives (10 Hz), the move predicts
-        where the robot is by now, so that the stop is not late by up to a SIP period."""
+        where the robot is by now, so that the stop is not late by up to a SIP period.
+        steer: the same odometry in the localiser's newest estimate (default: odom), which
+        an advance steers by (its heading and grid line), while its distance to go and its
+        stop stay in odom's frame, the one the move began in: an estimate corrected mid-move
+        (a heading the sonars now see 2 degrees off) turns the robot back onto its grid line
+        before it meets a corridor's wall, and does not shift the stop or its braking lag."""
+        steer = odom if steer is None else steer
         if self.phase in (DONE, FAILED):
             return 0.0, 0.0, self.phase
         error = self.error(odom)
@@ -375,7 +381,7 @@ class _Move:
                 closing = rate + (self.accel() * (rate / self.decel() + self.lag())
                                   if rate < speed else 0.0)
                 self.stop_due = (remaining - rolls) / closing
-            return self.command(odom, self.direction * speed) + (RUNNING,)
+            return self.command(steer, self.direction * speed) + (RUNNING,)
         # settle: stopped on purpose; wait until still, then judge
         if self.stop_called is not None and not self.stop_judged and (
                 not self.braking or odom.stamp > self.braking[-1][0]):
@@ -401,7 +407,7 @@ class _Move:
         self.direction = 1.0 if error > 0 else -1.0
         self.correction_speed = self.creep_for(abs(error))
         self.no_motion_since = None
-        return self.command(odom, self.direction * self.correction_speed) + (RUNNING,)
+        return self.command(steer, self.direction * self.correction_speed) + (RUNNING,)
 
     def creep_for(self, distance):
         """The speed of a correction of distance: the creep, or slower when the robot's

@@ -95,7 +95,13 @@ class LoopbackRobot:
         refined = self.filter is None
         stalled = None
         while True:
-            v, w, status = move.step(self.odom(), self.now)
+            # as the Controller: steered by the filter's newest estimate
+            steer = None
+            if self.filter is not None:
+                r = self.reading
+                steer = in_frame(Odom(r.x, r.y, r.yaw, r.linear, r.angular, self.reading_time),
+                                 self.filter.map_to_odom())
+            v, w, status = move.step(self.odom(), self.now, steer)
             if status == "done" and not refined:
                 refined = True
                 # as the Controller: judged in the estimate of a ring of the sonars at rest
