@@ -506,3 +506,15 @@ def test_an_advance_steers_by_the_newest_estimate_and_stops_in_its_own_frame():
     alone = Advance(start, 0.5, 0.3)
     assert alone.step(odom, 1.0)[1] == pytest.approx(0.0)        # square in its own frame
     assert move.error(odom) == pytest.approx(0.3) and move.stop_due == alone.stop_due
+
+
+def test_right_after_a_turn_the_guard_waits_for_front_ranges_taken_since():
+    # a front sonar fires once a ring: its range may be one taken mid-turn, facing the side
+    # wall (0.49 m), where the way ahead is clear; the guard judges from front_fresh_at on
+    odom = lambda t, front: Odom(0.01, 0.0, 0.0, 0.05, 0.0, t, front)
+    move = Advance(Odom(0.0, 0.0, 0.0, 0.0, 0.0, 0.0), 1.0, 0.3, clear_ahead=True)
+    move.front_fresh_at = 0.42
+    assert move.step(odom(0.2, 0.49), 0.2)[2] == "running"
+    assert move.step(odom(0.5, 0.49), 0.5)[2] == "failed" and move.reason == "blocked"
+    unwarned = Advance(Odom(0.0, 0.0, 0.0, 0.0, 0.0, 0.0), 1.0, 0.3, clear_ahead=True)
+    assert unwarned.step(odom(0.2, 0.49), 0.2)[2] == "failed"       # no turn before it

@@ -156,6 +156,7 @@ class ControllerNode:
         self.move_pub = rospy.Publisher("move", Twist, queue_size=1)
         self.e_stop_pub = rospy.Publisher("emergency_stop", Empty, queue_size=1)
         self.capped_speed = None         # the guarded advances' speed limit, once logged
+        self.turn_ended = None           # odometry time the last move ended, if a turn
         self.motor_pub = rospy.Publisher("cmd_motor_state", MotorState, queue_size=1)
         self.state_pub = rospy.Publisher("bridge_state", String, queue_size=1, latch=True)
         self.boxes_pub = rospy.Publisher("known_boxes", PoseArray, queue_size=1, latch=True)
@@ -652,6 +653,8 @@ class ControllerNode:
         # until a stop has shown this robot's braking lag, the start of each move measures
         # its command lag, and the move's stop uses that instead of the launch's guess
         move.lag_from_start = self.learn and not self.braking.knows(move.lag_field)
+        if request["type"] == "advance" and self.turn_ended is not None:
+            move.front_fresh_at = self.turn_ended + self.settings.front_ring
         first = move
         status = "running"
         refined = False
@@ -728,6 +731,9 @@ class ControllerNode:
                 raise SessionEnded("shutting down")
         self.stop_robot()
         ended = time.time()
+        # a turn's end: the guard of an advance right after it waits for fresh front ranges
+        self.turn_ended = (msg.odometry.header.stamp.to_sec()
+                           if request["type"] == "turn" and msg is not None else None)
         if not interrupted:              # a stop the sensors missed shows no braking lag
             self.learn_braking(first)
         reason = "no_sensors" if interrupted else stalled.reason if stalled else (

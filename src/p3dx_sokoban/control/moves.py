@@ -69,6 +69,11 @@ class MoveSettings:
     guard_latency: float = 0.3                # s from an obstacle coming into the sonar
                                               # guard's sight to the Controller seeing it (a
                                               # front transducer's turn in its ring, a SIP)
+    front_ring: float = 0.42                  # s from a turn's end until both front
+                                              # sonars have fired since and a SIP brought
+                                              # them (8 transducers x 40 ms, then a SIP):
+                                              # before that, a range may be one taken
+                                              # mid-turn, facing a side wall
     step_period: float = 0.01                 # s: how finely the control loop times a stop
                                               # (it wakes when the stop is due)
     square_yaw: float = math.radians(5)       # rad: an advance that would start further off
@@ -427,6 +432,9 @@ class Advance(_Move):
         (less a margin) stops the robot and fails the move with 'blocked'."""
         settings = settings or MoveSettings()
         self.clear_ahead = clear_ahead
+        # when the front sonars' ranges are all from after the turn this advance follows (its
+        # end + front_ring; the Controller sets it); until then the guard does not judge
+        self.front_fresh_at = None
         if clear_ahead:
             speed = min(speed, guarded_speed_limit(settings))
         super().__init__(settings, start, abs(distance) / speed + speed / settings.braking_decel)
@@ -445,6 +453,8 @@ class Advance(_Move):
     def _blocked(self, odom, error):
         if not self.clear_ahead or odom.front is None or self.phase != "drive":
             return None
+        if self.front_fresh_at is not None and odom.stamp < self.front_fresh_at:
+            return None           # the front ranges may still be from the turn before
         return "blocked" if odom.front < self.free_ahead(error) else None
 
     def free_ahead(self, error):
