@@ -253,7 +253,7 @@ class ControllerNode:
         comes a filter update later: a move that took the frame at once would start from
         the SIP before, and right after a stop that is the estimate before the stop's sonar
         correction (seen: a half turn 2.3 degrees short, which the localizer had measured,
-        driven on as if it were square, into the corridor's wall)."""
+        driven on as if it were square, into the wall beside its row)."""
         wanted = msg.odometry.header.stamp.to_sec()
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline and not rospy.is_shutdown():

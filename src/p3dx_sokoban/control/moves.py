@@ -339,7 +339,7 @@ class _Move:
         an advance steers by (its heading and grid line), while its distance to go and its
         stop stay in odom's frame, the one the move began in: an estimate corrected mid-move
         (a heading the sonars now see 2 degrees off) turns the robot back onto its grid line
-        before it meets a corridor's wall, and does not shift the stop or its braking lag."""
+        before it meets the wall beside its way, and does not shift the stop or its braking lag."""
         steer = odom if steer is None else steer
         if self.phase in (DONE, FAILED):
             return 0.0, 0.0, self.phase
@@ -542,8 +542,9 @@ class Turn(_Move):
 class BrakingEstimates:
     """The robot's braking lags (s from the stop command to the brakes acting) and
     decelerations, for translation and for rotation, as its own stops showed them: the
-    mean of each kind's last BRAKING_HISTORY stops without the highest and the lowest. No robot says its command lag, and its
-    CONFIG need not say how it really brakes; both change with load, floor and battery.
+    mean of each kind's last BRAKING_HISTORY stops without the highest and the lowest. No
+    robot says its command lag, and its CONFIG need not say how it really brakes; both
+    change with load, floor and battery.
     fixed: the deceleration fields that are not learnt (the launch set them)."""
 
     def __init__(self, fixed=()):

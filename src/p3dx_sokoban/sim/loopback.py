@@ -78,10 +78,12 @@ class LoopbackRobot:
         """odom() from now on in the map frame of the filter's latest estimate."""
         self.frame = self.filter.map_to_odom()
 
-    def odom(self):
+    def odom(self, frame=None):
+        """The latest reading in self.frame, or in frame if given."""
         r = self.reading
         odom = in_frame(Odom(r.x, r.y, r.yaw, r.linear, r.angular, self.reading_time,
-                             front_range(r.sonar_ranges)), self.frame)
+                             front_range(r.sonar_ranges)),
+                        self.frame if frame is None else frame)
         if self.guard_knows is None:
             return odom
         return guarded_front(odom, r.sonar_ranges, self.guard_knows, self.world.cell)
@@ -96,11 +98,7 @@ class LoopbackRobot:
         stalled = None
         while True:
             # as the Controller: steered by the filter's newest estimate
-            steer = None
-            if self.filter is not None:
-                r = self.reading
-                steer = in_frame(Odom(r.x, r.y, r.yaw, r.linear, r.angular, self.reading_time),
-                                 self.filter.map_to_odom())
+            steer = self.odom(self.filter.map_to_odom()) if self.filter is not None else None
             v, w, status = move.step(self.odom(), self.now, steer)
             if status == "done" and not refined:
                 refined = True
