@@ -218,13 +218,22 @@ class ControllerNode:
         at_rest = move.still_since
         if at_rest is None:            # ended without standing still (against its box)
             at_rest = msg.odometry.header.stamp.to_sec() - self.settings.still_time
-        ready = at_rest + self.localizer_settle
-        deadline = time.monotonic() + 2 * self.localizer_settle
-        while time.monotonic() < deadline and not (interruptible and session.pending):
-            stamp = self.localizer_stamp(msg)
-            if stamp is not None and stamp >= ready:
+        # the session is read meanwhile: a request that comes ends an interruptible wait
+        self.wait_for_localizer_stamp(msg, at_rest + self.localizer_settle,
+                                      2 * self.localizer_settle, lambda: session.poll(0.01),
+                                      (lambda: session.pending) if interruptible else None)
+
+    def wait_for_localizer_stamp(self, msg, wanted, timeout, pause, interrupted=None):
+        """Until the localizer's newest map -> odom has taken in the SIP of stamp wanted (s),
+        at most timeout s, or until interrupted() says so; pause() between looks."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline and not rospy.is_shutdown():
+            if interrupted is not None and interrupted():
                 return
-            session.poll(0.01)
+            stamp = self.localizer_stamp(msg)
+            if stamp is not None and stamp >= wanted:
+                return
+            pause()
 
     def localizer_down(self, msg):
         """Whether the robot has a localizer (~localizer_timeout > 0) and it is down."""
@@ -254,13 +263,8 @@ class ControllerNode:
         the SIP before, and right after a stop that is the estimate before the stop's sonar
         correction (seen: a half turn 2.3 degrees short, which the localizer had measured,
         driven on as if it were square, into the wall beside its row)."""
-        wanted = msg.odometry.header.stamp.to_sec()
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline and not rospy.is_shutdown():
-            stamp = self.localizer_stamp(msg)
-            if stamp is not None and stamp >= wanted:
-                return
-            time.sleep(0.002)
+        self.wait_for_localizer_stamp(msg, msg.odometry.header.stamp.to_sec(), timeout,
+                                      lambda: time.sleep(0.002))
 
     def on_robot_config(self, msg):
         reported = {"braking_decel": msg.trans_decel, "rot_braking_decel": msg.rot_decel,
@@ -615,7 +619,8 @@ class ControllerNode:
             self.wait_for_localizer(msg)
             msg = self.fresh_sensors() or msg
             self.wait_for_estimate_of(msg)
-        # the whole move in one frame: the localiser's corrections wait for the next move
+        # the move's frame, for its distance to go and its stop; it steers by the newest
+        # estimate (Move.step)
         in_map = self.map_to_odom(msg)
         frame = in_map or (0.0, 0.0, 0.0)
         # a guarded advance in the map frame leaves out the echoes of the map's walls and of
