@@ -8,20 +8,32 @@ cell centre (worst over the runs), each robot's localisation error against the g
 each worst, the mean mission time and replans; and every failed run with its reason and
 work folder.
 
+With --calibrate, the robots are calibrated first, as a user calibrates a robot on a new floor:
+one run of each problem (seeds 1001..., the first mode), each starting from what the runs
+before it learnt of each robot's odometry and saving what it learns (p3dx-experiment
+--calibration DIR --save-calibration); the measured runs then all start from that calibration
+and save nothing, so that each is independent of the others. --calibration DIR uses one made
+before instead.
+
   source env.bash && python bench/localization.py [--profile p3dx] [--seeds 10]
-      [--modes sequential,parallel] [PROBLEM ...]
+      [--modes sequential,parallel] [--calibrate | --calibration DIR] [PROBLEM ...]
 """
 import argparse
+import glob
 import math
 import os
 import statistics
+import tempfile
+
+import yaml
 
 from common import ROOT, run_experiment
 
 
-def one_run(problem, profile, seed, parallel):
+def one_run(problem, profile, seed, parallel, calibration=()):
+    """calibration: p3dx-experiment's calibration options."""
     s, record, code = run_experiment(problem, "--sim-profile", profile, "--sim", "seed=%d" % seed,
-                                     *(["--parallel"] if parallel else []))
+                                     *(["--parallel"] if parallel else []), *calibration)
     if s is None:
         return {"solved": False, "reason": "no summary (exit %d)" % code, "work": "?"}
     boxes = [o["position_error"] for o in s["objects"] if o["kind"] == "box"]
@@ -48,15 +60,36 @@ def main():
     parser.add_argument("--seeds", type=int, default=10, help="runs per problem and mode")
     parser.add_argument("--first-seed", type=int, default=1)
     parser.add_argument("--modes", default="sequential,parallel")
+    parser.add_argument("--calibrate", action="store_true",
+                        help="calibrate the robots first: one run of each problem")
+    parser.add_argument("--calibration", metavar="DIR", help="a calibration made before")
     args = parser.parse_args()
     modes = [m.strip() for m in args.modes.split(",") if m.strip()]
     print("== localisation benchmark: profile %s, seeds %d..%d" % (
         args.profile, args.first_seed, args.first_seed + args.seeds - 1), flush=True)
+    calibration = ()
+    if args.calibrate:
+        folder = tempfile.mkdtemp(prefix="bench-calibration-")
+        for k, problem in enumerate(args.problems):
+            r = one_run(problem, args.profile, 1001 + k, modes[0] == "parallel",
+                        ("--calibration", folder, "--save-calibration"))
+            print("  calibration run %s (seed %d): %s" % (
+                os.path.basename(problem), 1001 + k,
+                "solved" if r["solved"] else "NOT SOLVED: %s" % r["reason"]), flush=True)
+        args.calibration = folder
+    if args.calibration:
+        calibration = ("--calibration", args.calibration)
+        for path in sorted(glob.glob(os.path.join(args.calibration, "*.yaml"))):
+            with open(path) as f:
+                c = yaml.safe_load(f)
+            print("  calibration %s: rotation scale %.4f (sd %.4f), translation scale %.4f "
+                  "(sd %.4f)" % (c["robot"], c["rotation_scale"], c["rotation_scale_sd"],
+                                 c["translation_scale"], c["translation_scale_sd"]), flush=True)
     for problem in args.problems:
         for mode in modes:
             runs = []
             for seed in range(args.first_seed, args.first_seed + args.seeds):
-                r = one_run(problem, args.profile, seed, mode == "parallel")
+                r = one_run(problem, args.profile, seed, mode == "parallel", calibration)
                 r["seed"] = seed
                 runs.append(r)
             done = [r for r in runs if "box_error" in r]

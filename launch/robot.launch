@@ -8,7 +8,10 @@
      bind_address: empty = every interface with a key_file, the loopback without.
      problem: the Sokoban PDDL problem; given, the localizer estimates the robot's pose on its
      map and publishes map -> ROBOT/odom (then leave the robot out of map_frames' static
-     frames: rviz.launch localized:=...); empty, the robot runs on odometry alone. -->
+     frames: rviz.launch localized:=...); empty, the robot runs on odometry alone.
+     calibration_file: with problem, a YAML file of the robot's odometry calibration, the
+     localizer's prior when it is there (docs/localization.md); save_calibration: write what
+     this run learns back to it. -->
 <launch>
   <arg name="robot" default="player_01"/>
   <arg name="port" default="/tmp/p3dx_sokoban/$(arg robot)"/>
@@ -18,6 +21,8 @@
   <arg name="use_sonar" default="true"/>
   <arg name="problem" default=""/>
   <arg name="domain" default=""/>
+  <arg name="calibration_file" default=""/>
+  <arg name="save_calibration" default="false"/>
   <!-- output: screen, or log (files in ROS_LOG_DIR); required: a node that dies ends the launch -->
   <arg name="output" default="screen"/>
   <arg name="required" default="false"/>
@@ -71,6 +76,8 @@
            estimate here, and a respawned one goes on from it (roslaunch sets parameters
            once per launch, not per respawn) -->
       <rosparam param="saved_estimate">[]</rosparam>
+      <param name="calibration_file" value="$(arg calibration_file)"/>
+      <param name="save_calibration" value="$(arg save_calibration)"/>
     </node>
   </group>
 </launch>

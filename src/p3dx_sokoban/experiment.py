@@ -108,9 +108,11 @@ def pelea_config(domain_file, problem_file, players, hub_port, bridge_ports, wor
 
 
 def launch_file(problem_file, domain_file, players, bridge_ports, pty_dir, rviz=False,
-                sim_args=None, localize=True, key_file=None, respawn=False):
+                sim_args=None, localize=True, key_file=None, respawn=False,
+                calibration_dir=None, save_calibration=False):
     """A roslaunch file with the simulator, one robot stack per player (with its localizer,
-    unless localize is False; with the mission key key_file) and the map frames.
+    unless localize is False; its odometry calibration in calibration_dir/PLAYER.yaml, learnt
+    back there with save_calibration; with the mission key key_file) and the map frames.
     Every node is required (one that dies ends the launch; with respawn, a robot stack's
     driver, Motion, Sensors, Controller and localizer are started again instead), logs to its
     own file and starts with only the parameters given here (not those an earlier run left on
@@ -128,7 +130,12 @@ def launch_file(problem_file, domain_file, players, bridge_ports, pty_dir, rviz=
             r=ros_name(p), pty=pty_dir, port=bridge_ports[p], stack=stack,
             key='<arg name="key_file" value="%s"/>' % key_file if key_file else "",
             loc=('<arg name="problem" value="%s"/><arg name="domain" value="%s"/>'
-                 % (problem_file, domain_file)) if localize else "") for p in players)
+                 % (problem_file, domain_file) + (
+                     '<arg name="calibration_file" value="%s"/>'
+                     '<arg name="save_calibration" value="%s"/>'
+                     % (calibration_file(calibration_dir, p),
+                        "true" if save_calibration else "false")
+                     if calibration_dir else "")) if localize else "") for p in players)
     return """<launch>
   <node pkg="p3dx_sokoban" type="p3dx_sim" name="p3dx_sim" output="log" required="true"
         clear_params="true">
@@ -145,6 +152,11 @@ def launch_file(problem_file, domain_file, players, bridge_ports, pty_dir, rviz=
 """.format(problem=problem_file, domain=domain_file, pty=pty_dir, sim=sim_params,
            robots=robots, rviz="true" if rviz else "false",
            localized=" ".join(ros_name(p) for p in players) if localize else "")
+
+
+def calibration_file(folder, player):
+    """The odometry calibration file of a PDDL player in a calibration folder."""
+    return os.path.join(folder, player + ".yaml")
 
 
 def write_pictures(work, problem, grid, tracks, events, bound=None):
@@ -441,6 +453,12 @@ def main(argv=None):
                             ", ".join(sorted(PROFILES)), DEFAULT_PROFILE))
     parser.add_argument("--no-localize", action="store_true",
                         help="run the robots on odometry alone (no localizer on the map)")
+    parser.add_argument("--calibration", metavar="DIR",
+                        help="each robot's odometry calibration, DIR/PLAYER.yaml: its "
+                        "localizer's prior where there is one (docs/localization.md)")
+    parser.add_argument("--save-calibration", action="store_true",
+                        help="write what each localizer learns of its robot's odometry to "
+                        "--calibration's folder (created if need be), for the next run")
     parser.add_argument("--summary", help="also write the summary as JSON to this file")
     parser.add_argument("--record", action="store_true",
                         help="a bag of the run in its work folder (run.bag; p3dx-replay plays "
@@ -483,6 +501,8 @@ def main(argv=None):
         sim_profile(sim_args.get("profile"))
     except ValueError as e:
         parser.error(str(e))
+    if not resumed:
+        _check_calibration(parser, args)
     started = time.monotonic()
     problem_file = os.path.abspath(args.problem)
     try:
@@ -579,6 +599,26 @@ def main(argv=None):
     return 0
 
 
+def _check_calibration(parser, args):
+    """--calibration DIR as an absolute folder (created for --save-calibration); a parser
+    error for a folder that is not there to read, or --save-calibration without it."""
+    if args.save_calibration and not args.calibration:
+        parser.error("--save-calibration needs --calibration DIR: the folder to write to")
+    if not args.calibration:
+        return
+    args.calibration = os.path.abspath(os.path.expanduser(args.calibration))
+    if args.no_localize:
+        parser.error("--calibration: the localizers use it, and --no-localize leaves them out")
+    if args.save_calibration:
+        try:
+            os.makedirs(args.calibration, exist_ok=True)
+        except OSError as e:
+            parser.error("--calibration %s: %s" % (args.calibration, e))
+    elif not os.path.isdir(args.calibration):
+        parser.error("--calibration %s: no such folder (--save-calibration creates it)"
+                     % args.calibration)
+
+
 class RosSideDied(RuntimeError):
     pass
 
@@ -598,7 +638,8 @@ def _write_run_files(parser, args, work, problem_file, domain_file, players, sim
         f.write(launch_file(problem_file, domain_file, players, bridge_ports,
                             os.path.join(work, "pty"), args.rviz, sim_args,
                             localize=not args.no_localize, key_file=key_file,
-                            respawn=args.respawn))
+                            respawn=args.respawn, calibration_dir=args.calibration,
+                            save_calibration=args.save_calibration))
     config_path = os.path.join(work, "configuration.xml")
     with open(config_path, "w") as f:
         f.write(pelea_config(domain_file, problem_file, players, hub_port,
@@ -930,6 +971,10 @@ def _run(args, problem, grid, players, work, config_path, env, watch, pelea, tim
               "%.2f deg mean, %.2f deg max (%d estimates)" % (
                   robot, 1000 * e["mean_m"], 1000 * e["max_m"], math.degrees(e["mean_rad"]),
                   math.degrees(e["max_rad"]), e["samples"]))
+    if getattr(args, "calibration", None):
+        print("  odometry calibration: %s/PLAYER.yaml%s" % (
+            args.calibration, ", learnt back there as the localizers stop"
+            if args.save_calibration else ""))
     print("  bridges: %s" % ", ".join("%s %s" % (p, states.get(p)) for p in players))
     gaps = stack_gaps(watch.respawned, watch.restarted, pose_errors.truth)
     for (name, exit_code, _), gap in zip(watch.respawned, gaps):

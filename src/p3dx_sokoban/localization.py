@@ -34,6 +34,7 @@ once per ring period, so one reading is not counted twice, and once per stop: fr
 reading's error repeats (an echo from a box that happens to pass the gate, the cone's bias),
 and used again and again it would pull the estimate further each ring.
 """
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import List, Optional, Sequence, Tuple
@@ -59,6 +60,10 @@ class LocalizerSettings:
                                        # grew to 5-10 deg over a few turns one way, and single
                                        # echoes then swung it by degrees (bench/filter.py)
     translation_scale_sd: float = 0.03
+    # the scales' initial values: 1 (the driver's own calibration) unless an earlier run on
+    # this floor learnt them (OdometryCalibration), which gives them with a narrower sd
+    rotation_scale: float = 1.0
+    translation_scale: float = 1.0
     # the sonar, as the filter models it
     sonar_noise: float = 0.02          # m
     sonar_noise_rel: float = 0.02      # and per m of range
@@ -87,6 +92,67 @@ class LocalizerSettings:
     straight_angular: float = 0.03     # rad/s: slower than this is driving straight
     side_cos: float = 0.2              # |cos| of a side sonar's heading in the robot frame
     initial_sd: Tuple[float, float, float] = (0.01, 0.01, math.radians(1.0))
+
+
+@dataclass(frozen=True)
+class OdometryCalibration:
+    """A robot's odometry scales (true motion per motion counted) as a localiser learnt them on
+    one floor, with their std-devs: the prior of the robot's next run there. Wheel slip and
+    wheel diameters are the robot's and the floor's (UMBmark), so they hold from one run to
+    the next, while one run's first turns, before the sonar has measured them, are off by the
+    whole error (a degree per quarter turn at 1 % slip)."""
+    rotation_scale: float
+    rotation_scale_sd: float
+    translation_scale: float
+    translation_scale_sd: float
+
+
+# a calibration's std-devs are taken no narrower than this, so that the next run still learns
+# (a floor's slip, a tyre's pressure change between runs)
+CALIBRATION_SD_MIN = 0.003
+# scales outside this are no calibration of a P3-DX's odometry but a mistake (a file of
+# another kind, a robot that was carried)
+CALIBRATION_SCALES = (0.8, 1.25)
+
+
+def calibration_of(f: "PoseFilter") -> OdometryCalibration:
+    """What a filter has learnt of its robot's odometry so far."""
+    return OdometryCalibration(f.rotation_scale, math.sqrt(f.cov[3][3]),
+                               f.translation_scale, math.sqrt(f.cov[4][4]))
+
+
+def parse_calibration(data, source) -> OdometryCalibration:
+    """An OdometryCalibration from a mapping (a calibration file's YAML); a ValueError that
+    names source and the field otherwise."""
+    if not isinstance(data, dict):
+        raise ValueError("%s: not a mapping of %s" % (
+            source, ", ".join(f.name for f in dataclasses.fields(OdometryCalibration))))
+    values = {}
+    for f in dataclasses.fields(OdometryCalibration):
+        value = data.get(f.name)
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or \
+                not math.isfinite(value):
+            raise ValueError("%s: %s is %r, not a number" % (source, f.name, value))
+        if f.name.endswith("_sd"):
+            if not 0 < value < 0.1:
+                raise ValueError("%s: %s is %g, not a std-dev between 0 and 0.1"
+                                 % (source, f.name, value))
+        elif not CALIBRATION_SCALES[0] <= value <= CALIBRATION_SCALES[1]:
+            raise ValueError("%s: %s is %g, outside %g-%g (an odometry scale: true motion per "
+                             "motion counted)" % ((source, f.name, value) + CALIBRATION_SCALES))
+        values[f.name] = float(value)
+    return OdometryCalibration(**values)
+
+
+def calibrated(settings: LocalizerSettings, calibration: OdometryCalibration,
+               sd_min=CALIBRATION_SD_MIN) -> LocalizerSettings:
+    """The settings of a filter that starts from calibration's scales (their std-devs no
+    narrower than sd_min)."""
+    c = calibration
+    return dataclasses.replace(
+        settings, rotation_scale=c.rotation_scale, translation_scale=c.translation_scale,
+        scale_sd=max(c.rotation_scale_sd, sd_min),
+        translation_scale_sd=max(c.translation_scale_sd, sd_min))
 
 
 def wrap(a):
@@ -143,8 +209,8 @@ class PoseFilter:
         self.sonar_poses = sonar_poses
         self.odom_origin = tuple(start)
         self.pose = list(start)
-        self.rotation_scale = 1.0
-        self.translation_scale = 1.0
+        self.rotation_scale = self.s.rotation_scale
+        self.translation_scale = self.s.translation_scale
         sd = self.s.initial_sd
         # covariance of (x, y, yaw, rotation scale, translation scale)
         self.cov = [[0.0] * N for _ in range(N)]

@@ -5,7 +5,11 @@ Parameters: ~problem (the Sokoban PDDL problem: its walls are the map, the robot
 the initial pose), ~domain, ~robot (the PDDL player; default: from the namespace), ~cell_size,
 ~odom_frame_id (default ROBOT/odom), and the filter's settings by their names in
 LocalizerSettings (e.g. ~sonar_noise, ~box_inset). It keeps its estimate (map -> odom and the
-odometry scales) in ~saved_estimate, where a respawned localizer finds it. Subscribes `sensors` (SensorsData:
+odometry scales) in ~saved_estimate, where a respawned localizer finds it.
+~calibration_file: a YAML file of the robot's odometry calibration (OdometryCalibration: the
+scales an earlier run on this floor learnt), its prior when the file is there; with
+~save_calibration, what this run learns is written there (every CALIBRATION_PERIOD s of
+odometry, and at shutdown), so each run starts where the last one left off. Subscribes `sensors` (SensorsData:
 odometry and sonar together) and `known_boxes` (geometry_msgs/PoseArray in map: the boxes that
 stand still during the move under way, which the Controller gets from Monitoring's model;
 until the first, the problem's boxes): the walls and those boxes are the map. Publishes the
@@ -17,15 +21,19 @@ landmark boxes).
 """
 import dataclasses
 import math
+import os
+import threading
 
 import rospy
+import yaml
 import tf2_ros
 from geometry_msgs.msg import PoseArray, PoseWithCovarianceStamped
 from std_msgs.msg import String
 
 from pelea.sokoban import cell_at, cell_centre
 from p3dx_sokoban.frames import transform_message
-from p3dx_sokoban.localization import LocalizerSettings, PoseFilter, yaw_of
+from p3dx_sokoban.localization import (LocalizerSettings, PoseFilter, calibrated,
+                                       calibration_of, parse_calibration, yaw_of)
 from p3dx_sokoban.msg import SensorsData
 from p3dx_sokoban.node_main import required_param
 from p3dx_sokoban.names import pddl_name, ros_name
@@ -37,6 +45,37 @@ from p3dx_sokoban import tcpros_guard
 # the parameter server for a respawned localizer (one XML-RPC call)
 SAVE_PERIOD = 0.5
 SAVE_CHANGE = 0.0005
+CALIBRATION_PERIOD = 5.0
+
+
+def read_calibration(path, robot):
+    """The OdometryCalibration in the file at path, or None when there is no file (a robot
+    not calibrated yet); a ValueError naming the file and what is wrong otherwise."""
+    try:
+        with open(path) as f:
+            data = yaml.safe_load(f)
+    except FileNotFoundError:
+        return None
+    except (OSError, yaml.YAMLError) as e:
+        raise ValueError("%s: %s" % (path, e)) from None
+    if isinstance(data, dict) and data.get("robot") not in (None, robot):
+        raise ValueError("%s: the calibration of %s, not of %s" % (path, data["robot"], robot))
+    return parse_calibration(data, path)
+
+
+def write_calibration(path, robot, calibration):
+    """The calibration file, replaced at once (written beside it, then renamed), so that a
+    localizer stopped mid-write leaves the previous one."""
+    record = dict(robot=robot, **{k: round(v, 6) for k, v in
+                                  dataclasses.asdict(calibration).items()})
+    folder = os.path.dirname(os.path.abspath(path))
+    os.makedirs(folder, exist_ok=True)
+    partial = "%s.%d.partial" % (path, os.getpid())
+    with open(partial, "w") as f:
+        f.write("# odometry calibration of %s, as its localizer learnt it (p3dx_sokoban "
+                "localization.OdometryCalibration)\n" % robot)
+        yaml.safe_dump(record, f, default_flow_style=False, sort_keys=False)
+    os.replace(partial, path)
 
 
 def settings_from_params():
@@ -70,9 +109,28 @@ def main():
         rospy.logwarn("localizer %s: ~saved_estimate %r is not [x, y, yaw, rotation scale, "
                       "translation scale]: starting at the start cell" % (robot, saved))
         saved = []
+    settings = settings_from_params()
+    calibration_file = rospy.get_param("~calibration_file", "")
+    save_calibration = bool(rospy.get_param("~save_calibration", False)) and calibration_file
+    if calibration_file:
+        try:
+            prior = read_calibration(calibration_file, robot)
+        except ValueError as e:
+            rospy.logerr("localizer %s: calibration not used: %s" % (robot, e))
+            prior = None
+        if prior:
+            settings = calibrated(settings, prior)
+            rospy.loginfo("localizer %s: odometry calibration from %s: rotation scale %.4f "
+                          "(sd %.4f), translation scale %.4f (sd %.4f)" % (
+                              robot, calibration_file, settings.rotation_scale,
+                              settings.scale_sd, settings.translation_scale,
+                              settings.translation_scale_sd))
+        elif not os.path.exists(calibration_file):
+            rospy.loginfo("localizer %s: no odometry calibration in %s yet: scales 1"
+                          % (robot, calibration_file))
     pose_filter = PoseFilter(lambda c: c not in grid.floor,
-                             tuple(saved[:3]) if saved else start, cell,
-                             settings_from_params(), boxes=boxes)
+                             tuple(saved[:3]) if saved else start, cell, settings,
+                             boxes=boxes)
     if saved:
         pose_filter.rotation_scale, pose_filter.translation_scale = saved[3:]
         rospy.loginfo("localizer %s: going on from the estimate an earlier localizer process "
@@ -105,6 +163,10 @@ def main():
         pose.pose.covariance = cov
         pose_pub.publish(pose)
         save_estimate(stamp.to_sec())
+        calibration_saved[0] = min(calibration_saved[0], stamp.to_sec())
+        if save_calibration and stamp.to_sec() - calibration_saved[0] >= CALIBRATION_PERIOD:
+            calibration_saved[0] = stamp.to_sec()
+            keep_calibration()
         if stamp.to_sec() - last_state[0] >= 5.0:
             last_state[0] = stamp.to_sec()
             publish_state()
@@ -120,6 +182,19 @@ def main():
         last_saved[:] = values, now
         rospy.set_param("~saved_estimate", [round(v, 6) for v in values])
 
+    calibration_saved = [math.inf]       # odometry time of the last save (the first reading's)
+    calibration_lock = threading.Lock()
+
+    def keep_calibration():
+        """Writes what the filter has learnt to the calibration file (from the sensors'
+        callback and at shutdown: one at a time)."""
+        with calibration_lock:
+            try:
+                write_calibration(calibration_file, robot, calibration_of(pose_filter))
+            except OSError as e:
+                rospy.logerr_throttle(60, "localizer %s: calibration not saved: %s"
+                                      % (robot, e))
+
     def publish_state():
         state_pub.publish(String(data="echoes used %d, dropped %d; landmark boxes %d" % (
             pose_filter.echoes_used, pose_filter.echoes_dropped, len(pose_filter.boxes))))
@@ -134,6 +209,8 @@ def main():
             "%d,%d" % c for c in sorted(pose_filter.boxes)) or "none"))
         publish_state()
 
+    if save_calibration:
+        rospy.on_shutdown(keep_calibration)
     rospy.Subscriber("sensors", SensorsData, on_sensors, queue_size=10)
     rospy.Subscriber("known_boxes", PoseArray, on_boxes, queue_size=1)
     rospy.loginfo("localizer %s: on %s from %s, start %.2f %.2f" % (robot, problem, odom_frame,

@@ -197,3 +197,26 @@ def test_resume_says_why_a_folder_cannot_be_continued(tmp_path, capsys):
         experiment.main(["--resume", str(tmp_path)])
     assert stop.value.code == 2
     assert "is gone, and the simulated world with it" in capsys.readouterr().err
+
+
+def test_each_localizer_gets_its_robots_calibration_file(tmp_path, capsys):
+    text = experiment.launch_file("/maps/room.pddl", "/d/sokoban-twoplayer.pddl",
+                                  ["player-01", "player-02"], {"player-01": 9001,
+                                                               "player-02": 9002},
+                                  "/tmp/pty", calibration_dir="/cal", save_calibration=True)
+    stacks = ET.fromstring(text).findall(
+        "include[@file='$(find p3dx_sokoban)/launch/robot.launch']")
+    assert len(stacks) == 2
+    for include in stacks:
+        robot = include.find("arg[@name='robot']").get("value").replace("_", "-")
+        assert include.find("arg[@name='calibration_file']").get("value") == \
+            "/cal/%s.yaml" % robot
+        assert include.find("arg[@name='save_calibration']").get("value") == "true"
+    # the options are checked before anything starts
+    for argv, said in ((["--save-calibration"], "--save-calibration needs --calibration DIR"),
+                       (["--calibration", str(tmp_path / "none")], "no such folder"),
+                       (["--calibration", str(tmp_path), "--no-localize"],
+                        "--no-localize leaves them out")):
+        with pytest.raises(SystemExit) as stop:
+            experiment.main(argv)
+        assert stop.value.code == 2 and said in capsys.readouterr().err

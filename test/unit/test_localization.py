@@ -8,7 +8,9 @@ import pytest
 from pelea.sokoban import read_map
 from pelea.sonar import P3DX_SONAR_POSES, first_echo, ray_to_cells
 from p3dx_sokoban.control.moves import Advance, Turn
-from p3dx_sokoban.localization import PoseFilter, compose, inverse
+from p3dx_sokoban.localization import (
+    CALIBRATION_SD_MIN, LocalizerSettings, OdometryCalibration, PoseFilter, calibrated,
+    calibration_of, compose, inverse, parse_calibration)
 from p3dx_sokoban.sim.loopback import LoopbackRobot, random_tour
 
 ROOMS = "\n".join(["##########", "#   ##   #", "# @      #", "#   ##   #", "## #### ##",
@@ -155,6 +157,44 @@ def test_the_filter_learns_that_the_wheels_slip_on_turns():
         robot.perform(Turn(robot.odom(), "left", 0.8))
         robot.run(0.8)
     assert 0.97 < robot.filter.rotation_scale < 0.998
+
+
+def test_scales_learnt_on_one_run_make_the_next_runs_first_moves_better():
+    # a first run on this floor (1 % slip) learns the odometry's scales; the next runs start
+    # from them (calibrated) and their first turns are no longer a degree off each
+    first, _ = tour("p3dx", True, seed=100, text=STONES, boxes_known=True)
+    learnt = calibration_of(first.filter)
+    assert 0.98 < learnt.rotation_scale < 0.998 and 0.98 < learnt.translation_scale < 0.998
+    assert learnt.rotation_scale_sd < 0.5 * LocalizerSettings().scale_sd
+    settings = calibrated(LocalizerSettings(), learnt)
+    first_moves = lambda s: [math.degrees(h) for k in range(1, 7) for _, _, h in random_tour(
+        read_map(STONES), k, "p3dx", 10, True, True, filter_settings=s)[1]]
+    plain, primed = first_moves(None), first_moves(settings)
+    # mean heading error over the first ten moves of six tours: 0.31 deg against 0.48 when
+    # this test was written; the worst 0.97 against 2.56 deg
+    assert sum(primed) < 0.8 * sum(plain)
+    assert max(primed) < max(plain)
+
+
+def test_a_calibration_is_checked_field_by_field_and_keeps_learning():
+    good = {"rotation_scale": 0.99, "rotation_scale_sd": 0.001, "translation_scale": 1.01,
+            "translation_scale_sd": 0.004}
+    assert parse_calibration(good, "f.yaml") == OdometryCalibration(0.99, 0.001, 1.01, 0.004)
+    for bad, named in ((dict(good, rotation_scale="fast"), "rotation_scale is 'fast'"),
+                       ({k: v for k, v in good.items() if k != "translation_scale"},
+                        "translation_scale is None"),
+                       (dict(good, translation_scale=1.6), "translation_scale is 1.6, outside"),
+                       (dict(good, rotation_scale_sd=0.0), "rotation_scale_sd is 0, not a"),
+                       (dict(good, rotation_scale=True), "rotation_scale is True"),
+                       ([0.99], "not a mapping")):
+        with pytest.raises(ValueError, match="^f.yaml: " + named):
+            parse_calibration(bad, "f.yaml")
+    # the prior's std-dev is no narrower than CALIBRATION_SD_MIN: the next run still learns
+    s = calibrated(LocalizerSettings(), parse_calibration(good, "f.yaml"))
+    assert (s.rotation_scale, s.translation_scale) == (0.99, 1.01)
+    assert (s.scale_sd, s.translation_scale_sd) == (CALIBRATION_SD_MIN, 0.004)
+    f = PoseFilter(walls(ROOMS), (1.0, -1.0, 0.0), settings=s)
+    assert calibration_of(f) == OdometryCalibration(0.99, CALIBRATION_SD_MIN, 1.01, 0.004)
 
 
 def test_an_echo_from_something_off_the_map_is_dropped():
