@@ -77,6 +77,7 @@ def main():
                 os.path.basename(problem), 1001 + k,
                 "solved" if r["solved"] else "NOT SOLVED: %s" % r["reason"]), flush=True)
         args.calibration = folder
+        print("  calibration folder: %s (--calibration for more runs)" % folder, flush=True)
     if args.calibration:
         calibration = ("--calibration", args.calibration)
         for path in sorted(glob.glob(os.path.join(args.calibration, "*.yaml"))):
