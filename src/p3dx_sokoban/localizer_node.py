@@ -17,7 +17,7 @@ transform map -> ROBOT/odom with every reading, so that odom stays continuous an
 map -> base_link is the estimate; `map_pose`
 (geometry_msgs/PoseWithCovarianceStamped in map, as AMCL's amcl_pose); and `localization`
 (std_msgs/String, latched, every 5 s and when the boxes change: echoes used and dropped,
-landmark boxes).
+landmark boxes, the odometry scales).
 """
 import dataclasses
 import math
@@ -196,8 +196,11 @@ def main():
                                       % (robot, e))
 
     def publish_state():
-        state_pub.publish(String(data="echoes used %d, dropped %d; landmark boxes %d" % (
-            pose_filter.echoes_used, pose_filter.echoes_dropped, len(pose_filter.boxes))))
+        state_pub.publish(String(data="echoes used %d, dropped %d; landmark boxes %d; "
+                                 "odometry scales: rotation %.4f, translation %.4f" % (
+                                     pose_filter.echoes_used, pose_filter.echoes_dropped,
+                                     len(pose_filter.boxes), pose_filter.rotation_scale,
+                                     pose_filter.translation_scale)))
 
     def on_boxes(msg):
         if msg.header.frame_id not in ("map", "/map"):

@@ -346,6 +346,45 @@ def test_the_boxes_a_move_names_as_landmarks_reach_the_localizer(ros_node, launc
         client.close()
 
 
+def test_a_localizer_saves_what_it_learnt_of_the_odometry_and_the_next_starts_from_it(
+        ros_node, launch, tmp_path, world_file, listen):
+    """robot.launch calibration_file:= save_calibration:=true: the localizer writes the
+    odometry scales it learnt (wheels that slip 1.5 %, turns in a small room whose walls the
+    sonars see) to the file, and a stack started later with that file starts from them."""
+    import yaml
+    problem = world_file("#####\n#   #\n# @ #\n#   #\n#####")
+    calibration = str(tmp_path / "calibration" / "player-01.yaml")
+    topics = start_stack(launch, tmp_path, problem, listen, sim_args=("wheel_slip:=0.015",),
+                         stack_args=("problem:=" + problem, "calibration_file:=" + calibration,
+                                     "save_calibration:=true"))
+    client = connect(topics["port"])
+    try:
+        for _ in range(4):
+            assert client.turn("left", 0.8, quarters=2).ok
+    finally:
+        client.close()
+    # written every 5 s of odometry, and once more as the localizer stops
+    wait_until(lambda: os.path.exists(calibration), 10, "the calibration file")
+    written = os.stat(calibration).st_mtime_ns
+    topics["launch"].stop()
+    assert os.stat(calibration).st_mtime_ns > written
+    with open(calibration) as f:
+        learnt = yaml.safe_load(f)
+    assert learnt["robot"] == "player-01"
+    # two turns round, one way, measured against the room's walls: the scale is below 1,
+    # towards the truth (0.985; 0.984-0.987 when written), and known better than the 3 % it
+    # started with (1.6-2.0 %: the filter's odometry noise is deliberately wide)
+    assert 0.975 < learnt["rotation_scale"] < 0.995, learnt
+    assert learnt["rotation_scale_sd"] < 0.025, learnt
+    status = listen("/player_01/localization", String)
+    launch("robot.launch", "robot:=player_01", "port:=%s/pty/player_01" % tmp_path,
+           "bridge_port:=%d" % free_port(), "problem:=" + problem,
+           "calibration_file:=" + calibration)
+    said = wait_until(lambda: status.get() and "rotation" in status.get().data and
+                      status.get().data, 30, "the second localizer's state")
+    assert "odometry scales: rotation %.4f" % learnt["rotation_scale"] in said, said
+
+
 def test_a_stalled_advance_reports_where_it_stalled_before_it_backed_off(
         ros_node, launch, tmp_path, world_file, listen):
     # the stone stands 0.3 m further on than the problem says, and refuses to move: the push
