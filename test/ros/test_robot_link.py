@@ -1,6 +1,7 @@
 """The robot link with real parts: the simulator node (ptys), the p2os-compatible driver node,
 a real master, roslaunch; the test talks to them only through ROS topics."""
 import math
+import os
 import signal
 import time
 
@@ -452,9 +453,12 @@ def test_a_driver_shut_down_cleanly_stops_the_robot_at_once(ros_node, launch, tm
         cmd.drive(0.3)
         wait_until(lambda: t["truth_odom"].get().twist.twist.linear.x > 0.29, 15, "full speed")
         asked = time.monotonic()
-        driver.stop(signal.SIGINT)
+        # Ctrl-C, not waiting for roslaunch to end (on a busy host that alone can take
+        # seconds): the robot must stop while the driver shuts down
+        os.killpg(driver.proc.pid, signal.SIGINT)
         wait_until(lambda: t["truth_odom"].get().twist.twist.linear.x == 0.0, 5,
                    "the robot to stop")
         assert time.monotonic() - asked < 1.0 + 0.6    # braking from 0.3 m/s takes 1 s
+        driver.stop()
     finally:
         cmd.close()

@@ -4,7 +4,7 @@ import math
 import pytest
 
 from p3dx_sokoban.p2os import codec
-from p3dx_sokoban.p2os.driver_core import DriverCore, DriverSettings, unwrap15
+from p3dx_sokoban.p2os.driver_core import DriverCore, DriverSettings, unwrap15, SipClock
 from p3dx_sokoban.p2os.params import P3DX, P3DX_SH, lookup
 
 
@@ -155,3 +155,31 @@ def test_a_reconnect_asks_again_for_the_motor_state_asked_before():
     core.on_sip(codec.Sip(flags=1), 0.3)            # shown: the request is done
     core.reset_link()                               # the new OPEN disabled the motors
     assert (codec.ENABLE, 1) in decoded(core.due_commands(0.4))
+
+
+def test_a_sip_read_late_is_stamped_when_the_robot_sent_it():
+    # SIPs leave the robot every 100 ms (t = 0, 0.1, ...); the host reads them 2-4 ms later,
+    # but the one sent at 0.5 only at 0.57 (a busy CPU), and the one sent at 1.2 together
+    # with the next, at 1.304
+    sent = [round(0.1 * k, 3) for k in range(20)]
+    reads = [t + 0.002 + 0.002 * (k % 2) for k, t in enumerate(sent)]
+    reads[5] = 0.57
+    reads[12] = reads[13] = 1.304
+    clock = SipClock()
+    stamps = [clock.stamp(r) for r in reads]
+    assert all(s <= r for s, r in zip(stamps, reads))                # never after the read
+    assert all(b > a for a, b in zip(stamps, stamps[1:]))            # increasing
+    late = [abs(s - t) for s, t in zip(stamps, sent)]
+    assert max(late) < 0.02, late          # at the read: 70 ms and 104 ms late (14 ms here)
+    assert abs(clock.cycle - 0.1) < 0.005
+
+
+def test_the_sip_clock_follows_a_robot_whose_cycle_is_not_the_nominal_one():
+    # a simulator whose SIPs come every 104 ms, not the 100 ms its CONFIG says; then a gap of
+    # a second (the line dropped): the stamps stay on the reads, and start again after it
+    clock = SipClock(cycle=0.1)
+    reads = [0.104 * k + 0.001 for k in range(200)] + [21.9 + 0.104 * k for k in range(5)]
+    stamps = [clock.stamp(r) for r in reads]
+    assert max(r - s for r, s in zip(reads, stamps)) < 0.02
+    assert stamps[-5] == reads[-5]
+    assert abs(clock.cycle - 0.104) < 0.002

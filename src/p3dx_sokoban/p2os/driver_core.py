@@ -12,7 +12,9 @@ Where p2os_driver has defects (fact sheet section 7) this does better:
   (when the driver dies, the watchdog stops the robot);
 - a motor enable/disable request is repeated until the SIPs show it took effect;
 - an emergency stop (ARCOS E_STOP: the robot's top deceleration, not its configured one)
-  for a commander that must halt the robot at once (p2os has none).
+  for a commander that must halt the robot at once (p2os has none);
+- each SIP is stamped when the robot sent it, as near as the SIP cycle tells (SipClock),
+  not when a loaded host got round to reading it (p2os: ros::Time::now() at the read).
 """
 import math
 from dataclasses import dataclass
@@ -22,6 +24,50 @@ from . import codec
 from .params import ANGLE_CONV
 
 SIP_CYCLE = 0.1     # s: ARCOS's default SIP period
+
+
+class SipClock:
+    """When each SIP left the robot, from when the driver read it. ARCOS sends a SIP every
+    SIP cycle by its own (hard real-time) clock; a SIP read more than a cycle after the one
+    before was held up on the host (a busy CPU, a read that returned two at once), and its
+    data is from a cycle after that one: stamped at the read, its odometry would be 70 ms
+    late, 3 degrees of a turn at 46 deg/s, in tf and in every estimate built on it. So a
+    SIP is stamped at the earlier of its read and one cycle after the SIP before, the cycle
+    being the mean interval between reads (it starts at the CONFIG's SIP cycle), plus 5 %
+    of slack, so that the stamps catch up with the reads when the robot's cycle is a
+    little longer than the mean says. A stamp is never later than its read, and after a gap
+    of more than gap_cycles cycles (SIPs lost, a line that dropped) it starts again from
+    the read."""
+
+    def __init__(self, cycle=SIP_CYCLE, slack=0.05, gap_cycles=3.0, averaging=0.05):
+        """slack: fraction of a cycle; averaging: the weight of each new interval in the
+        cycle's running mean."""
+        self.nominal = cycle
+        self.cycle = cycle
+        self.slack = slack
+        self.gap_cycles = gap_cycles
+        self.averaging = averaging
+        self.last_stamp = None
+        self.last_read = None
+
+    def reset(self, cycle=None):
+        """After a (re)connect, with the robot's SIP cycle if its CONFIG gave one."""
+        self.nominal = cycle or self.nominal
+        self.cycle = self.nominal
+        self.last_stamp = self.last_read = None
+
+    def stamp(self, read):
+        """The stamp (s) of a SIP read at `read` (s, the host's clock)."""
+        if self.last_read is not None:
+            interval = read - self.last_read
+            if 0 <= interval <= self.gap_cycles * self.cycle:
+                self.cycle += self.averaging * (interval - self.cycle)
+        self.last_read = read
+        if self.last_stamp is None or read - self.last_stamp > self.gap_cycles * self.cycle:
+            self.last_stamp = read
+        else:
+            self.last_stamp = min(read, self.last_stamp + self.cycle * (1 + self.slack))
+        return self.last_stamp
 
 
 def unwrap15(delta):

@@ -19,7 +19,7 @@ from std_msgs.msg import Empty, Header
 
 from p3dx_sokoban.msg import BatteryState, MotorState, RobotConfig, SonarArray
 from p3dx_sokoban.p2os import codec
-from p3dx_sokoban.p2os.driver_core import DriverCore, DriverSettings
+from p3dx_sokoban.p2os.driver_core import DriverCore, DriverSettings, SipClock
 from p3dx_sokoban.p2os.link import Link, LinkError
 from p3dx_sokoban.p2os.params import P3DX_SH
 from p3dx_sokoban import tcpros_guard
@@ -95,6 +95,7 @@ class DriverNode:
             # p2os's ~pulse: how often to feed the watchdog; here the VEL/RVEL refresh does it
             refresh_interval=min(0.5, self.pulse) if self.pulse > 0 else 0.5)
         self.core = DriverCore(P3DX_SH, settings)
+        self.sip_clock = SipClock()
         self.lock = threading.Lock()
         self.write_lock = threading.Lock()
         self.serving = False             # set while serve() runs on an open link
@@ -171,6 +172,7 @@ class DriverNode:
                           "published")
         else:
             self.config_pub.publish(config_message(config, rospy.Time.now()))
+        self.sip_clock.reset(config.sip_cycle * 1e-3 if config and config.sip_cycle else None)
         send(codec.command(codec.SONAR, 0))
         for number, value, scale, sign in self.accels:
             value = float(value)
@@ -258,7 +260,7 @@ class DriverNode:
         while not rospy.is_shutdown():
             packets = self.link.read_packets()
             now = time.monotonic()
-            stamp = rospy.Time.now()
+            read = rospy.get_time()
             if packets:
                 last_packet = last_heard = now
                 noisy_warned = False
@@ -266,6 +268,7 @@ class DriverNode:
                 bad_checksums = self.link.deframer.bad_checksums
                 last_heard = now
             for sip in self.link.decode_sips(packets):
+                stamp = rospy.Time.from_sec(self.sip_clock.stamp(read))
                 with self.lock:
                     reading = self.core.on_sip(sip, now)
                 if reading is not None:
