@@ -728,8 +728,10 @@ def _kill_group(proc, sig, wait):
 
 
 def _experiment_on(master_uri):
-    """Whether another experiment's simulator runs on a master: registered there and
-    answering (a node killed without unregistering leaves its name behind)."""
+    """Whether another experiment's simulator runs on a master: registered there, and
+    answering as the simulator (publishing its ground truth). A node killed without
+    unregistering leaves its name behind, and its port may since belong to another node,
+    which would answer too."""
     import socket
     import xmlrpc.client
     import rosgraph
@@ -741,8 +743,9 @@ def _experiment_on(master_uri):
     old_timeout = socket.getdefaulttimeout()
     socket.setdefaulttimeout(2.0)
     try:
-        xmlrpc.client.ServerProxy(uri).getPid("/p3dx_experiment_check")
-        return True
+        code, _, topics = xmlrpc.client.ServerProxy(uri).getPublications(
+            "/p3dx_experiment_check")
+        return code == 1 and any(t == "/sim/ground_truth" for t, _ in topics)
     except (OSError, xmlrpc.client.Error):
         return False
     finally:
