@@ -25,9 +25,8 @@ import os
 import statistics
 import tempfile
 
-import yaml
-
 from common import ROOT, run_experiment
+from p3dx_sokoban.localizer_node import read_calibration
 
 
 def one_run(problem, profile, seed, parallel, calibration=()):
@@ -81,11 +80,11 @@ def main():
     if args.calibration:
         calibration = ("--calibration", args.calibration)
         for path in sorted(glob.glob(os.path.join(args.calibration, "*.yaml"))):
-            with open(path) as f:
-                c = yaml.safe_load(f)
+            robot = os.path.basename(path)[:-len(".yaml")]
+            c = read_calibration(path, robot)
             print("  calibration %s: rotation scale %.4f (sd %.4f), translation scale %.4f "
-                  "(sd %.4f)" % (c["robot"], c["rotation_scale"], c["rotation_scale_sd"],
-                                 c["translation_scale"], c["translation_scale_sd"]), flush=True)
+                  "(sd %.4f)" % (robot, c.rotation_scale, c.rotation_scale_sd,
+                                 c.translation_scale, c.translation_scale_sd), flush=True)
     for problem in args.problems:
         for mode in modes:
             runs = []
