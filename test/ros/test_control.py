@@ -349,17 +349,21 @@ def test_the_boxes_a_move_names_as_landmarks_reach_the_localizer(ros_node, launc
 def test_a_localizer_saves_what_it_learnt_of_the_odometry_and_the_next_starts_from_it(
         ros_node, launch, tmp_path, world_file, listen):
     """robot.launch calibration_file:= save_calibration:=true: the localizer writes the
-    odometry scales it learnt (wheels that slip 1.5 %, turns in a small room whose walls the
+    odometry scales it learnt (wheels that slip 1.5 %, a lap of a room whose walls the
     sonars see) to the file, and a stack started later with that file starts from them."""
     import yaml
-    problem = world_file("#####\n#   #\n# @ #\n#   #\n#####")
+    problem = world_file("#######\n#     #\n#@    #\n#     #\n#######")
     calibration = str(tmp_path / "calibration" / "player-01.yaml")
     topics = start_stack(launch, tmp_path, problem, listen, sim_args=("wheel_slip:=0.015",),
                          stack_args=("problem:=" + problem, "calibration_file:=" + calibration,
                                      "save_calibration:=true"))
     client = connect(topics["port"])
     try:
-        for _ in range(4):
+        # a lap of the room's middle row: 2 m east, a half turn, 2 m back, a half turn. A
+        # turn's error shows in the heading, which the side sonars measure on the straight
+        # after it (at rest the sonars measure it poorly: few discs face a wall squarely)
+        for _ in range(2):
+            assert client.advance(2.0, 0.3).ok
             assert client.turn("left", 0.8, quarters=2).ok
     finally:
         client.close()
@@ -371,11 +375,12 @@ def test_a_localizer_saves_what_it_learnt_of_the_odometry_and_the_next_starts_fr
     with open(calibration) as f:
         learnt = yaml.safe_load(f)
     assert learnt["robot"] == "player-01"
-    # two turns round, one way, measured against the room's walls: the scale is below 1,
-    # towards the truth (0.985; 0.984-0.987 when written), and known better than the 3 % it
-    # started with (1.6-2.0 %: the filter's odometry noise is deliberately wide)
-    assert 0.975 < learnt["rotation_scale"] < 0.995, learnt
-    assert learnt["rotation_scale_sd"] < 0.025, learnt
+    # a lap, measured against the room's walls: both scales below 1, at the truth (0.985;
+    # rotation 0.9852, translation 0.983-0.984 when written), and known far better than the
+    # 3 % they started with (0.8 %)
+    assert 0.980 < learnt["rotation_scale"] < 0.990, learnt
+    assert 0.978 < learnt["translation_scale"] < 0.990, learnt
+    assert learnt["rotation_scale_sd"] < 0.015 and learnt["translation_scale_sd"] < 0.015, learnt
     status = listen("/player_01/localization", String)
     launch("robot.launch", "robot:=player_01", "port:=%s/pty/player_01" % tmp_path,
            "bridge_port:=%d" % free_port(), "problem:=" + problem,
