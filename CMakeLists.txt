@@ -17,6 +17,7 @@ add_message_files(FILES
   GroundTruth.msg
   JointPush.msg
   RobotConfig.msg
+  OdometryScales.msg
 )
 generate_messages(DEPENDENCIES std_msgs nav_msgs geometry_msgs)
 

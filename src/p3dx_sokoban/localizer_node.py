@@ -17,7 +17,9 @@ transform map -> ROBOT/odom with every reading, so that odom stays continuous an
 map -> base_link is the estimate; `map_pose`
 (geometry_msgs/PoseWithCovarianceStamped in map, as AMCL's amcl_pose); and `localization`
 (std_msgs/String, latched, every 5 s and when the boxes change: echoes used and dropped,
-landmark boxes, the odometry scales).
+landmark boxes, the odometry scales); and `odometry_scales` (OdometryScales, latched: the
+scales and their std-devs, at the start and whenever they change by SCALES_CHANGE), in which
+the Controller runs its moves.
 """
 import dataclasses
 import math
@@ -34,7 +36,7 @@ from pelea.sokoban import cell_at, cell_centre
 from p3dx_sokoban.frames import transform_message
 from p3dx_sokoban.localization import (LocalizerSettings, PoseFilter, calibrated,
                                        calibration_of, parse_calibration, yaw_of)
-from p3dx_sokoban.msg import SensorsData
+from p3dx_sokoban.msg import OdometryScales, SensorsData
 from p3dx_sokoban.node_main import required_param
 from p3dx_sokoban.names import pddl_name, ros_name
 from p3dx_sokoban.sim.build import load_grid
@@ -46,6 +48,7 @@ from p3dx_sokoban import tcpros_guard
 SAVE_PERIOD = 0.5
 SAVE_CHANGE = 0.0005
 CALIBRATION_PERIOD = 5.0
+SCALES_CHANGE = 1e-4         # of a scale: 0.1 mm of a metre's move, 0.02 deg of a half turn
 
 
 def read_calibration(path, robot):
@@ -140,6 +143,22 @@ def main():
     broadcaster = tf2_ros.TransformBroadcaster()
     pose_pub = rospy.Publisher("map_pose", PoseWithCovarianceStamped, queue_size=10)
     state_pub = rospy.Publisher("localization", String, queue_size=1, latch=True)
+    scales_pub = rospy.Publisher("odometry_scales", OdometryScales, queue_size=1, latch=True)
+    scales_published = [None]
+
+    def publish_scales(stamp):
+        scales = (pose_filter.rotation_scale, pose_filter.translation_scale)
+        last = scales_published[0]
+        if last is not None and max(abs(a - b) for a, b in zip(scales, last)) < SCALES_CHANGE:
+            return
+        scales_published[0] = scales
+        c = calibration_of(pose_filter)
+        msg = OdometryScales(rotation=c.rotation_scale, rotation_sd=c.rotation_scale_sd,
+                             translation=c.translation_scale,
+                             translation_sd=c.translation_scale_sd)
+        msg.header.stamp = stamp
+        scales_pub.publish(msg)
+
     last_state = [0.0]
 
     def on_sensors(msg):
@@ -163,6 +182,7 @@ def main():
         pose.pose.covariance = cov
         pose_pub.publish(pose)
         save_estimate(stamp.to_sec())
+        publish_scales(stamp)
         calibration_saved[0] = min(calibration_saved[0], stamp.to_sec())
         if save_calibration and stamp.to_sec() - calibration_saved[0] >= CALIBRATION_PERIOD:
             calibration_saved[0] = stamp.to_sec()
@@ -214,6 +234,7 @@ def main():
 
     if save_calibration:
         rospy.on_shutdown(keep_calibration)
+    publish_scales(rospy.Time.now())
     rospy.Subscriber("sensors", SensorsData, on_sensors, queue_size=10)
     rospy.Subscriber("known_boxes", PoseArray, on_boxes, queue_size=1)
     rospy.loginfo("localizer %s: on %s from %s, start %.2f %.2f" % (robot, problem, odom_frame,

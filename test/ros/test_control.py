@@ -16,6 +16,7 @@ from std_msgs.msg import String
 
 from pelea.bridge import BridgeClient, BridgeError
 from pelea.transport import free_port
+from p3dx_sokoban.msg import OdometryScales
 from support import closed_by_peer, robot_truth, running_pid, wait_until, yaw_of
 
 OPEN = "\n".join(["#" * 12] + ["#" + " " * 10 + "#"] * 4 + ["#    @     #"]
@@ -382,12 +383,68 @@ def test_a_localizer_saves_what_it_learnt_of_the_odometry_and_the_next_starts_fr
     assert 0.978 < learnt["translation_scale"] < 0.990, learnt
     assert learnt["rotation_scale_sd"] < 0.015 and learnt["translation_scale_sd"] < 0.015, learnt
     status = listen("/player_01/localization", String)
+    scales = listen("/player_01/odometry_scales", OdometryScales)
+    port = free_port()
     launch("robot.launch", "robot:=player_01", "port:=%s/pty/player_01" % tmp_path,
-           "bridge_port:=%d" % free_port(), "problem:=" + problem,
-           "calibration_file:=" + calibration)
+           "bridge_port:=%d" % port, "problem:=" + problem, "calibration_file:=" + calibration)
     said = wait_until(lambda: status.get() and "rotation" in status.get().data and
                       status.get().data, 30, "the second localizer's state")
     assert "odometry scales: rotation %.4f" % learnt["rotation_scale"] in said, said
+    # ...and publishes them, and the Controller runs its moves in them
+    published = wait_until(scales.get, 10, "odometry_scales")
+    assert published.rotation == pytest.approx(learnt["rotation_scale"], abs=1e-3)
+    assert published.translation == pytest.approx(learnt["translation_scale"], abs=1e-3)
+    client = connect(port)
+    try:
+        near = lambda used: all(abs(used[k] - learnt[k]) < 1e-3
+                                for k in ("rotation_scale", "translation_scale"))
+        wait_until(lambda: near(client.stand_still().sensors), 10,
+                   "the Controller to run its moves in the calibration's scales")
+    finally:
+        client.close()
+
+
+def test_the_controller_runs_its_moves_in_the_odometry_scales_it_is_given(
+        ros_node, launch, tmp_path, world_file, listen):
+    """Wheels that slip 1.5 % and no localizer (so nothing judges a move again): in the
+    odometry as it counts, a 2 m advance and a half turn end 30 mm and 2.7 deg short in the
+    ground truth; with the true scales on odometry_scales (as a localizer publishes them, or
+    rostopic pub), on target (within the moves' 5 mm and 0.4 deg)."""
+    import rospy
+    problem = world_file("#######\n#     #\n#@    #\n#     #\n#######")
+    topics = start_stack(launch, tmp_path, problem, listen, sim_args=("wheel_slip:=0.015",))
+    scales = rospy.Publisher("/player_01/odometry_scales", OdometryScales, queue_size=1,
+                             latch=True)
+    truth = topics["truth_odom"]
+    client = connect(topics["port"])
+
+    def lap_error():
+        """How far short of 2 m (m) and of 180 deg (deg) the truth ends an advance and a
+        half turn."""
+        x0 = wait_until(truth.get, 10, "the ground truth").pose.pose.position.x
+        assert client.advance(2.0, 0.3).ok
+        x1 = truth.get().pose.pose.position.x
+        yaw0 = yaw_of(truth.get())
+        assert client.turn("left", 0.8, quarters=2).ok
+        turned = math.degrees((yaw_of(truth.get()) - yaw0) % (2 * math.pi))
+        return abs(x1 - x0) - 2.0, turned - 180.0
+
+    def given(rotation, translation):
+        scales.publish(OdometryScales(rotation=rotation, translation=translation))
+        wait_until(lambda: (lambda s: (s["rotation_scale"], s["translation_scale"]) ==
+                            (rotation, translation))(client.stand_still().sensors), 10,
+                   "the Controller to take the scales")
+
+    try:
+        assert client.stand_still().sensors["rotation_scale"] == 1.0     # none yet
+        short, turn = lap_error()
+        assert -0.04 < short < -0.02 and -3.5 < turn < -2.0, (short, turn)
+        given(0.985, 0.985)
+        short, turn = lap_error()
+        assert abs(short) < 0.008 and abs(turn) < 0.6, (short, turn)
+    finally:
+        client.close()
+        scales.unregister()              # latched: the next tests' Controllers would take it
 
 
 def test_a_stalled_advance_reports_where_it_stalled_before_it_backed_off(

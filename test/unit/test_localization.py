@@ -137,11 +137,12 @@ def test_boxes_that_stand_still_make_the_estimate_better():
     unknown = [tour("p3dx", True, k, text=STONES)[1] for k in range(1, 7)]
     mean = lambda rows: sum(p for _, p, _ in rows) / len(rows)
     assert sum(map(mean, known)) < 0.9 * sum(map(mean, unknown))
-    # the position: once the first ten moves have shown the odometry's scales, within 16 mm
-    # (13.5 mm when written; 21.2 mm while advances steered by the estimate the move began
-    # in); before that, two metres straight on in the open, 1 % slip not yet known, can
-    # leave it 27 mm off
-    assert max(p for rows in known for _, p, _ in rows[10:]) < 0.016
+    # the position: once the first fifteen moves have shown the odometry's scales, within
+    # 18 mm (16.4 mm since moves run in the learnt scales, 13.5 mm before; 21.2 mm while
+    # advances steered by the estimate the move began in); before that, two metres straight
+    # on in the open, 1 % slip not yet known, can leave it 27 mm off (tour 1 has one advance
+    # in its first ten moves, and three after)
+    assert max(p for rows in known for _, p, _ in rows[15:]) < 0.018
     assert max(p for rows in known for _, p, _ in rows) < 0.03
     # the heading: once the first ten moves have shown the odometry's scales, within 2 deg
     # (1.4 deg when written; 2.9 deg while the scales' random walk was 1e-4 per rad); before

@@ -1,12 +1,14 @@
 """The Controller's moves on a simulated robot (world physics + ARCOS + the driver's logic,
 in simulated time): grid targets, braking margin, corrections, failures."""
+import dataclasses
 import math
 import random
 
 import pytest
 
 from pelea.sokoban import read_map
-from p3dx_sokoban.control.moves import Advance, MoveSettings, Odom, Turn, snap_angle
+from p3dx_sokoban.control.moves import (Advance, MoveSettings, Odom, ScaledOdometry, Turn,
+                                        snap_angle, wrap)
 from p3dx_sokoban.sim.loopback import LoopbackRobot
 from p3dx_sokoban.sim.world import Faults
 
@@ -518,3 +520,45 @@ def test_right_after_a_turn_the_guard_waits_for_front_ranges_taken_since():
     assert move.step(odom(0.5, 0.49), 0.5)[2] == "failed" and move.reason == "blocked"
     unwarned = Advance(Odom(0.0, 0.0, 0.0, 0.0, 0.0, 0.0), 1.0, 0.3, clear_ahead=True)
     assert unwarned.step(odom(0.2, 0.49), 0.2)[2] == "failed"       # no turn before it
+
+
+def test_scaled_odometry_runs_the_counted_steps_in_the_scales():
+    start = Odom(1.0, 2.0, math.radians(170), 0.0, 0.0, 0.0)
+    scaled = ScaledOdometry(start, rotation_scale=0.985, translation_scale=0.99)
+    assert scaled(start) == start                           # the start is where it was
+    # a left half turn the odometry counts as 182.7 deg (180 / 0.985), through +-180: 180 deg
+    for i in range(1, 31):
+        counted = Odom(1.0, 2.0, wrap(math.radians(170 + 180 / 0.985 * i / 30)), 0.0, 0.8,
+                       i * 0.1)
+        now = scaled(counted)
+    assert math.degrees(wrap(now.yaw - math.radians(350))) == pytest.approx(0.0, abs=1e-6)
+    assert now.angular == pytest.approx(0.8 * 0.985)
+    assert scaled(counted) == now                           # the same reading, the same pose
+    # then 1 m counted straight ahead (heading -10 deg in the odometry): 0.99 m made
+    heading = counted.yaw
+    ahead = Odom(1.0 + math.cos(heading), 2.0 + math.sin(heading), heading, 0.3, 0.0, 4.0)
+    now = scaled(ahead)
+    assert math.hypot(now.x - 1.0, now.y - 2.0) == pytest.approx(0.99, abs=1e-9)
+    assert now.linear == pytest.approx(0.3 * 0.99)
+    older = dataclasses.replace(counted, stamp=3.9)         # out of order: not stepped back
+    assert (scaled(older).x, scaled(older).y) == (now.x, now.y)
+
+
+@pytest.mark.parametrize("scales, near", [((1.0, 1.0), False), ((0.985, 0.985), True)])
+def test_moves_in_the_odometry_scales_end_on_target_on_wheels_that_slip(scales, near):
+    """Wheels that slip 1.5 %: a 1 m advance and a half turn run in the odometry as it counts
+    end 19 mm and 2.7 deg short; run in its scales, on target (0.2 mm, 0.04 deg)."""
+    robot = LoopbackRobot(read_map(OPEN), faults=Faults(wheel_slip=0.015))
+    robot.odometry_scales = scales
+    truth = robot.robot
+    x0 = truth.x
+    assert robot.perform(Advance(robot.odom(), 1.0, 0.3))[0] == "done"
+    robot.run(0.5)
+    short = 1.0 - (truth.x - x0)
+    assert robot.perform(Turn(robot.odom(), "left", 0.8, quarters=2))[0] == "done"
+    robot.run(0.5)
+    off = abs(math.degrees(wrap(truth.th - math.pi)))
+    if near:
+        assert abs(short) < 0.005 and off < 0.4, (short, off)
+    else:
+        assert 0.012 < short < 0.025 and 2.0 < off < 3.5, (short, off)

@@ -32,10 +32,10 @@ from pelea import bridge, keys
 from pelea.pddl.reader import load_problem_and_domain
 from pelea.sokoban import SokobanGrid
 from p3dx_sokoban.localization import yaw_of
-from p3dx_sokoban.control.moves import (Advance, BrakingEstimates, MoveSettings, Odom, Turn,
-                                        backoff, front_range, guard_knows, guarded_front, in_frame,
-                                        refinement, snap_angle, wrap)
-from p3dx_sokoban.msg import MotorState, RobotConfig, SensorsData
+from p3dx_sokoban.control.moves import (Advance, BrakingEstimates, MoveSettings, Odom,
+                                        ScaledOdometry, Turn, backoff, front_range, guard_knows,
+                                        guarded_front, in_frame, refinement, snap_angle, wrap)
+from p3dx_sokoban.msg import MotorState, OdometryScales, RobotConfig, SensorsData
 from p3dx_sokoban import tcpros_guard
 
 
@@ -164,6 +164,10 @@ class ControllerNode:
         self.deferred = None             # (the last move, the sensors it ended on): judge_deferred
         rospy.Subscriber("sensors", SensorsData, self.on_sensors, queue_size=1)
         rospy.Subscriber("robot_config", RobotConfig, self.on_robot_config, queue_size=1)
+        # the localizer's odometry scales: each move runs in those it learnt by its start
+        self.odometry_scales = (1.0, 1.0)
+        rospy.Subscriber("odometry_scales", OdometryScales, self.on_odometry_scales,
+                         queue_size=1)
         self.tf = tf2_ros.Buffer()
         self.tf_listener = tf2_ros.TransformListener(self.tf)
         # the known map's walls (~problem, ~domain), so that an advance's sonar guard is not
@@ -175,10 +179,18 @@ class ControllerNode:
             floor = SokobanGrid.from_problem(world, domain).floor
             self.walls = lambda cell: cell not in floor
 
-    def odom(self, msg, frame, known=None):
-        """The robot's odometry in the move's frame; with known (guard_knows), its front
-        range leaves out the readings that the known cells explain."""
-        odom = in_frame(odom_of(msg), frame)
+    def on_odometry_scales(self, msg):
+        self.odometry_scales = (msg.rotation, msg.translation)
+
+    def scaled_odometry(self, msg):
+        """The odometry from msg on, in the localizer's odometry scales as they stand now."""
+        return ScaledOdometry(odom_of(msg), *self.odometry_scales)
+
+    def odom(self, msg, frame, scaled, known=None):
+        """The robot's odometry in the move's frame (scaled: its ScaledOdometry); with
+        known (guard_knows), its front range leaves out the readings that the known cells
+        explain."""
+        odom = in_frame(scaled(odom_of(msg)), frame)
         if known is None:
             return odom
         return guarded_front(odom, msg.sonar.ranges, known, self.settings.cell)
@@ -512,7 +524,9 @@ class ControllerNode:
             settings = self.settings
             sensors = dict(sensors_dict(msg, self.map_to_odom(msg)), accel=settings.accel,
                            decel=settings.braking_decel, rot_accel=settings.rot_accel,
-                           rot_decel=settings.rot_braking_decel)
+                           rot_decel=settings.rot_braking_decel,
+                           rotation_scale=self.odometry_scales[0],
+                           translation_scale=self.odometry_scales[1])
             if stalled_at is not None:
                 sensors.update(stalled_x=stalled_at.x, stalled_y=stalled_at.y)
         return {"type": "sensors", "id": request_id, "status": "failed" if reason else "ok",
@@ -563,7 +577,8 @@ class ControllerNode:
         if msg is None or self.localizer_down(msg):
             return
         fresh = self.map_to_odom(msg)
-        odom = lambda msg: in_frame(odom_of(msg), fresh)
+        scaled = self.scaled_odometry(msg)
+        odom = lambda msg: in_frame(scaled(odom_of(msg)), fresh)
         correction = fresh and refinement(move, odom(msg), self.settings)
         if not correction:
             return
@@ -623,12 +638,14 @@ class ControllerNode:
         # estimate (Move.step)
         in_map = self.map_to_odom(msg)
         frame = in_map or (0.0, 0.0, 0.0)
+        # and its distance and angle in the odometry scales the localiser has learnt
+        scaled = self.scaled_odometry(msg)
         # a guarded advance in the map frame leaves out the echoes of the map's walls and of
         # the boxes the request names (occupied)
         guarded = request["type"] == "advance" and request.get("clear_ahead", False)
         known = (guard_knows(self.walls, request.get("occupied", ()), self.settings.cell)
                  if guarded and in_map is not None else None)
-        odom = lambda msg: self.odom(msg, frame, known)
+        odom = lambda msg: self.odom(msg, frame, scaled, known)
         yaw = odom(msg).yaw
         off = wrap(yaw - snap_angle(yaw))
         if (request["type"] == "advance" and abs(off) > self.settings.square_yaw
@@ -709,10 +726,9 @@ class ControllerNode:
                 refined = True
                 if self.localizer_timeout > 0 and moves_no_box(request):
                     self.deferred = (move, msg)
-                else:
-                    if self.localizer_timeout > 0:
-                        self.estimate_at_rest(session, move, msg)
-                        msg = self.fresh_sensors() or msg
+                elif self.localizer_timeout > 0:
+                    self.estimate_at_rest(session, move, msg)
+                    msg = self.fresh_sensors() or msg
                     fresh = self.map_to_odom(msg)
                     follow = fresh and refinement(move, in_frame(odom_of(msg), fresh),
                                                   self.settings)
@@ -720,6 +736,13 @@ class ControllerNode:
                         rospy.loginfo("bridge %s: the localiser's newest estimate puts the "
                                       "robot off its target: correcting" % self.robot)
                         move, frame, status = follow, fresh, "running"
+                        scaled = self.scaled_odometry(msg)
+                elif self.map_to_odom(msg) is not None:
+                    # map_frames' static map -> odom: judged in the move's own frame and
+                    # odometry scales, it is only off its target if it ended short (contact)
+                    follow = refinement(move, odom(msg), self.settings)
+                    if follow:
+                        move, status = follow, "running"
             if status == "failed" and move.reason == "stalled" and stalled is None:
                 # stop pushing: back to the grid point behind, where the sonar sees what
                 # stopped the robot and the localiser has a stop; the report stays stalled

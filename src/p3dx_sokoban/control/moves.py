@@ -17,7 +17,7 @@ from typing import Callable, Optional, Tuple
 from pelea import sonar
 from pelea.sokoban import cell_at
 from pelea.sonar import P3DX_SONAR_MAX_RANGE, P3DX_SONAR_POSES
-from p3dx_sokoban.localization import compose
+from p3dx_sokoban.localization import compose, odometry_step
 
 RUNNING, DONE, FAILED = "running", "done", "failed"
 FRONT_SONARS = (3, 4)                          # +-10 degrees, in front of the centre
@@ -101,6 +101,33 @@ def in_frame(odom, transform):
     velocities are the robot's own (body frame) and do not change."""
     x, y, yaw = compose(transform, (odom.x, odom.y, odom.yaw))
     return dataclasses.replace(odom, x=x, y=y, yaw=yaw)
+
+
+class ScaledOdometry:
+    """A move's odometry in the robot's odometry scales (the localiser's, learnt against the
+    sonar: true motion per motion counted): from the reading a move starts at, each step
+    the wheels count since is scaled, so that a move of a metre on wheels that slip 1 %
+    runs a metre, not 0.99. With scales of 1 it is the odometry itself."""
+
+    def __init__(self, start: Odom, rotation_scale=1.0, translation_scale=1.0):
+        self.rotation_scale, self.translation_scale = rotation_scale, translation_scale
+        self.raw = (start.x, start.y, start.yaw)
+        self.pose = self.raw
+        self.stamp = start.stamp
+
+    def __call__(self, odom: Odom) -> Odom:
+        """odom (in the odometry's frame) as the scales say the robot moved since the start.
+        Steps are taken in the readings' order: a reading older than the last one taken is
+        given where the last one was."""
+        if odom.stamp > self.stamp:
+            raw = (odom.x, odom.y, odom.yaw)
+            self.pose = odometry_step(self.pose, self.raw, raw, self.rotation_scale,
+                                      self.translation_scale)
+            self.raw, self.stamp = raw, odom.stamp
+        x, y, yaw = self.pose
+        return dataclasses.replace(odom, x=x, y=y, yaw=yaw,
+                                   linear=odom.linear * self.translation_scale,
+                                   angular=odom.angular * self.rotation_scale)
 
 
 def refinement(move, odom, settings):

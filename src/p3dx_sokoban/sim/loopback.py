@@ -5,6 +5,8 @@ is tested in test/ros.
 
 With localize=True a PoseFilter follows the robot as the localizer node does, and localize()
 puts odom() in the map frame of its latest estimate, as the Controller does before each move.
+As the Controller, perform() runs each move in the odometry scales the filter has learnt by
+its start (or in odometry_scales, when set).
 With guard_knows set (moves.guard_knows), odom()'s front range leaves out the echoes of the
 cells it knows, as the Controller's does for a guarded advance (frame: the map's).
 
@@ -14,8 +16,8 @@ import math
 import random
 
 from pelea.sokoban import cell_at
-from p3dx_sokoban.control.moves import (Advance, Odom, Turn, backoff, front_range, guarded_front,
-                                        in_frame, refinement)
+from p3dx_sokoban.control.moves import (Advance, Odom, ScaledOdometry, Turn, backoff,
+                                        front_range, guarded_front, in_frame, refinement)
 from p3dx_sokoban.localization import PoseFilter
 from p3dx_sokoban.p2os import codec
 from p3dx_sokoban.p2os.driver_core import DriverCore, DriverSettings
@@ -36,6 +38,8 @@ class LoopbackRobot:
                                 config_reports=robot_profile.config,
                                 motors_start_enabled=robot_profile.motors_start_enabled)
         self.frame = (0.0, 0.0, 0.0)         # odom() is in this frame's parent
+        self.odometry_scales = None          # (rotation, translation); None: the filter's
+        self.scaled = None                   # the move's ScaledOdometry, while perform runs
         self.guard_knows = None
         self.filter = (PoseFilter(self.world.is_wall, (self.robot.x, self.robot.y, self.robot.th),
                                   self.world.cell, filter_settings) if localize else None)
@@ -79,11 +83,14 @@ class LoopbackRobot:
         self.frame = self.filter.map_to_odom()
 
     def odom(self, frame=None):
-        """The latest reading in self.frame, or in frame if given."""
+        """The latest reading in self.frame (in the move's odometry scales, while a move
+        runs), or in frame if given."""
         r = self.reading
-        odom = in_frame(Odom(r.x, r.y, r.yaw, r.linear, r.angular, self.reading_time,
-                             front_range(r.sonar_ranges)),
-                        self.frame if frame is None else frame)
+        odom = Odom(r.x, r.y, r.yaw, r.linear, r.angular, self.reading_time,
+                    front_range(r.sonar_ranges))
+        if frame is None and self.scaled is not None:
+            odom = self.scaled(odom)
+        odom = in_frame(odom, self.frame if frame is None else frame)
         if self.guard_knows is None:
             return odom
         return guarded_front(odom, r.sonar_ranges, self.guard_knows, self.world.cell)
@@ -96,6 +103,7 @@ class LoopbackRobot:
         start = self.now
         refined = self.filter is None
         stalled = None
+        self.scale_odometry()
         while True:
             # as the Controller: steered by the filter's newest estimate
             steer = self.odom(self.filter.map_to_odom()) if self.filter is not None else None
@@ -109,6 +117,7 @@ class LoopbackRobot:
                 self.run(max(self.dt, rest + self.filter.s.ring_period +
                              self.filter.s.sip_period - self.now))
                 self.localize()
+                self.scale_odometry()
                 follow = refinement(move, self.odom(), move.s)
                 if follow is not None:
                     move, status = follow, "running"
@@ -120,10 +129,21 @@ class LoopbackRobot:
                 status = "failed"
             self.drive(v, w)
             if status != "running":
+                self.scaled = None
                 return status, self.now - start
             # as the Controller: the next step when the stop is due, if sooner
             due = move.stop_due
             self.run(period if due is None else min(period, max(self.dt, due)))
+
+    def scale_odometry(self):
+        """The move's odometry from the latest reading on, in the scales as they are now."""
+        self.scaled = None
+        raw = self.odom((0.0, 0.0, 0.0))
+        if self.odometry_scales is not None:
+            self.scaled = ScaledOdometry(raw, *self.odometry_scales)
+        elif self.filter is not None:
+            self.scaled = ScaledOdometry(raw, self.filter.rotation_scale,
+                                         self.filter.translation_scale)
 
 
 def random_tour(grid, seed, profile="p3dx", moves=40, localize=True, boxes_known=False,
