@@ -562,3 +562,4 @@ def test_moves_in_the_odometry_scales_end_on_target_on_wheels_that_slip(scales, 
         assert abs(short) < 0.005 and off < 0.4, (short, off)
     else:
         assert 0.012 < short < 0.025 and 2.0 < off < 3.5, (short, off)
+

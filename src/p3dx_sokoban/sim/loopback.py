@@ -40,6 +40,7 @@ class LoopbackRobot:
         self.frame = (0.0, 0.0, 0.0)         # odom() is in this frame's parent
         self.odometry_scales = None          # (rotation, translation); None: the filter's
         self.scaled = None                   # the move's ScaledOdometry, while perform runs
+        self.turn_ended = None               # the reading time the last move ended, if a turn
         self.guard_knows = None
         self.filter = (PoseFilter(self.world.is_wall, (self.robot.x, self.robot.y, self.robot.th),
                                   self.world.cell, filter_settings) if localize else None)
@@ -104,6 +105,10 @@ class LoopbackRobot:
         refined = self.filter is None
         stalled = None
         self.scale_odometry()
+        if isinstance(move, Advance) and self.turn_ended is not None:
+            # as the Controller: the guard waits for front ranges from after the turn
+            move.front_fresh_at = self.turn_ended + move.s.front_ring
+        first = move
         while True:
             # as the Controller: steered by the filter's newest estimate
             steer = self.odom(self.filter.map_to_odom()) if self.filter is not None else None
@@ -130,6 +135,7 @@ class LoopbackRobot:
             self.drive(v, w)
             if status != "running":
                 self.scaled = None
+                self.turn_ended = self.reading_time if isinstance(first, Turn) else None
                 return status, self.now - start
             # as the Controller: the next step when the stop is due, if sooner
             due = move.stop_due
