@@ -8,8 +8,8 @@ LocalizerSettings (e.g. ~sonar_noise, ~box_inset). It keeps its estimate (map ->
 odometry scales) in ~saved_estimate, where a respawned localizer finds it.
 ~calibration_file: a YAML file of the robot's odometry calibration (OdometryCalibration: the
 scales an earlier run on this floor learnt), its prior when the file is there; with
-~save_calibration, what this run learns is written there (every CALIBRATION_PERIOD s of
-odometry, and at shutdown), so each run starts where the last one left off. Subscribes `sensors` (SensorsData:
+~save_calibration, what this run learns is written there (every CALIBRATION_PERIOD s,
+and at shutdown), so each run starts where the last one left off. Subscribes `sensors` (SensorsData:
 odometry and sonar together) and `known_boxes` (geometry_msgs/PoseArray in map: the boxes that
 stand still during the move under way, which the Controller gets from Monitoring's model;
 until the first, the problem's boxes): the walls and those boxes are the map. Publishes the
@@ -183,10 +183,6 @@ def main():
         pose_pub.publish(pose)
         save_estimate(stamp.to_sec())
         publish_scales(stamp)
-        calibration_saved[0] = min(calibration_saved[0], stamp.to_sec())
-        if save_calibration and stamp.to_sec() - calibration_saved[0] >= CALIBRATION_PERIOD:
-            calibration_saved[0] = stamp.to_sec()
-            keep_calibration()
         if stamp.to_sec() - last_state[0] >= 5.0:
             last_state[0] = stamp.to_sec()
             publish_state()
@@ -202,12 +198,11 @@ def main():
         last_saved[:] = values, now
         rospy.set_param("~saved_estimate", [round(v, 6) for v in values])
 
-    calibration_saved = [math.inf]       # odometry time of the last save (the first reading's)
     calibration_lock = threading.Lock()
 
-    def keep_calibration():
-        """Writes what the filter has learnt to the calibration file (from the sensors'
-        callback and at shutdown: one at a time)."""
+    def keep_calibration(event=None):
+        """Writes what the filter has learnt to the calibration file (every
+        CALIBRATION_PERIOD and at shutdown: one at a time)."""
         with calibration_lock:
             try:
                 write_calibration(calibration_file, robot, calibration_of(pose_filter))
@@ -233,6 +228,7 @@ def main():
         publish_state()
 
     if save_calibration:
+        rospy.Timer(rospy.Duration(CALIBRATION_PERIOD), keep_calibration)
         rospy.on_shutdown(keep_calibration)
     publish_scales(rospy.Time.now())
     rospy.Subscriber("sensors", SensorsData, on_sensors, queue_size=10)

@@ -368,7 +368,7 @@ def test_a_localizer_saves_what_it_learnt_of_the_odometry_and_the_next_starts_fr
             assert client.turn("left", 0.8, quarters=2).ok
     finally:
         client.close()
-    # written every 5 s of odometry, and once more as the localizer stops
+    # written every 5 s, and once more as the localizer stops
     wait_until(lambda: os.path.exists(calibration), 10, "the calibration file")
     written = os.stat(calibration).st_mtime_ns
     topics["launch"].stop()
