@@ -9,19 +9,20 @@ each worst, the mean mission time and replans; and every failed run with its rea
 work folder.
 
 With --calibrate, the robots are calibrated first, as a user calibrates a robot on a new floor:
-one run of each problem (seeds 1001..., the first mode), each starting from what the runs
-before it learnt of each robot's odometry and saving what it learns (p3dx-experiment
---calibration DIR --save-calibration); the measured runs then all start from that calibration
-and save nothing, so that each is independent of the others. --calibration DIR uses one made
-before instead.
+--rounds rounds (default 1) of one run of each problem (seeds 1001..., the first mode), each
+starting from what the runs before it learnt of each robot's odometry and saving what it learns
+(p3dx-experiment --calibration DIR --save-calibration); the measured runs then all start from
+that calibration and save nothing, so that each is independent of the others. --calibration DIR
+uses one made before instead; with --calibrate too, the calibration goes on from a copy of it.
 
   source env.bash && python bench/localization.py [--profile p3dx] [--seeds 10]
-      [--modes sequential,parallel] [--calibrate | --calibration DIR] [PROBLEM ...]
+      [--modes sequential,parallel] [--calibrate [--rounds N]] [--calibration DIR] [PROBLEM ...]
 """
 import argparse
 import glob
 import math
 import os
+import shutil
 import statistics
 import tempfile
 
@@ -56,11 +57,13 @@ def main():
         os.path.join(ROOT, "domains", p) for p in ("experiment-1.pddl", "experiment-2.pddl",
                                                    "experiment-3.pddl", "three-robots.pddl")])
     parser.add_argument("--profile", default="p3dx", help="simulator profile (sim/profiles.py)")
-    parser.add_argument("--seeds", type=int, default=10, help="runs per problem and mode")
+    parser.add_argument("--seeds", type=int, default=10,
+                        help="runs per problem and mode (0 with --calibrate: only calibrate)")
     parser.add_argument("--first-seed", type=int, default=1)
     parser.add_argument("--modes", default="sequential,parallel")
     parser.add_argument("--calibrate", action="store_true",
-                        help="calibrate the robots first: one run of each problem")
+                        help="calibrate the robots first: one run of each problem per round")
+    parser.add_argument("--rounds", type=int, default=1, help="calibration rounds")
     parser.add_argument("--calibration", metavar="DIR", help="a calibration made before")
     args = parser.parse_args()
     modes = [m.strip() for m in args.modes.split(",") if m.strip()]
@@ -69,7 +72,11 @@ def main():
     calibration = ()
     if args.calibrate:
         folder = tempfile.mkdtemp(prefix="bench-calibration-")
-        for k, problem in enumerate(args.problems):
+        if args.calibration:
+            for path in glob.glob(os.path.join(args.calibration, "*.yaml")):
+                shutil.copy(path, folder)
+        runs = [p for _ in range(args.rounds) for p in args.problems]
+        for k, problem in enumerate(runs):
             r = one_run(problem, args.profile, 1001 + k, modes[0] == "parallel",
                         ("--calibration", folder, "--save-calibration"))
             print("  calibration run %s (seed %d): %s" % (
@@ -77,6 +84,8 @@ def main():
                 "solved" if r["solved"] else "NOT SOLVED: %s" % r["reason"]), flush=True)
         args.calibration = folder
         print("  calibration folder: %s (--calibration for more runs)" % folder, flush=True)
+        if args.seeds == 0:
+            return                           # only calibrate
     if args.calibration:
         calibration = ("--calibration", args.calibration)
         for path in sorted(glob.glob(os.path.join(args.calibration, "*.yaml"))):
