@@ -384,6 +384,7 @@ def test_a_localizer_saves_what_it_learnt_of_the_odometry_and_the_next_starts_fr
     assert learnt["rotation_scale_sd"] < 0.015 and learnt["translation_scale_sd"] < 0.015, learnt
     status = listen("/player_01/localization", String)
     scales = listen("/player_01/odometry_scales", OdometryScales)
+    bridge_state = listen("/player_01/bridge_state", String)
     port = free_port()
     launch("robot.launch", "robot:=player_01", "port:=%s/pty/player_01" % tmp_path,
            "bridge_port:=%d" % port, "problem:=" + problem, "calibration_file:=" + calibration)
@@ -394,6 +395,8 @@ def test_a_localizer_saves_what_it_learnt_of_the_odometry_and_the_next_starts_fr
     published = wait_until(scales.get, 10, "odometry_scales")
     assert published.rotation == pytest.approx(learnt["rotation_scale"], abs=1e-3)
     assert published.translation == pytest.approx(learnt["translation_scale"], abs=1e-3)
+    wait_until(lambda: bridge_state.get() and "listening" in bridge_state.get().data, 30,
+               "the second Controller to listen")
     client = connect(port)
     try:
         near = lambda used: all(abs(used[k] - learnt[k]) < 1e-3

@@ -109,6 +109,7 @@ class Session:
 
 
 STOP_TIMING = 0.002     # s: how finely the loop can time a stop (a poll's resolution)
+TF_RESUBSCRIBE = 2.0    # s without map -> odom before /tf is subscribed to again (wait_for_localizer)
 
 
 class ControllerNode:
@@ -256,13 +257,25 @@ class ControllerNode:
 
     def wait_for_localizer(self, msg):
         """Until the localizer's map -> odom is fresh again (it is respawning), up to
-        ~sensors_back_timeout: no move starts while the robot's stack is incomplete."""
-        deadline = time.monotonic() + self.sensors_back_timeout
+        ~sensors_back_timeout: no move starts while the robot's stack is incomplete. After
+        TF_RESUBSCRIBE s without it, /tf is subscribed to again, once: rospy can lose a
+        publisher of a topic that many publish (two publisherUpdates at once connect twice
+        to it, and each side drops a different one of the two), and a localizer that runs
+        is then never heard (seen: one run in 80, at the start)."""
+        start = time.monotonic()
+        deadline = start + self.sensors_back_timeout
+        resubscribed = False
         age = None
         while time.monotonic() < deadline and not rospy.is_shutdown():
             age = self.localizer_age(msg)
             if age is not None and age <= self.localizer_timeout:
                 return
+            if not resubscribed and time.monotonic() - start > TF_RESUBSCRIBE:
+                resubscribed = True
+                rospy.logwarn("bridge %s: no map -> odom from the localizer for %.0f s: "
+                              "subscribing to /tf again" % (self.robot, TF_RESUBSCRIBE))
+                self.tf_listener.unregister()
+                self.tf_listener = tf2_ros.TransformListener(self.tf)
             time.sleep(0.05)
         rospy.logwarn("bridge %s: the localizer's map -> odom is %s: the move runs on the "
                       "transform as it is" % (self.robot, "missing" if age is None else
