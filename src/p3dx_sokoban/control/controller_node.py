@@ -7,7 +7,9 @@ enables the motors if they are off, reports the sensors, then serves advance / t
 stand_still / finish requests, running each move (p3dx_sokoban.control.moves) against the
 `sensors` topic and publishing the movement on `move` at ~control_rate. Where tf has map ->
 ROBOT/odom (the localizer's estimate, or map_frames' start cell), each move runs in the map
-frame as that transform stands when the move starts, and reports give the pose in map. A
+frame as that transform stands when the move starts, its distance and angle in the odometry
+scales the localizer publishes on `odometry_scales` (OdometryScales; 1 without one), and
+reports give the pose in map. A
 finished move is judged once more in the newest estimate (and corrected); after an advance
 that stalls, the robot backs off to the grid point behind it before it reports. Any protocol error,
 a dropped connection or silence stops the robot at once. `bridge_state` (latched
