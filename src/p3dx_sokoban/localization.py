@@ -175,12 +175,12 @@ def inverse(a: Pose) -> Pose:
     return -c * a[0] - s * a[1], s * a[0] - c * a[1], wrap(-a[2])
 
 
-def odometry_step(pose: Pose, previous: Pose, odom: Pose, rotation_scale=1.0,
-                  translation_scale=1.0) -> Pose:
-    """pose moved by the step the odometry counted from previous to odom (both in the odom
-    frame), its forward part times translation_scale and its turn times rotation_scale: the
-    move the robot made, as its odometry scales say (true motion per motion counted)."""
-    a, b, dth = compose(inverse(previous), odom)        # in the robot's previous frame
+def odometry_step(pose: Pose, step: Pose, rotation_scale=1.0, translation_scale=1.0) -> Pose:
+    """pose moved by a step the odometry counted (compose(inverse(previous), odom): in the
+    robot's previous frame), its forward part times translation_scale and its turn times
+    rotation_scale: the move the robot made, as its odometry scales say (true motion per
+    motion counted)."""
+    a, b, dth = step
     x, y, th = pose
     c, s = math.cos(th), math.sin(th)
     a *= translation_scale
@@ -273,11 +273,12 @@ class PoseFilter:
             self.last_odom = odom
             self.pose = list(compose(self.odom_origin, odom))
             return
-        a, b, dth = compose(inverse(self.last_odom), odom)  # in the robot's previous frame
-        x, y, th = self.pose
+        step = compose(inverse(self.last_odom), odom)       # in the robot's previous frame
+        a, b, dth = step
+        th = self.pose[2]
         kr, kt = self.rotation_scale, self.translation_scale
         c, s = math.cos(th), math.sin(th)
-        self.pose = list(odometry_step(self.pose, self.last_odom, odom, kr, kt))
+        self.pose = list(odometry_step(self.pose, step, kr, kt))
         self.last_odom = odom
         f = [[1.0, 0.0, -s * kt * a - c * b, 0.0, c * a],
              [0.0, 1.0, c * kt * a - s * b, 0.0, s * a],

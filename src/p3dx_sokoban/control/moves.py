@@ -17,7 +17,7 @@ from typing import Callable, Optional, Tuple
 from pelea import sonar
 from pelea.sokoban import cell_at
 from pelea.sonar import P3DX_SONAR_MAX_RANGE, P3DX_SONAR_POSES
-from p3dx_sokoban.localization import compose, odometry_step
+from p3dx_sokoban.localization import compose, inverse, odometry_step
 
 RUNNING, DONE, FAILED = "running", "done", "failed"
 FRONT_SONARS = (3, 4)                          # +-10 degrees, in front of the centre
@@ -121,8 +121,8 @@ class ScaledOdometry:
         given where the last one was."""
         if odom.stamp > self.stamp:
             raw = (odom.x, odom.y, odom.yaw)
-            self.pose = odometry_step(self.pose, self.raw, raw, self.rotation_scale,
-                                      self.translation_scale)
+            self.pose = odometry_step(self.pose, compose(inverse(self.raw), raw),
+                                      self.rotation_scale, self.translation_scale)
             self.raw, self.stamp = raw, odom.stamp
         x, y, yaw = self.pose
         return dataclasses.replace(odom, x=x, y=y, yaw=yaw,
