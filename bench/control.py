@@ -8,6 +8,8 @@ target after the stop, and the CPU of one idle robot stack.
 
   source env.bash && python bench/control.py [--moves 30] [--speed 0.3] [--turn-speed 45]
       [--profile ideal|maker-p3dx|maker-sim|slow-brake]   the simulated robot (sim/profiles.py)
+      [--accel M/S2] [--rot-accel DEG/S2]        set the robot's accelerations and
+                                                 decelerations (robot.launch max_xaccel...)
       [--each]                                   also print every move as it ends
       [--robot socket://HOST:PORT]               another robot instead (e.g. MobileSim): no
                                                  simulator is started, no true pose known
@@ -35,6 +37,8 @@ def main():
     parser.add_argument("--speed", type=float, default=0.3, help="m/s")
     parser.add_argument("--turn-speed", type=float, default=45.0, help="deg/s")
     parser.add_argument("--idle-seconds", type=float, default=20.0)
+    parser.add_argument("--accel", type=float, help="m/s^2 (default: the robot's own)")
+    parser.add_argument("--rot-accel", type=float, help="deg/s^2 (default: the robot's own)")
     parser.add_argument("--profile", default="ideal", help="the simulator's robot profile")
     parser.add_argument("--each", action="store_true", help="also print every move")
     parser.add_argument("--robot", help="the robot's port instead of the simulator's pty, e.g. "
@@ -49,12 +53,16 @@ def main():
     master = start_master()
     work = tempfile.mkdtemp(prefix="bench-control-")
     port = free_port()
+    limits = [arg for names, value in ((("max_xaccel", "max_xdecel"), args.accel),
+                                       (("max_yawaccel", "max_yawdecel"),
+                                        args.rot_accel and math.radians(args.rot_accel)))
+              if value for arg in ("%s:=%r" % (name, value) for name in names)]
     launches = [] if args.robot else [
         roslaunch("simulator.launch", "problem:=" + write_world(OPEN, work),
                   "pty_dir:=%s/pty" % work, "profile:=" + args.profile)]
     launches.append(roslaunch("robot.launch", "robot:=player_01",
                               "port:=" + (args.robot or "%s/pty/player_01" % work),
-                              "bridge_port:=%d" % port))
+                              "bridge_port:=%d" % port, *limits))
     try:
         tcpros_guard.init_node("bench", anonymous=True, disable_signals=True)
         truth = {}
@@ -130,8 +138,9 @@ def main():
         master.wait(10)
 
     print("== %d moves over the bridge (advance 0.5 m at %.2f m/s, turn 90 deg at %.0f deg/s) "
-          "on %s" % (args.moves, args.speed, args.turn_speed,
-                     args.robot or "the simulator, profile " + args.profile))
+          "on %s%s" % (args.moves, args.speed, args.turn_speed,
+                       args.robot or "the simulator, profile " + args.profile,
+                       "".join(" " + a for a in limits)))
     for kind, items in rows.items():
         if not items:
             continue

@@ -17,6 +17,14 @@
   <!-- clear_params: start each node with only the private parameters set here -->
   <arg name="clear_params" default="false"/>
   <arg name="cmd_vel_timeout" default="0.5"/>
+  <!-- the robot's accelerations and decelerations (m/s^2, rad/s^2; SETA, SETRA after
+       connecting, as p2os_driver's ~max_xaccel...); 0: the robot's own (its FLASH, ARCOS's
+       default 0.3 m/s^2 and 100 deg/s^2). The robot keeps each at most its CONFIG's *Top;
+       robot_config then says what it uses -->
+  <arg name="max_xaccel" default="0.0"/>
+  <arg name="max_xdecel" default="0.0"/>
+  <arg name="max_yawaccel" default="0.0"/>
+  <arg name="max_yawdecel" default="0.0"/>
   <group ns="$(arg robot)">
     <node pkg="p3dx_sokoban" type="p2os_driver" name="p2os_driver" output="$(arg output)" required="$(arg required)" respawn="$(eval arg('respawn') and not arg('required'))" respawn_delay="$(arg respawn_delay)" clear_params="$(arg clear_params)">
       <param name="port" value="$(arg port)"/>
@@ -29,6 +37,10 @@
       <param name="motor_state_wanted" value="-1"/>
       <param name="use_sonar" value="$(arg use_sonar)"/>
       <param name="cmd_vel_timeout" value="$(arg cmd_vel_timeout)"/>
+      <param name="max_xaccel" value="$(arg max_xaccel)"/>
+      <param name="max_xdecel" value="$(arg max_xdecel)"/>
+      <param name="max_yawaccel" value="$(arg max_yawaccel)"/>
+      <param name="max_yawdecel" value="$(arg max_yawdecel)"/>
       <param name="odom_frame_id" value="$(arg robot)/odom"/>
       <param name="base_link_frame_id" value="$(arg robot)/base_link"/>
     </node>

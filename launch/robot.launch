@@ -19,6 +19,12 @@
   <arg name="key_file" default=""/>
   <arg name="bind_address" default=""/>
   <arg name="use_sonar" default="true"/>
+  <!-- the robot's accelerations and decelerations, m/s^2 and rad/s^2 (p2os_driver.launch;
+       0: the robot's own) -->
+  <arg name="max_xaccel" default="0.0"/>
+  <arg name="max_xdecel" default="0.0"/>
+  <arg name="max_yawaccel" default="0.0"/>
+  <arg name="max_yawdecel" default="0.0"/>
   <arg name="problem" default=""/>
   <arg name="domain" default=""/>
   <arg name="calibration_file" default=""/>
@@ -41,6 +47,10 @@
     <arg name="robot" value="$(arg robot)"/>
     <arg name="port" value="$(arg port)"/>
     <arg name="use_sonar" value="$(arg use_sonar)"/>
+    <arg name="max_xaccel" value="$(arg max_xaccel)"/>
+    <arg name="max_xdecel" value="$(arg max_xdecel)"/>
+    <arg name="max_yawaccel" value="$(arg max_yawaccel)"/>
+    <arg name="max_yawdecel" value="$(arg max_yawdecel)"/>
     <arg name="output" value="$(arg output)"/>
     <arg name="required" value="$(arg driver_required)"/>
     <arg name="respawn" value="$(arg respawn)"/>

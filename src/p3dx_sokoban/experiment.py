@@ -109,10 +109,12 @@ def pelea_config(domain_file, problem_file, players, hub_port, bridge_ports, wor
 
 def launch_file(problem_file, domain_file, players, bridge_ports, pty_dir, rviz=False,
                 sim_args=None, localize=True, key_file=None, respawn=False,
-                calibration_dir=None, save_calibration=False):
+                calibration_dir=None, save_calibration=False, accel=None, rot_accel=None):
     """A roslaunch file with the simulator, one robot stack per player (with its localizer,
     unless localize is False; its odometry calibration in calibration_dir/PLAYER.yaml, learnt
-    back there with save_calibration; with the mission key key_file) and the map frames.
+    back there with save_calibration; with the mission key key_file; each robot set to
+    accelerate and brake at accel m/s^2 and rot_accel rad/s^2 where given, else at its own)
+    and the map frames.
     Every node is required (one that dies ends the launch; with respawn, a robot stack's
     driver, Motion, Sensors, Controller and localizer are started again instead), logs to its
     own file and starts with only the parameters given here (not those an earlier run left on
@@ -121,13 +123,17 @@ def launch_file(problem_file, domain_file, players, bridge_ports, pty_dir, rviz=
              if respawn else
              '<arg name="required" value="true"/>')
     sim_params = "".join('<param name="%s" value="%s"/>' % kv for kv in (sim_args or {}).items())
+    limits = "".join('<arg name="%s" value="%r"/>' % (name, value)
+                     for names, value in ((("max_xaccel", "max_xdecel"), accel),
+                                          (("max_yawaccel", "max_yawdecel"), rot_accel))
+                     if value for name in names)
     robots = "".join(
         '  <include file="$(find p3dx_sokoban)/launch/robot.launch">'
         '<arg name="robot" value="{r}"/><arg name="port" value="{pty}/{r}"/>'
         '<arg name="bridge_port" value="{port}"/><arg name="bind_address" value="127.0.0.1"/>'
         '<arg name="output" value="log"/>{stack}'
-        '<arg name="clear_params" value="true"/>{key}{loc}</include>\n'.format(
-            r=ros_name(p), pty=pty_dir, port=bridge_ports[p], stack=stack,
+        '<arg name="clear_params" value="true"/>{limits}{key}{loc}</include>\n'.format(
+            r=ros_name(p), pty=pty_dir, port=bridge_ports[p], stack=stack, limits=limits,
             key='<arg name="key_file" value="%s"/>' % key_file if key_file else "",
             loc=('<arg name="problem" value="%s"/><arg name="domain" value="%s"/>'
                  % (problem_file, domain_file) + (
@@ -472,6 +478,13 @@ def main(argv=None):
                              "advance speed)")
     parser.add_argument("--turn-speed", type=float, default=0.8, metavar="RAD/S",
                         help="a turn's speed (TURN_SPEED; default 0.8)")
+    parser.add_argument("--accel", type=float, metavar="M/S2",
+                        help="set the robots to accelerate and brake at this (SETA; default: "
+                             "their own, ARCOS's 0.3); a robot keeps it at most its "
+                             "TransAccelTop")
+    parser.add_argument("--rot-accel", type=float, metavar="RAD/S2",
+                        help="likewise for turns (SETRA; default: their own, ARCOS's 100 "
+                             "deg/s^2)")
     parser.add_argument("--battery-min", type=float, default=11.0, metavar="V",
                         help="below this battery voltage a robot goes home and the run stops "
                         "(default 11.0)")
@@ -503,6 +516,9 @@ def main(argv=None):
         parser.error(str(e))
     if not resumed:
         _check_calibration(parser, args)
+        for option, value in (("--accel", args.accel), ("--rot-accel", args.rot_accel)):
+            if value is not None and not value > 0:
+                parser.error("%s %s: an acceleration is a positive number" % (option, value))
     started = time.monotonic()
     problem_file = os.path.abspath(args.problem)
     try:
@@ -639,7 +655,8 @@ def _write_run_files(parser, args, work, problem_file, domain_file, players, sim
                             os.path.join(work, "pty"), args.rviz, sim_args,
                             localize=not args.no_localize, key_file=key_file,
                             respawn=args.respawn, calibration_dir=args.calibration,
-                            save_calibration=args.save_calibration))
+                            save_calibration=args.save_calibration,
+                            accel=args.accel, rot_accel=args.rot_accel))
     config_path = os.path.join(work, "configuration.xml")
     with open(config_path, "w") as f:
         f.write(pelea_config(domain_file, problem_file, players, hub_port,

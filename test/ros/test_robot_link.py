@@ -15,11 +15,12 @@ from support import (DOMAINS, box_cells, closed_by_peer, kill_node, node_pid, ro
 EXPERIMENT_2 = DOMAINS + "/experiment-2.pddl"
 
 
-def start_robot(launch, tmp_path, robot="player_01", problem=EXPERIMENT_2, sim_args=()):
+def start_robot(launch, tmp_path, robot="player_01", problem=EXPERIMENT_2, sim_args=(),
+                driver_args=()):
     pty_dir = str(tmp_path / "pty")
     sim = launch("simulator.launch", "problem:=" + problem, "pty_dir:=" + pty_dir, *sim_args)
     driver = launch("p2os_driver.launch", "robot:=" + robot,
-                    "port:=%s/%s" % (pty_dir, robot))
+                    "port:=%s/%s" % (pty_dir, robot), *driver_args)
     return sim, driver
 
 
@@ -111,6 +112,41 @@ def test_the_robots_config_packet_is_published_latched_in_si_units(ros_node, lau
     assert (msg.sip_cycle, msg.watchdog) == pytest.approx((0.1, 2.0))
     late = listen("/player_01/robot_config", RobotConfig)       # a late subscriber gets it too
     assert wait_until(late.get, 5, "the latched robot_config").trans_decel == msg.trans_decel
+
+
+def test_accelerations_set_at_launch_are_what_the_robot_uses_and_its_config_says(
+        ros_node, launch, tmp_path, topics, listen):
+    from p3dx_sokoban.msg import RobotConfig
+    t = topics()
+    # the yaw deceleration asked for is above the robot's RotAccelTop (300 deg/s^2 on the
+    # simulator): the robot keeps it at its top, as ARCOS does
+    start_robot(launch, tmp_path, driver_args=(
+        "max_xaccel:=0.8", "max_xdecel:=0.9", "max_yawaccel:=%r" % math.radians(200),
+        "max_yawdecel:=10.0"))
+    config = listen("/player_01/robot_config", RobotConfig)
+    wait_until(lambda: config.get() is not None and config.get().trans_accel != 0.3, 30,
+               "robot_config with the accelerations set")
+    msg = config.get()
+    assert (msg.trans_accel, msg.trans_decel) == pytest.approx((0.8, 0.9), abs=1e-3)
+    assert msg.rot_accel == pytest.approx(math.radians(200), abs=1e-3)
+    assert msg.rot_decel == pytest.approx(msg.rot_accel_top) == math.radians(300)
+    # and the robot speeds up at it: from rest to 0.4 m/s in about 0.5 s (at ARCOS's default
+    # 0.3 m/s^2 it takes 1.3 s), timed on the driver's odometry
+    wait_until(t["pose"].get, 30, "the driver's first pose")
+    enable_motors(ros_node, "player_01", t["motor"])
+    cmd = Commander(ros_node, "player_01")
+    try:
+        cmd.drive(0.5)
+        wait_until(lambda: t["pose"].get().twist.twist.linear.x >= 0.4, 10, "0.4 m/s")
+        cmd.stop()
+        wait_until(lambda: still(t["pose"]), 10, "the robot to stand still")
+    finally:
+        cmd.close()
+    speeds = [(m.header.stamp.to_sec(), m.twist.twist.linear.x) for _, m in t["pose"].history]
+    top = next(i for i, (_, v) in enumerate(speeds) if v >= 0.4)
+    ramp = [(stamp, v) for stamp, v in speeds[:top + 1] if v >= 0.05]
+    (t0, v0), (t1, v1) = ramp[0], ramp[-1]
+    assert len(ramp) >= 3 and (v1 - v0) / (t1 - t0) == pytest.approx(0.8, abs=0.15)
 
 
 def test_cmd_vel_drives_the_robot_and_pose_follows_the_ground_truth(ros_node, launch, tmp_path,

@@ -26,6 +26,25 @@ def test_every_node_that_reads_the_problem_gets_the_domain():
             assert include.find("arg[@name='%s']" % arg).get("value") == value
 
 
+def test_accelerations_given_go_to_every_robot_stack_and_none_given_leave_the_robots_own():
+    def stack_args(**limits):
+        text = experiment.launch_file("/maps/room.pddl", "/d/sokoban-twoplayer.pddl",
+                                      ["player-01", "player-02"],
+                                      {"player-01": 9001, "player-02": 9002}, "/tmp/pty",
+                                      **limits)
+        stacks = [i for i in ET.fromstring(text).findall("include")
+                  if i.get("file").endswith("robot.launch")]
+        return [{a.get("name"): a.get("value") for a in s.findall("arg")} for s in stacks]
+
+    for args in stack_args(accel=1.0, rot_accel=math.radians(300)):
+        assert float(args["max_xaccel"]) == float(args["max_xdecel"]) == 1.0
+        assert float(args["max_yawaccel"]) == float(args["max_yawdecel"]) == math.radians(300)
+    (one, _) = stack_args(accel=0.6)
+    assert float(one["max_xdecel"]) == 0.6 and "max_yawaccel" not in one
+    for args in stack_args():
+        assert not any(name.startswith("max_") for name in args)
+
+
 def test_with_respawn_the_stacks_respawn_and_their_drivers_stay_required():
     text = experiment.launch_file("/maps/room.pddl", "/d/sokoban-twoplayer.pddl", ["player-01"],
                                   {"player-01": 9001}, "/tmp/pty", respawn=True)

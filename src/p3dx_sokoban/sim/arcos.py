@@ -141,17 +141,18 @@ class ArcosRobot:
         elif cmd == codec.SETO:
             r.reset_odometry()
         elif cmd == codec.SETA:
+            # as ARCOS: never above the CONFIG's TransAccelTop
             value = packet.int_arg() / 1000.0
             if value > 0:
-                m.trans_accel = value
+                m.trans_accel = min(value, m.trans_accel_top)
             elif value < 0:
-                m.trans_decel = -value
+                m.trans_decel = min(-value, m.trans_accel_top)
         elif cmd == codec.SETRA:
             value = math.radians(packet.int_arg())
             if value > 0:
-                m.rot_accel = value
+                m.rot_accel = min(value, m.rot_accel_top)
             elif value < 0:
-                m.rot_decel = -value
+                m.rot_decel = min(-value, m.rot_accel_top)
         elif cmd == codec.SETV:
             m.trans_vel_max = max(0.0, packet.int_arg() / 1000.0)
         elif cmd == codec.SETRV:
