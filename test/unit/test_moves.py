@@ -563,3 +563,20 @@ def test_moves_in_the_odometry_scales_end_on_target_on_wheels_that_slip(scales, 
     else:
         assert 0.012 < short < 0.025 and 2.0 < off < 3.5, (short, off)
 
+
+
+@pytest.mark.parametrize("late", [0.0, 0.06])
+def test_a_stop_called_after_it_was_due_says_how_late_it_came(late):
+    # a robot at 0.3 m/s whose odometry comes at 10 Hz; the control loop wakes when the stop
+    # is due, or `late` after that (a busy host)
+    move = Advance(Odom(0.0, 0.0, 0.0, 0.3, 0.0, 0.0), 1.0, 0.3)
+    for k in range(40):
+        stamp = 0.1 * k
+        odom = Odom(0.3 * stamp, 0.0, 0.0, 0.3, 0.0, stamp)
+        move.step(odom, stamp)
+        if move.stop_called is None and move.stop_due is not None and move.stop_due < 0.1:
+            move.step(odom, stamp + move.stop_due + late)
+        if move.stop_called is not None:
+            break
+    assert move.stop_called is not None
+    assert move.stop_late == pytest.approx(late, abs=0.005)

@@ -111,6 +111,7 @@ class Session:
 
 
 STOP_TIMING = 0.002     # s: how finely the loop can time a stop (a poll's resolution)
+LATE_STOP = 0.02        # s: a stop called later than this after it was due is logged
 TF_RESUBSCRIBE = 2.0    # s without map -> odom before /tf is subscribed to again (wait_for_localizer)
 
 
@@ -779,6 +780,13 @@ class ControllerNode:
                            if request["type"] == "turn" and msg is not None else None)
         if not interrupted:              # a stop the sensors missed shows no braking lag
             self.learn_braking(first)
+        if first.stop_late is not None and first.stop_late > LATE_STOP:
+            rospy.logwarn("bridge %s: the %s's stop was called %.0f ms after it was due (the "
+                          "control loop ran late: a busy host?); the robot went on for that "
+                          "long at %.2f %s" % (
+                              self.robot, request["type"], 1000 * first.stop_late,
+                              first.stop_called[1], "m/s" if request["type"] == "advance"
+                              else "rad/s"))
         reason = "no_sensors" if interrupted else stalled.reason if stalled else (
             move.reason if status == "failed" else None)
         return self.report(request["id"], self.fresh_sensors(wait=0.5) or msg, reason,

@@ -244,6 +244,8 @@ class _Move:
         self.rest_due = None            # odometry time by which the drive's braking is over
         self.correction_speed = 0.0
         self.stop_due = None            # s from now until the drive's stop is due, if known
+        self.stop_due_at = None         # when that was, on the clock of step's now
+        self.stop_late = None           # s the drive's stop was called after it was due
         self.lag_shown = None           # s: the braking lag this move's stop showed
         # lag_from_start: the braking lag in settings is only a guess (no stop has shown it
         # yet): this move takes the command lag its own start shows instead (start_lag)
@@ -388,6 +390,11 @@ class _Move:
             if remaining <= rolls + early:
                 if self.phase == "drive":
                     self.stop_called = (remaining, rate)
+                    # a step that came late (a busy host) stops late: the robot rolls on at
+                    # its speed for that long
+                    if self.stop_due_at is not None:
+                        clock = odom.stamp if now is None else now
+                        self.stop_late = max(0.0, clock - self.stop_due_at)
                     # the brakes act after the lag and stop it from at most its speed
                     self.rest_due = odom.stamp + age + self.lag() + speed / self.decel()
                 self.phase = "settle"
@@ -413,6 +420,7 @@ class _Move:
                 closing = rate + (self.accel() * (rate / self.decel() + self.lag())
                                   if rate < speed else 0.0)
                 self.stop_due = (remaining - rolls) / closing
+                self.stop_due_at = (odom.stamp if now is None else now) + self.stop_due
             return self.command(steer, self.direction * speed) + (RUNNING,)
         # settle: stopped on purpose; wait until still, then judge
         if self.stop_called is not None and not self.stop_judged and (
