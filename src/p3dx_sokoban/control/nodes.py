@@ -7,7 +7,8 @@ default, and when `move` has been silent for ~move_timeout (1 s; 0 = hold the la
 forever, as the thesis did), and at once when nobody publishes on `move` any more (the
 Controller died), the movement is "stand still" (command_rate.py).
 Sensors gathers the driver's pose, sonar, battery_state and motor_state into one SensorsData
-on `sensors`, published with every new pose (one per SIP, 10 Hz) once all four have arrived;
+on `sensors`, published with every new pose (one per SIP, 10 Hz) once all four have arrived,
+with the sonar of the pose's own SIP (sip_pairing.py; it waits at most ~sonar_wait, 0.05 s);
 a part whose publisher is not connected for RESUBSCRIBE_AFTER while the pose arrives is
 subscribed again.
 """
@@ -19,6 +20,7 @@ from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 
 from p3dx_sokoban.control.command_rate import CommandRate
+from p3dx_sokoban.control.sip_pairing import SipPairing
 from p3dx_sokoban.msg import BatteryState, MotorState, SensorsData, SonarArray
 from p3dx_sokoban import tcpros_guard
 
@@ -67,16 +69,15 @@ def sensors_main():
     latest = SensorsData()
     heard = set()
 
-    def keep(field):
-        def store(msg):
-            with lock:
-                setattr(latest, field, msg)
-                heard.add(field)
-        return store
+    # a pose goes with the sonar of its own SIP (sip_pairing.py)
+    pairing = SipPairing(wait=float(rospy.get_param("~sonar_wait", 0.05)))
 
-    def on_pose(msg):
-        with lock:
-            latest.odometry = msg
+    def send(pairs):
+        """Called with the lock held."""
+        for pose, sonar in pairs:
+            latest.odometry = pose
+            if sonar is not None:
+                latest.sonar = sonar
             # a report with a default battery of 0 V or motors "off" would mislead the
             # Controller: publish once every part has been heard from
             if len(heard) == 3:
@@ -84,6 +85,29 @@ def sensors_main():
             else:
                 rospy.loginfo_throttle(5, "sensors: waiting for %s" % ", ".join(
                     sorted({"sonar", "battery", "motor"} - heard)))
+
+    def keep(field):
+        def store(msg):
+            with lock:
+                heard.add(field)
+                if field == "sonar":
+                    send(pairing.on_sonar(msg, msg.header.stamp))
+                else:
+                    setattr(latest, field, msg)
+        return store
+
+    def send_due():
+        with lock:
+            send(pairing.due(time.monotonic()))
+
+    def on_pose(msg):
+        with lock:
+            send(pairing.on_pose(msg, msg.header.stamp, time.monotonic()))
+            waiting = pairing.pending is not None
+        if waiting:
+            timer = threading.Timer(pairing.wait, send_due)
+            timer.daemon = True
+            timer.start()
 
     parts = {"sonar": ("sonar", SonarArray), "battery": ("battery_state", BatteryState),
              "motor": ("motor_state", MotorState)}

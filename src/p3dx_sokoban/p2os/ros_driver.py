@@ -299,6 +299,14 @@ class DriverNode:
                                 % (NOISY_LINK_TIMEOUTS * self.link_timeout))
 
     def publish(self, reading, stamp):
+        # the sonar first: the Sensors node sends a pose on with the sonar of its SIP, and
+        # waits for it if it has not come yet
+        sonar = SonarArray()
+        sonar.header.stamp = stamp
+        sonar.header.frame_id = self.base_frame
+        sonar.ranges = reading.sonar_ranges
+        sonar.ranges_count = len(reading.sonar_ranges)
+        self.sonar_pub.publish(sonar)
         odom = odometry_message(reading, stamp, self.odom_frame, self.base_frame)
         self.pose_pub.publish(odom)
         t = TransformStamped()
@@ -308,12 +316,6 @@ class DriverNode:
         t.transform.translation.y = reading.y
         t.transform.rotation = odom.pose.pose.orientation
         self.tf.sendTransform(t)
-        sonar = SonarArray()
-        sonar.header.stamp = stamp
-        sonar.header.frame_id = self.base_frame
-        sonar.ranges = reading.sonar_ranges
-        sonar.ranges_count = len(reading.sonar_ranges)
-        self.sonar_pub.publish(sonar)
         battery = BatteryState()
         battery.header.stamp = stamp
         battery.voltage = reading.battery
