@@ -49,14 +49,13 @@ def main():
     from pelea import bound
     from pelea.bridge import BridgeClient
     from p3dx_sokoban import tcpros_guard
+    from p3dx_sokoban.experiment import acceleration_args
 
     master = start_master()
     work = tempfile.mkdtemp(prefix="bench-control-")
     port = free_port()
-    limits = [arg for names, value in ((("max_xaccel", "max_xdecel"), args.accel),
-                                       (("max_yawaccel", "max_yawdecel"),
-                                        args.rot_accel and math.radians(args.rot_accel)))
-              if value for arg in ("%s:=%r" % (name, value) for name in names)]
+    limits = ["%s:=%r" % arg for arg in acceleration_args(
+        args.accel, args.rot_accel and math.radians(args.rot_accel))]
     launches = [] if args.robot else [
         roslaunch("simulator.launch", "problem:=" + write_world(OPEN, work),
                   "pty_dir:=%s/pty" % work, "profile:=" + args.profile)]

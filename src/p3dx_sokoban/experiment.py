@@ -123,10 +123,8 @@ def launch_file(problem_file, domain_file, players, bridge_ports, pty_dir, rviz=
              if respawn else
              '<arg name="required" value="true"/>')
     sim_params = "".join('<param name="%s" value="%s"/>' % kv for kv in (sim_args or {}).items())
-    limits = "".join('<arg name="%s" value="%r"/>' % (name, value)
-                     for names, value in ((("max_xaccel", "max_xdecel"), accel),
-                                          (("max_yawaccel", "max_yawdecel"), rot_accel))
-                     if value for name in names)
+    limits = "".join('<arg name="%s" value="%r"/>' % arg
+                     for arg in acceleration_args(accel, rot_accel))
     robots = "".join(
         '  <include file="$(find p3dx_sokoban)/launch/robot.launch">'
         '<arg name="robot" value="{r}"/><arg name="port" value="{pty}/{r}"/>'
@@ -158,6 +156,14 @@ def launch_file(problem_file, domain_file, players, bridge_ports, pty_dir, rviz=
 """.format(problem=problem_file, domain=domain_file, pty=pty_dir, sim=sim_params,
            robots=robots, rviz="true" if rviz else "false",
            localized=" ".join(ros_name(p) for p in players) if localize else "")
+
+
+def acceleration_args(accel=None, rot_accel=None):
+    """robot.launch's [(arg, value)] that set a robot to accelerate and brake at accel m/s^2
+    and rot_accel rad/s^2; none for one not given (the robot's own)."""
+    return [(name, value) for names, value in ((("max_xaccel", "max_xdecel"), accel),
+                                               (("max_yawaccel", "max_yawdecel"), rot_accel))
+            if value for name in names]
 
 
 def calibration_file(folder, player):

@@ -166,6 +166,15 @@ class DriverNode:
         """What p2os sends after OPEN (PTZ left out: there is no camera), after asking for the
         robot's CONFIG packet (p2os does not; ARIA does)."""
         send = self.link.send
+        send(codec.command(codec.SONAR, 0))
+        for number, value, scale, sign in self.accels:
+            value = float(value)
+            # p2os sends decelerations only when given as negative numbers; any non-zero
+            # magnitude counts here
+            if value:
+                send(codec.command(number, sign * int(round(abs(value) * scale))))
+        # asked for after the accelerations, so that robot_config says what the robot uses
+        # (ARCOS keeps each at most its *Top)
         config = self.link.request_config()
         if config is None:
             rospy.logwarn("the robot sent no CONFIG packet within 1 s: robot_config not "
@@ -173,19 +182,6 @@ class DriverNode:
         else:
             self.config_pub.publish(config_message(config, rospy.Time.now()))
         self.sip_clock.reset(config.sip_cycle * 1e-3 if config and config.sip_cycle else None)
-        send(codec.command(codec.SONAR, 0))
-        accels_set = False
-        for number, value, scale, sign in self.accels:
-            value = float(value)
-            # p2os sends decelerations only when given as negative numbers; any non-zero
-            # magnitude counts here
-            if value:
-                send(codec.command(number, sign * int(round(abs(value) * scale))))
-                accels_set = True
-        if accels_set and config is not None:
-            # robot_config says what the robot uses: ARCOS keeps each at most its *Top
-            config = self.link.request_config() or config
-            self.config_pub.publish(config_message(config, rospy.Time.now()))
         for number, gain in self.gains:
             if gain >= 0:
                 send(codec.command(number, gain))
