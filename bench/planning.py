@@ -1,14 +1,16 @@
 #!/usr/bin/env python3
 """Benchmark of PELEA's planning side (not a test): prints
-  1. the planning time of each thesis problem and of the IPC instances through Decision
-     Support (a real DS node, asked over the hub as Monitoring asks it: XPDDL state + domain
-     in, XPDDL plans out) against the same planner run directly on the PDDL files;
+  1. the planning time of each thesis problem, the three-robot map and the IPC instances
+     through Decision Support (a real DS node, asked over the hub as Monitoring asks it:
+     XPDDL state + domain in, XPDDL plans out) against the same planner run directly on the
+     PDDL files, and how much of the direct run was Fast Downward's translator (grounding);
   2. the hub's round-trip time per message (Monitoring -> Low-level planner -> Monitoring).
 
   source env.bash && python bench/planning.py [--planner lama-first] [--ipc 1-20] [--limit 60]
 """
 import argparse
 import os
+import re
 import statistics
 import subprocess
 import sys
@@ -24,6 +26,15 @@ from pelea.planners import planner
 from pelea.transport import Hub
 
 IPC = os.path.join(ROOT, "test", "data", "sokoban-ipc")  # public IPC 2008 data (SOURCE.md)
+# the translator's last line: "Done! [1.840s CPU, 1.879s wall-clock]"
+TRANSLATOR_DONE = re.compile(r"^Done! \[[0-9.]+s CPU, ([0-9.]+)s wall-clock\]", re.MULTILINE)
+
+
+def translator_seconds(output):
+    """Wall-clock s of Fast Downward's translator in a driver's output ('-': not there, as
+    with planners that are not Fast Downward's)."""
+    m = TRANSLATOR_DONE.search(output or "")
+    return "%.2f" % float(m.group(1)) if m else "-"
 
 
 def config(path, port, nodes, planner_name, limit, domain, problem):
@@ -79,6 +90,8 @@ def main():
                  os.path.join(ROOT, "domains", "experiment-%d.pddl" % i))
                 for i, d in ((1, "sokoban-sequential"), (2, "sokoban-twoplayer"),
                              (3, "sokoban-twoplayer"))]
+    problems.append((os.path.join(ROOT, "domains", "sokoban-twoplayer.pddl"),
+                     os.path.join(ROOT, "domains", "three-robots.pddl")))
     if "-" in args.ipc:
         lo, hi = (int(x) for x in args.ipc.split("-"))
         numbers = range(lo, hi + 1)
@@ -91,8 +104,8 @@ def main():
     try:
         print("== planning time, %s, limit %.0f s: direct (fast-downward.py on the files) vs "
               "through Decision Support (XPDDL over the hub)" % (args.planner, args.limit))
-        print("  %-22s %10s %10s %8s %8s" % ("problem", "direct s", "via DS s", "overhead",
-                                             "actions"))
+        print("  %-22s %10s %11s %10s %8s %8s" % ("problem", "direct s", "translate s",
+                                                  "via DS s", "overhead", "actions"))
         overheads = []
         for domain_file, problem_file in problems:
             domain = load_domain(domain_file)
@@ -108,8 +121,9 @@ def main():
             name = os.path.basename(problem_file)[:-5]
             if direct.solved and steps is not None:
                 overheads.append(via - direct.seconds)
-            print("  %-22s %10s %10.2f %8s %8s" % (
-                name, "%.2f" % direct.seconds if direct.solved else direct.status, via,
+            print("  %-22s %10s %11s %10.2f %8s %8s" % (
+                name, "%.2f" % direct.seconds if direct.solved else direct.status,
+                translator_seconds(direct.output), via,
                 "%+.2f" % (via - direct.seconds) if direct.solved and steps is not None else "-",
                 steps if steps is not None else "none"))
         if overheads:
