@@ -1,8 +1,0 @@
-# made by bench/localization.py --profile p3dx --calibrate --rounds 3 --seeds 0 (edb2c76..e3fcf3b): three rounds of
-# experiments 1-3 and three-robots on the p3dx profile, seeds 1001-1012, each from the one before; the simulated slip is 1 %
-# odometry calibration of player-03, as its localizer learnt it (p3dx_sokoban localization.OdometryCalibration)
-robot: player-03
-rotation_scale: 0.991514
-rotation_scale_sd: 0.01056
-translation_scale: 0.99477
-translation_scale_sd: 0.017421
