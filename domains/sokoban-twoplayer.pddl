@@ -1,10 +1,17 @@
 ;; The thesis's two-player Sokoban, annex D.2.2: the IPC domain plus big boxes (type big,
 ;; big-at, big-at-goal) that cover two adjacent cells and move only when two players, side
 ;; by side, push them together (push-big-to-goal, push-big-to-nongoal).
-;; Transcribed as printed; the only changes are the page-break artefacts of the PDF text
-;; (a stray ')' inside push-to-nongoal's precondition, and the closing parentheses).
+;; Transcribed as printed, with two changes besides the page-break artefacts of the PDF text
+;; (a stray ')' inside push-to-nongoal's precondition, and the closing parentheses):
+;; - the big pushes say that the second pusher does not stand in the box's first cell, nor
+;;   the box's second cell in the first pusher's cell ((not (= ...)), hence :equality). No
+;;   reachable state has that, but Fast Downward's translator, which grounds by relaxed
+;;   reachability, cannot know it: it grounded 3480 operators for the three-robot map, 2970
+;;   of them such pushes, and now 2022, in half the time (docs/pelea.md). Saying that the two
+;;   pushers differ as well would leave 1500, but it gave the translator mutex groups that
+;;   made SymK's search 5-40 times slower.
 (define (domain sokoban-twoplayer)
-  (:requirements :typing)
+  (:requirements :typing :equality)
   (:types thing location direction - object
           player stone big - thing)
   (:predicates (clear ?l - location)
@@ -68,6 +75,8 @@
                 ?dir ?dir2 - direction)
    :precondition (and (at ?p1 ?ppos1)
                       (at ?p2 ?ppos2)
+                      (not (= ?ppos2 ?from1))
+                      (not (= ?ppos1 ?from2))
                       (MOVE-DIR ?ppos1 ?ppos2 ?dir2)
                       (big-at ?b ?from1)
                       (big-at ?b ?from2)
@@ -99,6 +108,8 @@
                 ?dir ?dir2 - direction)
    :precondition (and (at ?p1 ?ppos1)
                       (at ?p2 ?ppos2)
+                      (not (= ?ppos2 ?from1))
+                      (not (= ?ppos1 ?from2))
                       (MOVE-DIR ?ppos1 ?ppos2 ?dir2)
                       (big-at ?b ?from1)
                       (big-at ?b ?from2)

@@ -81,6 +81,9 @@ def test_twoplayer_domain_is_the_thesis_domain():
     assert len(push_big.parameters) == 11  # 2 players, the box, 6 cells, 2 directions
     assert Literal(Atom("move-dir", ("?ppos1", "?ppos2", "?dir2"))) in push_big.precondition
     assert Atom("big-at-goal", ("?b",)) in push_big.add_effects
+    # the one addition: pushers beside each other, not in line (see the domain's comment)
+    assert Literal(Atom("=", ("?ppos2", "?from1")), False) in push_big.precondition
+    assert Literal(Atom("=", ("?ppos1", "?from2")), False) in push_big.precondition
     nongoal = domain.action("push-to-nongoal")
     assert len(nongoal.precondition) == 6 and len(nongoal.effect) == 7
 
@@ -127,6 +130,20 @@ MALFORMED_DOMAINS = [
     ("(define (problem d))", 1, 9, "expected '(domain NAME)'"),
     ("", 1, 1, "empty file"),
     ("(define (domain d)\n  (:predicates (p ?x) (p ?y)))", 2, 23, "declared twice"),
+    ("(define (domain d)\n  (:predicates (p ?x))\n  (:action a :parameters (?x ?y)\n"
+     "   :precondition (not (= ?x ?y)) :effect (p ?x)))", 4, 18, "needs the requirement "
+     "':equality'"),
+    ("(define (domain d) (:requirements :equality)\n  (:predicates (p ?x))\n"
+     "  (:action a :parameters (?x)\n   :precondition (= ?x ?z) :effect (p ?x)))", 4, 24,
+     "unknown parameter '?z'"),
+    ("(define (domain d) (:requirements :equality)\n  (:predicates (p ?x))\n"
+     "  (:action a :parameters (?x)\n   :precondition (= ?x) :effect (p ?x)))", 4, 18,
+     "'(= a b)' with two arguments"),
+    ("(define (domain d) (:requirements :equality)\n  (:predicates (p ?x))\n"
+     "  (:action a :parameters (?x ?y)\n   :precondition (p ?x) :effect (not (= ?x ?y))))",
+     4, 38, "allowed only in an action's precondition"),
+    ("(define (domain d)\n  (:predicates (p ?x))\n  (:action a :parameters (?x)\n"
+     "   :precondition (not (not (p ?x))) :effect (p ?x)))", 4, 18, "with one atom"),
 ]
 
 
@@ -139,6 +156,18 @@ def test_malformed_domain_is_rejected_with_position(text, line, column, words):
     assert words in error.message
     assert "\n" not in str(error)
     assert str(error).startswith("bad.pddl:%d:%d: " % (line, column))
+
+
+def test_equality_in_a_precondition_round_trips():
+    text = """(define (domain d) (:requirements :typing :equality) (:types cell)
+      (:predicates (free ?c - cell))
+      (:action hop :parameters (?a ?b - cell)
+       :precondition (and (free ?b) (not (= ?a ?b)) (= ?a ?a)) :effect (not (free ?b))))"""
+    domain = parse_domain(text)
+    hop = domain.action("hop")
+    assert [(str(l), l.is_equality) for l in hop.precondition] == [
+        ("(free ?b)", False), ("(not (= ?a ?b))", True), ("(= ?a ?a)", True)]
+    assert parse_domain(domain_to_pddl(domain)) == domain
 
 
 MALFORMED_PROBLEMS = [
@@ -156,6 +185,9 @@ MALFORMED_PROBLEMS = [
      " (:gaol (free a)))", 4, 2, "expected one of"),
     ("(define (problem p) (:domain tiny)\n (:objects a b - block)\n (:init (free a))\n"
      " (:goal (free a)) (:objects c - block))", 4, 19, "second ':objects' section"),
+    ("(define (problem p) (:domain tiny)\n (:objects a b - block)\n (:init (free a))\n"
+     " (:goal (and (free a) (not (= a b)))))", 4, 28, "allowed only in an action's "
+     "precondition"),
 ]
 
 

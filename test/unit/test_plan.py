@@ -6,6 +6,7 @@ import pytest
 from support import DOMAINS
 from pelea.pddl import Atom, PddlError, PlanError, Step, load_domain, load_problem, parse_plan
 from pelea.pddl import replay, validate
+from pelea.pddl.plan import ground
 
 
 @pytest.fixture(scope="module")
@@ -90,6 +91,16 @@ def test_push_big_moves_both_cells():
     final = validate(domain, problem, parse_plan("\n".join(walk + push)))
     assert {a for a in final if a.predicate == "big-at"} == {
         Atom("big-at", ("big-01", "pos-4-6")), Atom("big-at", ("big-01", "pos-5-6"))}
+    # the pushers stand beside each other: a step with one behind the other breaks the
+    # domain's equality, and the ground action has no equality left to look up in a state
+    in_line = ("(push-big-to-nongoal player-01 player-02 big-01 pos-4-3 pos-4-4 pos-4-4 "
+               "pos-4-5 pos-4-5 pos-4-6 dir-down dir-down)")
+    with pytest.raises(PlanError, match=r"breaks action 'push-big-to-nongoal''s precondition "
+                                        r"\(not \(= \?ppos2 \?from1\)\)"):
+        replay(domain, problem, parse_plan(in_line))
+    ground_push = ground(domain, problem, parse_plan(push[0])[0])
+    assert not any(lit.is_equality for lit in ground_push.precondition)
+    assert len(ground_push.precondition) == 13
     # one robot alone cannot push the big box: the joint action needs both
     with pytest.raises(PlanError, match="not applicable"):
         replay(domain, problem, parse_plan("\n".join(walk[:3] + push[:1])))

@@ -1,4 +1,5 @@
-"""The PDDL model: typed STRIPS with negative preconditions/effects and action costs.
+"""The PDDL model: typed STRIPS with negative preconditions/effects, equality in
+preconditions, and action costs.
 
 Immutable values (frozen dataclasses of tuples), so two models compare equal exactly when
 they say the same thing, a state can be a frozenset of atoms, and nothing is changed behind
@@ -8,6 +9,7 @@ from dataclasses import dataclass
 from typing import Optional, Tuple, Union
 
 OBJECT = "object"
+EQUALITY = "="          # the predicate of '(= ?a ?b)' (requirement :equality)
 
 
 @dataclass(frozen=True)
@@ -23,6 +25,10 @@ class Atom:
 class Literal:
     atom: Atom
     positive: bool = True
+
+    @property
+    def is_equality(self):
+        return self.atom.predicate == EQUALITY
 
     def __str__(self):
         return str(self.atom) if self.positive else "(not %s)" % self.atom

@@ -65,11 +65,20 @@ def ground(domain, problem, step):
     def bind(atom):
         return Atom(atom.predicate, tuple(binding[a] for a in atom.args))
 
+    # An equality depends on the arguments only, not on the state: it is checked here, like
+    # the types, and is not part of the ground action's precondition
+    for lit in action.precondition:
+        if lit.is_equality:
+            first, second = bind(lit.atom).args
+            if (first == second) != lit.positive:
+                raise PlanError("step %s breaks action '%s''s precondition %s"
+                                % (step, action.name, lit))
     cost = 0.0
     for inc in action.cost_effects:
         cost += inc.amount if isinstance(inc.amount, (int, float)) else 0.0
     return GroundAction(step,
-                        tuple(Literal(bind(l.atom), l.positive) for l in action.precondition),
+                        tuple(Literal(bind(l.atom), l.positive) for l in action.precondition
+                              if not l.is_equality),
                         tuple(bind(a) for a in action.add_effects),
                         tuple(bind(a) for a in action.delete_effects),
                         cost)

@@ -1,16 +1,18 @@
-"""Read PDDL domains and problems (typed STRIPS, negative literals, action costs) into the model.
+"""Read PDDL domains and problems (typed STRIPS, negative literals, equality in preconditions,
+action costs) into the model.
 
 Every rejection names the file, line and column and what was expected there. A problem read
 with its domain is also checked against it: declared predicates and types, arities, argument
 types, known objects.
 """
-from .model import (OBJECT, Action, Atom, Domain, Function, Increase, Literal, Metric,
-                    Predicate, Problem, TypedName)
+from .model import (EQUALITY, OBJECT, Action, Atom, Domain, Function, Increase, Literal,
+                    Metric, Predicate, Problem, TypedName)
 import os
 
 from .sexpr import PddlError, SList, Symbol, describe, parse_sexpr
 
-SUPPORTED_REQUIREMENTS = (":strips", ":typing", ":negative-preconditions", ":action-costs")
+SUPPORTED_REQUIREMENTS = (":strips", ":typing", ":negative-preconditions", ":equality",
+                          ":action-costs")
 
 
 class _Reader:
@@ -127,25 +129,35 @@ class _Reader:
             self.expect_symbol(arg, "an argument (object or ?variable)")
         return Atom(str(name), tuple(str(a) for a in node[1:]))
 
-    def literal(self, node):
+    def literal(self, node, equality=False):
+        """A literal; equality: '(= a b)' and '(not (= a b))' are literals too (an action's
+        precondition)."""
         node = self.expect_list(node, "a literal '(predicate ...)' or '(not (predicate ...))'")
         if node and node[0] == "not":
             if len(node) != 2:
                 raise self.error(node, "expected '(not (predicate ...))' with one atom")
-            return Literal(self.atom(node[1]), False)
-        if node and node[0] in ("and", "or", "imply", "exists", "forall", "when", "="):
+            inner = self.expect_list(node[1], "an atom '(predicate args...)'")
+            if inner and inner[0] == "not":
+                raise self.error(node, "expected '(not (predicate ...))' with one atom")
+            return Literal(self.literal(inner, equality).atom, False)
+        if node and node[0] == EQUALITY:
+            if not equality:
+                raise self.error(node, "'(= ...)' is allowed only in an action's precondition")
+            if len(node) != 3:
+                raise self.error(node, "expected '(= a b)' with two arguments")
+        elif node and node[0] in ("and", "or", "imply", "exists", "forall", "when"):
             raise self.error(node, "expected a literal, found '(%s ...)': this reader handles "
                              "conjunctions of literals only" % node[0])
         return Literal(self.atom(node), True)
 
-    def conjunction(self, node, what):
+    def conjunction(self, node, what, equality=False):
         """'(and L...)', a single literal, or '()' -> list of (Literal, node)."""
         node = self.expect_list(node, what)
         if not node:
             return []
         if node[0] == "and":
-            return [(self.literal(child), child) for child in node[1:]]
-        return [(self.literal(node), node)]
+            return [(self.literal(child, equality), child) for child in node[1:]]
+        return [(self.literal(node, equality), node)]
 
     def number(self, node, what):
         text = self.expect_symbol(node, what)
@@ -288,7 +300,7 @@ def _action(r, domain, node):
                 if p.type not in domain.type_names():
                     raise r.error(_locate(value, p.type), "type '%s' is not declared" % p.type)
         elif key == ":precondition":
-            precondition = r.conjunction(value, "a precondition '(and ...)'")
+            precondition = r.conjunction(value, "a precondition '(and ...)'", equality=True)
         else:
             effect = _effects(r, value)
         i += 2
@@ -334,7 +346,17 @@ def _effects(r, node):
 
 
 def _check_atom(r, domain, atom, node, scope, where):
-    """Predicate declared, arity right, each argument known (in scope) and of a fitting type."""
+    """Predicate declared, arity right, each argument known (in scope) and of a fitting type.
+    An equality '(= a b)': the domain requires :equality, and both arguments are known."""
+    if atom.predicate == EQUALITY:
+        if ":equality" not in domain.requirements:
+            raise r.error(node, "'(= ...)' in %s needs the requirement ':equality'" % where)
+        for arg in atom.args:
+            if arg not in scope:
+                kind = "parameter" if arg.startswith("?") else "object"
+                raise r.error(_locate([node], arg) or node, "unknown %s '%s' in %s"
+                              % (kind, arg, where))
+        return
     pred = domain.predicate(atom.predicate)
     if pred is None:
         raise r.error(node, "unknown predicate '%s' in %s" % (atom.predicate, where))
