@@ -2,13 +2,17 @@
 (thesis 3.2.2.2). A robot first turns from its heading to the action's direction (90 degrees,
 or a half turn in one piece: the thesis made it two 90 degree turns that each stop), then
 advances one cell. push-big moves both robots: each turns on its
-own, then both advance together (one group, dispatched at once). After the plan, every robot
-gets "finish".
+own, then both stand still, then both advance together (one group, dispatched at once). The
+stand_still has each robot's last move judged first (a Controller judges a move that left no
+box behind while it waits for its next request, and before a push): when only one of the two
+had a move to judge, it started its push a sonar ring after the other, which meanwhile pushed
+the big box alone (experiment 2, sequential: 350 ms apart). After the plan, every robot gets
+"finish".
 
-A low-level action is a dict: robot, kind ("turn", "advance", "finish"), direction
-("left"/"right") and quarters (1 or 2 right angles) or distance (m), speed, and for an advance
-into a cell that should be empty (a move) clear_ahead. A plan is a list of groups: the actions of a
-group are done at the same time, the groups one after another.
+A low-level action is a dict: robot, kind ("turn", "advance", "stand_still", "finish"),
+direction ("left"/"right") and quarters (1 or 2 right angles) or distance (m), speed, and for
+an advance into a cell that should be empty (a move) clear_ahead. A plan is a list of groups:
+the actions of a group are done at the same time, the groups one after another.
 """
 from dataclasses import dataclass
 from typing import Dict, List
@@ -52,6 +56,8 @@ def expand(step, headings: Dict[str, str], speeds=None) -> List[List[dict]]:
     turn_group = [{"robot": robot, "kind": "turn", "direction": t[0], "quarters": t[1],
                    "speed": speeds.turn} for robot, t in turning if t]
     groups = [turn_group] if turn_group else []
+    if step.action.startswith("push-big"):
+        groups.append([{"robot": robot, "kind": "stand_still"} for robot, _ in moving])
     # a move goes into an empty cell (the Controller stops if its sonar sees otherwise); a
     # push has its box ahead
     advance = {"kind": "advance", "distance": speeds.cell, "speed": speeds.advance}
@@ -92,8 +98,8 @@ def expand_run(steps, headings: Dict[str, str], speeds=None) -> List[List[dict]]
     for before, step in zip(steps, steps[1:]):
         if not continues(before, step):
             raise ValueError("%s does not continue %s in one advance" % (step, before))
-        (more,) = expand(step, headings, speeds)          # no turn: the same direction
-        for advance, further in zip(groups[-1], more):
+        more = expand(step, headings, speeds)      # no turn: the same direction
+        for advance, further in zip(groups[-1], more[-1]):
             advance["distance"] += further["distance"]
     return groups
 

@@ -61,6 +61,12 @@ def test_pu007_simultaneous_moves_push_the_big_box(run):
     assert re.search(r"low level: player-01 advance (\d\.\d\d) m, player-02 advance \1 m", out)
     big = next(o for o in summary["objects"] if o["name"] == "big-01")
     assert big["ok"] and big["cells"] == [[4, 6], [5, 6]]
+    # and both start at once: player-02 turns just before, while player-01 has stood still
+    # since its last move; both stand still first (their last moves judged), so the one
+    # that turned does not start a sonar ring (0.35 s) after the other
+    assert re.search(r"low level: player-02 turn \w+ \(action 8\)", out), out[-3000:]
+    [push] = summary["joint_pushes"]
+    assert push["start_skew"] < 0.1, push
 
 
 def test_pu008_the_controllers_close_their_sockets_at_the_end(run):

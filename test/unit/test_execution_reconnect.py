@@ -80,7 +80,9 @@ def test_a_controller_lost_mid_advance_is_reconnected_and_reports_where_the_robo
     # the advance was asked for once; the next request goes over the new connection
     assert node.do({"kind": "turn", "robot": "player-01", "direction": "left",
                     "speed": 0.8}).ok
-    assert seen == [["advance"], ["turn"]]
+    # a stand_still in a plan (before a joint push) is asked for as it is
+    assert node.do({"kind": "stand_still", "robot": "player-01"}).ok
+    assert seen == [["advance"], ["turn", "stand_still"]]
     node.bridge.close()
     thread.join(5)
 

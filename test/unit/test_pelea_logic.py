@@ -40,7 +40,7 @@ def test_every_heading_and_direction(heading, direction):
     assert headings["player-01"] == direction
 
 
-def test_push_big_turns_each_robot_then_one_simultaneous_advance():
+def test_push_big_turns_each_robot_then_both_stand_still_then_one_simultaneous_advance():
     headings = {"player-01": "dir-right", "player-02": "dir-left"}
     step = Step("push-big-to-goal", ("player-01", "player-02", "big-01", "pos-7-2", "pos-8-2",
                                      "pos-7-3", "pos-8-3", "pos-7-4", "pos-8-4", "dir-down",
@@ -50,15 +50,18 @@ def test_push_big_turns_each_robot_then_one_simultaneous_advance():
                           "quarters": 1, "speed": 0.5},
                          {"robot": "player-02", "kind": "turn", "direction": "left",
                           "quarters": 1, "speed": 0.5}]
+    # both have their last move judged (the turn) before either starts pushing
+    assert groups[1] == [{"robot": "player-01", "kind": "stand_still"},
+                         {"robot": "player-02", "kind": "stand_still"}]
     assert [a["robot"] for a in groups[-1]] == ["player-01", "player-02"]
-    assert all(a["kind"] == "advance" for a in groups[-1]) and len(groups) == 2
+    assert all(a["kind"] == "advance" for a in groups[-1]) and len(groups) == 3
     assert not any(a.get("clear_ahead") for a in groups[-1])      # the big box is ahead
     assert headings == {"player-01": "dir-down", "player-02": "dir-down"}
     # one robot turns about, the other a quarter: both in the one turn group
     headings = {"player-01": "dir-up", "player-02": "dir-left"}
     groups = lowlevel.expand(step, headings)
     assert [(a["robot"], a["direction"], a["quarters"]) for a in groups[0]] == [
-        ("player-01", "left", 2), ("player-02", "left", 1)] and len(groups) == 2
+        ("player-01", "left", 2), ("player-02", "left", 1)] and len(groups) == 3
     assert lowlevel.finish(["player-01", "player-02"]) == [[
         {"robot": "player-01", "kind": "finish"}, {"robot": "player-02", "kind": "finish"}]]
 
@@ -108,6 +111,8 @@ def test_two_robots_pushes_of_a_big_box_straight_on_are_one_advance_of_each():
     groups = lowlevel.expand_run([big(2), big(3), big(4, "push-big-to-goal")], headings)
     assert groups == [[{"robot": "player-01", "kind": "turn", "direction": "right",
                         "quarters": 1, "speed": 0.8}],
+                      [{"robot": "player-01", "kind": "stand_still"},
+                       {"robot": "player-02", "kind": "stand_still"}],
                       [{"robot": "player-01", "kind": "advance", "distance": 1.5, "speed": 0.3},
                        {"robot": "player-02", "kind": "advance", "distance": 1.5, "speed": 0.3}]]
     assert headings == {"player-01": "dir-down", "player-02": "dir-down"}

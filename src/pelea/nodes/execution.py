@@ -117,6 +117,8 @@ class Execution(ClientNode):
             return self.move(lambda b: b.turn(action["direction"], action["speed"],
                                                  action.get("quarters", 1),
                                                  action.get("landmarks")))
+        if kind == "stand_still":
+            return self.request(lambda b: b.stand_still())
         if kind == "finish":
             return self.request(lambda b: b.finish())
         raise ValueError("unknown low-level action %r" % kind)
