@@ -5,8 +5,8 @@ p3dx is a real P3-DX's error, harsh twice that). For each problem and mode it pr
 runs were solved in the ground truth, the final distance of every box and robot from its
 cell centre (worst over the runs), each robot's localisation error against the ground truth
 (mean of the runs' means, worst of their maxima; position and heading), with the seed of
-each worst, the mean mission time and replans; and every failed run with its reason and
-work folder.
+each worst, the mean mission time and replans, how far apart the two pushers of a big box
+started (worst); and every failed run with its reason and work folder.
 
 With --calibrate, the robots are calibrated first, as a user calibrates a robot on a new floor:
 --rounds rounds (default 1) of one run of each problem (seeds 1001..., the first mode), each
@@ -48,7 +48,10 @@ def one_run(problem, profile, seed, parallel, calibration=()):
             "loc_mean_rad": statistics.mean(e["mean_rad"] for e in loc) if loc else float("nan"),
             "loc_max_rad": max((e["max_rad"] for e in loc), default=float("nan")),
             "mission": float(record.get("MISSIONTIME") or "nan"),
-            "replans": int(record.get("REPLANING", 0) or 0)}
+            "replans": int(record.get("REPLANING", 0) or 0),
+            # how far apart the two pushers of a big box started (the simulator's figure)
+            "skew": max((p["start_skew"] for p in s.get("joint_pushes", [])),
+                        default=float("nan"))}
 
 
 def main():
@@ -116,7 +119,10 @@ def main():
                       1000 * worst("robot_error"), worst_seed("robot_error"),
                       1000 * mean("loc_mean_m"), math.degrees(mean("loc_mean_rad")),
                       1000 * worst("loc_max_m"), math.degrees(worst("loc_max_rad")),
-                      worst_seed("loc_max_rad"), mean("mission"), mean("replans")), flush=True)
+                      worst_seed("loc_max_rad"), mean("mission"), mean("replans")) +
+                  ("" if math.isnan(worst("skew")) else
+                   "; joint pushes started at most %.0f ms apart" % (1000 * worst("skew"))),
+                  flush=True)
             for r in runs:
                 if not r["solved"]:
                     print("      seed %d NOT SOLVED: %s (%s)" % (r["seed"], r["reason"], r["work"]),
