@@ -96,6 +96,8 @@ def test_a_full_run_reaches_the_goals(tmp_path, problem, players):
     for name in players + ["DS1", "LLP", "L2H"]:
         assert "[%s] START" % name in out and "[%s] STOP" % name in out
     assert re.search(r"low level: .*player-01 advance.*player-02 advance", out)   # push-big
+    # which both pushers start together, their last moves judged first
+    assert re.search(r"low level: player-01 stand_still, player-02 stand_still", out)
     # every move's advance names the cells of every box (its sonar guard leaves them out)
     domain = load_domain(os.path.join(DOMAINS, "sokoban-twoplayer.pddl"))
     grid = SokobanGrid.from_problem(load_problem(os.path.join(DOMAINS, problem), domain), domain)
@@ -121,8 +123,9 @@ def test_a_full_run_reaches_the_goals(tmp_path, problem, players):
     for g in groups:
         advances = [float(d) for d in re.findall(r"advance (\d+\.\d+) m", g)]
         turns = [math.radians(int(a or 90)) for a in re.findall(r"turn (?:left|right) ?(\d*)", g)]
+        # (a group that only stands still, before a joint push, takes no time)
         expected += max([d / 0.3 + 1.0 for d in advances] +
-                        [a / 0.8 + 0.8 / math.radians(100) for a in turns])
+                        [a / 0.8 + 0.8 / math.radians(100) for a in turns], default=0.0)
     assert len(groups) > int(r["EXECUTEDACTIONS"]) / 2
     assert float(r["MISSIONBOUND"]) == pytest.approx(expected, abs=0.002)
 
