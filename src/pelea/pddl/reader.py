@@ -352,10 +352,7 @@ def _check_atom(r, domain, atom, node, scope, where):
         if ":equality" not in domain.requirements:
             raise r.error(node, "'(= ...)' in %s needs the requirement ':equality'" % where)
         for arg in atom.args:
-            if arg not in scope:
-                kind = "parameter" if arg.startswith("?") else "object"
-                raise r.error(_locate([node], arg) or node, "unknown %s '%s' in %s"
-                              % (kind, arg, where))
+            _check_known(r, arg, node, scope, where)
         return
     pred = domain.predicate(atom.predicate)
     if pred is None:
@@ -364,13 +361,19 @@ def _check_atom(r, domain, atom, node, scope, where):
         raise r.error(node, "predicate '%s' takes %d argument(s), found %d in %s"
                       % (pred.name, pred.arity, len(atom.args), where))
     for arg, param in zip(atom.args, pred.parameters):
-        arg_node = _locate([node], arg) or node
-        if arg not in scope:
-            kind = "parameter" if arg.startswith("?") else "object"
-            raise r.error(arg_node, "unknown %s '%s' in %s" % (kind, arg, where))
+        arg_node = _check_known(r, arg, node, scope, where)
         if not domain.is_subtype(scope[arg], param.type):
             raise r.error(arg_node, "'%s' is a %s, but predicate '%s' expects a %s there (%s)"
                           % (arg, scope[arg], pred.name, param.type, where))
+
+
+def _check_known(r, arg, node, scope, where):
+    """An atom's argument is a parameter or object in scope; returns its node."""
+    arg_node = _locate([node], arg) or node
+    if arg not in scope:
+        kind = "parameter" if arg.startswith("?") else "object"
+        raise r.error(arg_node, "unknown %s '%s' in %s" % (kind, arg, where))
+    return arg_node
 
 
 def _check_fluent(r, domain, fluent, node, scope):
