@@ -203,6 +203,14 @@ def _transpose(a):
     return [list(r) for r in zip(*a)]
 
 
+def _normal_pdf(x):
+    return math.exp(-x * x / 2) / math.sqrt(2 * math.pi)
+
+
+def _normal_cdf(x):
+    return (1.0 + math.erf(x / math.sqrt(2))) / 2
+
+
 class PoseFilter:
     """The pose of one robot in the map frame, from its odometry and sonar."""
 
@@ -378,10 +386,20 @@ class PoseFilter:
 
     def correct(self, i, measured, pose=None, extra_var=0.0) -> bool:
         """One echo of sonar i: a Kalman update if it agrees with the map's prediction from
-        pose (default: the estimate; extra_var: the variance of not knowing it better)."""
+        pose (default: the estimate; extra_var: the variance of not knowing it better).
+
+        A reading at the sonar's minimum range is censored, not a range: the echo came back
+        before the transducer could listen, so all it says is that the range, noise
+        included, was at most the minimum. Dropping such readings would keep, beside a wall
+        at about the minimum (a one-cell corridor), only those whose noise made them long,
+        and pull the estimate away from the wall; taking them as ranges pulls it onto the
+        wall. So they update the estimate by their likelihood, the probability that the
+        reading fell below the minimum (a Tobit Kalman filter: Allik et al., "The Tobit
+        Kalman filter", IEEE Trans. Signal Processing 64(2), 2016)."""
         s = self.s
-        if not (P3DX_SONAR_MIN_RANGE < measured < s.max_range):
+        if not measured < s.max_range:
             return False
+        censored = measured <= P3DX_SONAR_MIN_RANGE + 0.0005     # the driver's mm
         prediction = self.expected(i, pose)
         if prediction is None:
             self.echoes_dropped += 1
@@ -393,20 +411,40 @@ class PoseFilter:
         noise = (s.sonar_noise + s.sonar_noise_rel * measured) ** 2 + beam_var + extra_var
         innovation_var = sum(grad[k] * ph[k] for k in range(N)) + noise
         innovation = measured - h
-        if abs(innovation) > min(s.gate * math.sqrt(innovation_var), s.gate_max):
-            self.echoes_dropped += 1
-            return False
-        gain = [v / innovation_var for v in ph]
-        self.pose = [self.pose[0] + gain[0] * innovation, self.pose[1] + gain[1] * innovation,
-                     wrap(self.pose[2] + gain[2] * innovation)]
-        self.rotation_scale += gain[3] * innovation
-        self.translation_scale += gain[4] * innovation
-        # Joseph form: (I - K H) P (I - K H)^T + K R K^T stays symmetric and positive
-        a = [[(1.0 if r == c else 0.0) - gain[r] * grad[c] for c in range(N)] for r in range(N)]
-        p = _mat_mul(_mat_mul(a, p), _transpose(a))
-        self.cov = [[p[r][c] + gain[r] * gain[c] * noise for c in range(N)] for r in range(N)]
+        gate = min(s.gate * math.sqrt(innovation_var), s.gate_max)
+        if censored:
+            if -innovation > gate:
+                # the map has the wall well beyond the minimum: something off the map
+                self.echoes_dropped += 1
+                return False
+            # moments of the estimate times P(range + noise <= minimum), along the gradient
+            sd = math.sqrt(innovation_var)
+            alpha = innovation / sd                    # (minimum - prediction) / sd
+            ratio = _normal_pdf(alpha) / _normal_cdf(alpha)
+            self._move_estimate(ph, -ratio / sd)
+            shrink = ratio * (ratio + alpha) / innovation_var    # in (0, 1 / innovation_var)
+            self.cov = [[(p[r][c] + p[c][r]) / 2 - shrink * ph[r] * ph[c] for c in range(N)]
+                        for r in range(N)]
+        else:
+            if abs(innovation) > gate:
+                self.echoes_dropped += 1
+                return False
+            gain = [v / innovation_var for v in ph]
+            self._move_estimate(gain, innovation)
+            # Joseph form: (I - K H) P (I - K H)^T + K R K^T stays symmetric and positive
+            a = [[(1.0 if r == c else 0.0) - gain[r] * grad[c] for c in range(N)]
+                 for r in range(N)]
+            p = _mat_mul(_mat_mul(a, p), _transpose(a))
+            self.cov = [[p[r][c] + gain[r] * gain[c] * noise for c in range(N)]
+                        for r in range(N)]
         self.echoes_used += 1
         return True
+
+    def _move_estimate(self, direction, amount):
+        self.pose = [self.pose[0] + direction[0] * amount, self.pose[1] + direction[1] * amount,
+                     wrap(self.pose[2] + direction[2] * amount)]
+        self.rotation_scale += direction[3] * amount
+        self.translation_scale += direction[4] * amount
 
     # --- results ----------------------------------------------------------------------------
     def map_to_odom(self) -> Pose:
