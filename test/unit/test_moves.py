@@ -8,7 +8,7 @@ import pytest
 
 from pelea.sokoban import read_map
 from p3dx_sokoban.control.moves import (Advance, MoveSettings, Odom, ScaledOdometry, Turn,
-                                        snap_angle, wrap)
+                                        backoff, snap_angle, wrap)
 from p3dx_sokoban.sim.loopback import LoopbackRobot
 from p3dx_sokoban.sim.world import Faults
 
@@ -580,3 +580,19 @@ def test_a_stop_called_after_it_was_due_says_how_late_it_came(late):
             break
     assert move.stop_called is not None
     assert move.stop_late == pytest.approx(late, abs=0.005)
+
+
+def test_an_advance_the_guard_stopped_mid_cell_backs_onto_the_grid_point_behind():
+    settings = MoveSettings()
+    run = Advance(Odom(0.0, 0.0, 0.0, 0, 0, 0.0), 1.5, 0.3, settings, clear_ahead=True)
+    run.reason = "blocked"                  # stopped 0.22 m past the first grid point
+    back = backoff(run, Odom(0.72, 0.004, 0.0, 0, 0, 0.0), settings)
+    assert back is not None and back.target == pytest.approx((0.5, 0.0))
+    assert back.error(Odom(0.72, 0.004, 0.0, 0, 0, 0.0)) == pytest.approx(-0.22)
+    # stopped within refine_position of a grid point: nothing to do; 16 mm past it (within
+    # a stalled push's contact tolerance) it backs onto it
+    assert backoff(run, Odom(0.505, 0.0, 0.0, 0, 0, 0.0), settings) is None
+    assert backoff(run, Odom(0.516, 0.0, 0.0, 0, 0, 0.0), settings) is not None
+    # a move that failed otherwise (timeout) stays where it is
+    run.reason = "timeout"
+    assert backoff(run, Odom(0.72, 0.0, 0.0, 0, 0, 0.0), settings) is None

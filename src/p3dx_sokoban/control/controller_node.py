@@ -696,8 +696,8 @@ class ControllerNode:
         first = move
         status = "running"
         refined = False
-        stalled = None                   # the move that stalled, while the robot backs off
-        stalled_at = None                # and where it was then
+        stalled = None                   # the move that stalled or was blocked (backing off)
+        stalled_at = None                # and where it stalled
         interrupted = False              # the sensors stopped: the move fails no_sensors
         while status == "running":
             msg = self.fresh_sensors()
@@ -759,15 +759,18 @@ class ControllerNode:
                     follow = refinement(move, odom(msg), self.settings)
                     if follow:
                         move, status = follow, "running"
-            if status == "failed" and move.reason == "stalled" and stalled is None:
-                # stop pushing: back to the grid point behind, where the sonar sees what
-                # stopped the robot and the localiser has a stop; the report stays stalled
+            if status == "failed" and stalled is None and move.reason in ("stalled",
+                                                                          "blocked"):
+                # stalled: stop pushing, back to the grid point behind, where the sonar sees
+                # what stopped the robot and the localiser has a stop; blocked mid-cell: back
+                # onto the grid (backoff). The report keeps the reason
                 back = backoff(move, odom(msg), self.settings)
                 if back:
-                    rospy.loginfo("bridge %s: stalled; backing off to the grid point behind"
-                                  % self.robot)
+                    rospy.loginfo("bridge %s: %s; backing off to the grid point behind"
+                                  % (self.robot, move.reason))
                     stalled, move, status = move, back, "running"
-                    stalled_at = odom(msg)
+                    if stalled.reason == "stalled":
+                        stalled_at = odom(msg)
             # the client must stay quiet during a move: anything it sends (or its going away)
             # is handled now, stopping the robot if it is an error
             self.command_until_next_step(session, v, w, move)

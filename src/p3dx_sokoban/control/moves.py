@@ -147,11 +147,17 @@ def refinement(move, odom, settings):
 def backoff(move, odom, settings):
     """After an advance that stalled (a box that does not move, a wall): back to the grid
     point behind the robot, so that it no longer pushes, its sonar sees what stopped it and
-    the localiser has a stop; None when it is already within contact_tolerance of it."""
-    if not isinstance(move, Advance) or move.reason != "stalled":
+    the localiser has a stop. After one that the sonar guard stopped (blocked) mid-cell: back
+    to the grid point behind too (the way there was clear), so that the next moves start on
+    the grid; from 20 cm off it, a turn and an advance clip the corner of a box beside the
+    cell before they have steered back onto its line. None when the robot is already within
+    contact_tolerance of that grid point (stalled: against what stopped it), or within
+    refine_position (blocked: as a move that ended there would be judged)."""
+    if not isinstance(move, Advance) or move.reason not in ("stalled", "blocked"):
         return None
     back = Advance(odom, -(settings.cell / 2 - 0.01), settings.creep_speed, settings)
-    if abs(back.error(odom)) <= settings.contact_tolerance:
+    near = settings.contact_tolerance if move.reason == "stalled" else settings.refine_position
+    if abs(back.error(odom)) <= near:
         return None
     return back
 
