@@ -37,6 +37,7 @@ and used again and again it would pull the estimate further each ring.
 import dataclasses
 import math
 from dataclasses import dataclass
+from statistics import NormalDist
 from typing import List, Optional, Sequence, Tuple
 
 from pelea.sonar import P3DX_SONAR_MIN_RANGE, P3DX_SONAR_POSES, first_echo
@@ -203,12 +204,7 @@ def _transpose(a):
     return [list(r) for r in zip(*a)]
 
 
-def _normal_pdf(x):
-    return math.exp(-x * x / 2) / math.sqrt(2 * math.pi)
-
-
-def _normal_cdf(x):
-    return (1.0 + math.erf(x / math.sqrt(2))) / 2
+_STANDARD_NORMAL = NormalDist()       # the censored readings' likelihood
 
 
 class PoseFilter:
@@ -420,7 +416,7 @@ class PoseFilter:
             # moments of the estimate times P(range + noise <= minimum), along the gradient
             sd = math.sqrt(innovation_var)
             alpha = innovation / sd                    # (minimum - prediction) / sd
-            ratio = _normal_pdf(alpha) / _normal_cdf(alpha)
+            ratio = _STANDARD_NORMAL.pdf(alpha) / _STANDARD_NORMAL.cdf(alpha)
             self._move_estimate(ph, -ratio / sd)
             shrink = ratio * (ratio + alpha) / innovation_var    # in (0, 1 / innovation_var)
             self.cov = [[(p[r][c] + p[c][r]) / 2 - shrink * ph[r] * ph[c] for c in range(N)]

@@ -696,7 +696,7 @@ class ControllerNode:
         first = move
         status = "running"
         refined = False
-        stalled = None                   # the move that stalled or was blocked (backing off)
+        failed_move = None               # the move that stalled or was blocked (backing off)
         stalled_at = None                # and where it stalled
         interrupted = False              # the sensors stopped: the move fails no_sensors
         while status == "running":
@@ -759,8 +759,8 @@ class ControllerNode:
                     follow = refinement(move, odom(msg), self.settings)
                     if follow:
                         move, status = follow, "running"
-            if status == "failed" and stalled is None and move.reason in ("stalled",
-                                                                          "blocked"):
+            if (status == "failed" and failed_move is None
+                    and move.reason in ("stalled", "blocked")):
                 # stalled: stop pushing, back to the grid point behind, where the sonar sees
                 # what stopped the robot and the localiser has a stop; blocked mid-cell: back
                 # onto the grid (backoff). The report keeps the reason
@@ -768,8 +768,8 @@ class ControllerNode:
                 if back:
                     rospy.loginfo("bridge %s: %s; backing off to the grid point behind"
                                   % (self.robot, move.reason))
-                    stalled, move, status = move, back, "running"
-                    if stalled.reason == "stalled":
+                    failed_move, move, status = move, back, "running"
+                    if failed_move.reason == "stalled":
                         stalled_at = odom(msg)
             # the client must stay quiet during a move: anything it sends (or its going away)
             # is handled now, stopping the robot if it is an error
@@ -790,7 +790,7 @@ class ControllerNode:
                               self.robot, request["type"], 1000 * first.stop_late,
                               first.stop_called[1], "m/s" if request["type"] == "advance"
                               else "rad/s"))
-        reason = "no_sensors" if interrupted else stalled.reason if stalled else (
+        reason = "no_sensors" if interrupted else failed_move.reason if failed_move else (
             move.reason if status == "failed" else None)
         return self.report(request["id"], self.fresh_sensors(wait=0.5) or msg, reason,
                            time.monotonic() - start, ended,
