@@ -12,6 +12,7 @@ The last line is 'N passed, N failed'; the exit status is non-zero when any test
 """
 import glob
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -20,6 +21,16 @@ from concurrent.futures import ThreadPoolExecutor
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 RESULTS = os.path.join(ROOT, "test-results")
+
+
+def failure_line(problem):
+    """The line of a failure's text that says what went wrong: the exception and its message
+    (e.g. 'AssertionError: 0.021 not less than 0.02 : {...}'), else its message, else the
+    text's last line."""
+    lines = "\n".join(filter(None, (problem.get("message"), problem.text))).splitlines()
+    said = [l.strip() for l in lines if re.match(r"\s*[\w.]*(Error|Exception|Failure)\b", l)]
+    line = said[-1] if said else (problem.get("message") or (lines[-1] if lines else "")).strip()
+    return line[:600]
 
 
 def junit_counts(path):
@@ -32,9 +43,8 @@ def junit_counts(path):
         elif case.find("failure") is not None or case.find("error") is not None:
             failed += 1
             problem = case.find("failure") if case.find("failure") is not None else case.find("error")
-            detail = (problem.get("message") or problem.text or "").strip().splitlines()
             names.append(case.get("classname", "") + "." + case.get("name", "")
-                         + (": " + detail[-1] if detail else ""))
+                         + (": " + failure_line(problem)))
         else:
             passed += 1
     return passed, failed, names
