@@ -391,7 +391,9 @@ class PoseFilter:
         and pull the estimate away from the wall; taking them as ranges pulls it onto the
         wall. So they update the estimate by their likelihood, the probability that the
         reading fell below the minimum (a Tobit Kalman filter: Allik et al., "The Tobit
-        Kalman filter", IEEE Trans. Signal Processing 64(2), 2016)."""
+        Kalman filter", IEEE Trans. Signal Processing 64(2), 2016), where the estimate has the
+        range beyond the minimum; where it has it at or below, a censored reading agrees and
+        is not used."""
         s = self.s
         if not measured < s.max_range:
             return False
@@ -409,6 +411,15 @@ class PoseFilter:
         innovation = measured - h
         gate = min(s.gate * math.sqrt(innovation_var), s.gate_max)
         if censored:
+            if innovation >= 0:
+                # the estimate has the range at or below the minimum already: the reading
+                # agrees and says nothing more. Taken by its likelihood it would still pull a
+                # little towards the wall, by as much as the noise assumed is wide, and a robot
+                # at rest there reads the same again and again (a lap's end, the rear sonars
+                # on the cell's border): on a sonar less noisy than assumed that walked the
+                # estimate a centimetre into the wall
+                self.echoes_used += 1
+                return True
             if -innovation > gate:
                 # the map has the wall well beyond the minimum: something off the map
                 self.echoes_dropped += 1

@@ -377,13 +377,12 @@ def test_a_localizer_saves_what_it_learnt_of_the_odometry_and_the_next_starts_fr
         learnt = yaml.safe_load(f)
     assert learnt["robot"] == "player-01"
     # a lap, measured against the room's walls: both scales below 1, near the truth (0.985;
-    # rotation 0.9852, translation 0.983-0.984 when written), and known far better than the
-    # 3 % they started with (0.8 %). Translation 0.9904-0.9909 since readings at the sonar's
-    # minimum range count (censored): at the lap's ends the front sonars face the wall
-    # 0.084 m away, below the minimum, and each such reading pulls the estimate a little
-    # towards the wall, which the along-track scale takes in
+    # both 0.9852 when written), and known far better than the 3 % they started with
+    # (0.8 %). The lap's ends face the wall 0.084 m away, below the sonar's minimum: were
+    # those readings pulling the estimate towards the wall, the translation scale would
+    # take it in (0.9904-0.9909 while they did)
     assert 0.980 < learnt["rotation_scale"] < 0.990, learnt
-    assert 0.978 < learnt["translation_scale"] < 0.993, learnt
+    assert 0.980 < learnt["translation_scale"] < 0.990, learnt
     assert learnt["rotation_scale_sd"] < 0.015 and learnt["translation_scale_sd"] < 0.015, learnt
     status = listen("/player_01/localization", String)
     scales = listen("/player_01/odometry_scales", OdometryScales)

@@ -3,6 +3,7 @@ and the EKF (p3dx_sokoban.localization) on a simulated robot in simulated time (
 ARCOS and the driver's logic: sim/loopback.py), under the p3dx and harsh profiles."""
 import math
 import random
+import statistics
 
 import pytest
 
@@ -139,13 +140,13 @@ def test_boxes_that_stand_still_make_the_estimate_better():
     mean = lambda rows: sum(p for _, p, _ in rows) / len(rows)
     assert sum(map(mean, known)) < 0.9 * sum(map(mean, unknown))
     # the position: once the first fifteen moves have shown the odometry's scales, within
-    # 21 mm (20.0 mm, tour 6's last advances in the open, since readings at the sonar's
-    # minimum range count, which made the six tours' mean error 33 mm summed against 35;
-    # 16.4 mm since moves run in the learnt scales, 13.5 mm before; 21.2 mm while
-    # advances steered by the estimate the move began in); before that, two metres straight
+    # 18 mm (16.4 mm, tour 6's last advances in the open, since moves run in the learnt
+    # scales, 13.5 mm before; 21.2 mm while advances steered by the estimate the move began
+    # in, 20.0 mm while readings at the sonar's minimum range that agreed with the estimate
+    # still pulled it towards the wall); before that, two metres straight
     # on in the open, 1 % slip not yet known, can leave it 27 mm off (tour 1 has one advance
     # in its first ten moves, and three after)
-    assert max(p for rows in known for _, p, _ in rows[15:]) < 0.021
+    assert max(p for rows in known for _, p, _ in rows[15:]) < 0.018
     assert max(p for rows in known for _, p, _ in rows) < 0.03
     # the heading: once the first ten moves have shown the odometry's scales, within 2 deg
     # (1.4 deg when written; 2.9 deg while the scales' random walk was 1e-4 per rad); before
@@ -229,29 +230,34 @@ def test_a_filter_started_late_finds_the_robot_where_its_odometry_says():
 
 def test_a_reading_at_the_minimum_range_says_the_wall_is_that_close_or_closer():
     # one-cell corridor, facing along it: the side sonars (0 left, 7 right) are 0.114 m from
-    # its walls, just over the sonar's 0.1 m minimum; the robot is truly 16 mm nearer the
-    # left wall, so its left sonar reads at the minimum half the time (the sonar's noise,
-    # 1 cm, is the filter's model here). Every reading is used: dropping those at the
-    # minimum would keep only the left readings whose noise made them long, and put the
-    # estimate on the far side of the truth
+    # its walls, just over the sonar's 0.1 m minimum; the robot is truly 12 mm nearer the
+    # left wall (0.102 m), so its left sonar reads at the minimum over a third of the time
+    # (the sonar's noise, 1 cm, is the filter's model here). Every reading is used:
+    # dropping those at the minimum would keep only the left readings whose noise made them
+    # long, and put the estimate on the far side of the truth. Ten seeded runs
     s = LocalizerSettings(sonar_noise=0.01, sonar_noise_rel=0.0)
     blocked = walls(CORRIDOR)
-    truth_y = -1.0 + 0.016
-    rng = random.Random(7)
-    f = PoseFilter(blocked, (5.0, -1.0, 0.0), settings=s)
-    f.predict((0.0, 0.0, 0.0))
-    kept = PoseFilter(blocked, (5.0, -1.0, 0.0), settings=s)     # censored readings dropped
-    kept.predict((0.0, 0.0, 0.0))
-    for _ in range(100):
-        for i, side in ((0, 1.0), (7, -1.0)):
-            true_range = 0.25 - side * (truth_y + 1.0) - 0.136
-            reading = max(P3DX_SONAR_MIN_RANGE, true_range + rng.gauss(0.0, 0.01))
-            assert f.correct(i, reading)
-            if reading > P3DX_SONAR_MIN_RANGE:
-                kept.correct(i, reading)
-    assert f.pose[1] == pytest.approx(truth_y, abs=0.0015)
-    assert kept.pose[1] < truth_y - 0.003        # what dropping them did
-    assert math.sqrt(f.cov[1][1]) < 0.002
+    truth_y = -1.0 + 0.012
+    errors, errors_dropping = [], []
+    for seed in range(10):
+        rng = random.Random(seed)
+        f = PoseFilter(blocked, (5.0, -1.0, 0.0), settings=s)
+        f.predict((0.0, 0.0, 0.0))
+        kept = PoseFilter(blocked, (5.0, -1.0, 0.0), settings=s)     # censored ones dropped
+        kept.predict((0.0, 0.0, 0.0))
+        for _ in range(100):
+            for i, side in ((0, 1.0), (7, -1.0)):
+                true_range = 0.25 - side * (truth_y + 1.0) - 0.136
+                reading = max(P3DX_SONAR_MIN_RANGE, true_range + rng.gauss(0.0, 0.01))
+                used = f.correct(i, reading)
+                assert used or reading > P3DX_SONAR_MIN_RANGE   # (a long one may be gated)
+                if reading > P3DX_SONAR_MIN_RANGE:
+                    kept.correct(i, reading)
+        errors.append(f.pose[1] - truth_y)
+        errors_dropping.append(kept.pose[1] - truth_y)
+        assert math.sqrt(f.cov[1][1]) < 0.002
+    assert abs(statistics.mean(errors)) < 0.001 and max(map(abs, errors)) < 0.002, errors
+    assert statistics.mean(errors_dropping) < -0.002         # what dropping them did
 
 
 def test_a_reading_at_the_minimum_range_moves_the_estimate_only_as_far_as_it_says():
@@ -264,11 +270,15 @@ def test_a_reading_at_the_minimum_range_moves_the_estimate_only_as_far_as_it_say
     sd_before = math.sqrt(f.cov[1][1])
     assert f.correct(0, P3DX_SONAR_MIN_RANGE)
     assert 0.002 < f.pose[1] + 1.0 < 0.014 and math.sqrt(f.cov[1][1]) < sd_before
-    # the robot's estimate 5 cm nearer that wall (0.064 m): it says next to nothing
-    near = PoseFilter(blocked, (5.0, -1.0 + 0.05, 0.0), settings=s)
+    # the estimate 3 cm nearer that wall (0.084 m, a lap's end facing the wall): the reading
+    # agrees and moves nothing, however often it comes (it would walk the estimate into the
+    # wall by as much as the noise assumed is wide, and the sonar may be less noisy)
+    near = PoseFilter(blocked, (5.0, -1.0 + 0.03, 0.0), settings=s)
     near.predict((0.0, 0.0, 0.0))
-    assert near.correct(0, P3DX_SONAR_MIN_RANGE)
-    assert abs(near.pose[1] - (-0.95)) < 0.0005
+    before, cov_before = list(near.pose), [list(r) for r in near.cov]
+    for _ in range(20):
+        assert near.correct(0, P3DX_SONAR_MIN_RANGE)
+    assert near.pose == before and near.cov == cov_before
     # facing the corridor's far end (3.3 m and more) the reading is something off the map
     # (another robot, a box not in the model): dropped
     ahead = PoseFilter(blocked, (5.0, -1.0, math.pi), settings=s)
