@@ -1,8 +1,8 @@
-# made by bench/localization.py --profile p3dx --calibrate --rounds 3 (209ec40, after the Sensors node's pose/sonar pairing fix): three rounds of
-# experiments 1-3 and three-robots on the p3dx profile, seeds 1001-1012, each from the one before; the simulated slip is 1 %
+# made by bench/localization.py --profile p3dx --calibrate --rounds 3 --seeds 0 (99160d8, after censored readings that agree with the estimate stopped pulling it): three rounds of
+# experiments 1-3 and three-robots on the p3dx profile, seeds 1001-1012, each from the one before; the simulated slip is 1 % (truth 0.99)
 # odometry calibration of player-03, as its localizer learnt it (p3dx_sokoban localization.OdometryCalibration)
 robot: player-03
-rotation_scale: 0.993465
-rotation_scale_sd: 0.010581
-translation_scale: 0.991184
-translation_scale_sd: 0.017402
+rotation_scale: 0.987945
+rotation_scale_sd: 0.010585
+translation_scale: 0.990504
+translation_scale_sd: 0.017449
