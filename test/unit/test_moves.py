@@ -596,3 +596,33 @@ def test_an_advance_the_guard_stopped_mid_cell_backs_onto_the_grid_point_behind(
     # a move that failed otherwise (timeout) stays where it is
     run.reason = "timeout"
     assert backoff(run, Odom(0.72, 0.0, 0.0, 0, 0, 0.0), settings) is None
+
+
+# Experiment 3's corridor (row 3), player-02 on pos-4-3 running right, the big box on pos-7-3
+# and pos-8-3, pos-5-4 below the way open and the wall pos-6-4 beside it.
+EXPERIMENT_3 = ("#############\n#####   #####\n#.  $@BB  $.#\n####@#..#####\n"
+                "#############")
+
+
+def test_the_guard_explains_a_reading_from_where_the_robot_was_when_it_was_taken():
+    # harsh, experiment 3, seed 5 (bench/localization.py): sonar 4's cone edge heard the
+    # left face of the wall on pos-6-4 through the open pos-5-4, 0.551 m, with the robot at
+    # x 1.597. The reading stays until the disc fires again; 9 cm on, from where the cone no
+    # longer reaches that face, the guard took it for an obstacle in the way: blocked ten
+    # times, no plan left
+    from p3dx_sokoban.control.moves import ReadingOrigins, guard_knows, guarded_front
+    grid = read_map(EXPERIMENT_3)
+    big = [((c - 1) * 0.5, -(r - 1) * 0.5) for c, r in grid.big_cells()["big-01"]]
+    known = guard_knows(lambda cell: cell not in grid.floor, big, 0.5)
+    ranges = [5.0] * 16
+    ranges[4] = 0.551
+    taken = Odom(1.597, -1.010, 0.0, 0.3, 0.0, 0.0)
+    now = Odom(1.685, -1.009, math.radians(0.4), 0.3, 0.0, 0.3)
+    assert guarded_front(taken, ranges, known, 0.5).front == 5.0       # explained there
+    assert guarded_front(now, ranges, known, 0.5).front == 0.551       # not from here
+    origins = ReadingOrigins()
+    guarded_front(taken, ranges, known, 0.5, origins)
+    assert guarded_front(now, ranges, known, 0.5, origins).front == 5.0
+    # a new reading of that sonar is explained from where it came in (here) only
+    ranges[4] = 0.540
+    assert guarded_front(now, ranges, known, 0.5, origins).front == 0.540

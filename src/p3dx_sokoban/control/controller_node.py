@@ -35,8 +35,9 @@ from pelea.pddl.reader import load_problem_and_domain
 from pelea.sokoban import SokobanGrid
 from p3dx_sokoban.localization import yaw_of
 from p3dx_sokoban.control.moves import (Advance, BrakingEstimates, MoveSettings, Odom,
-                                        ScaledOdometry, Turn, backoff, front_range, guard_knows,
-                                        guarded_front, in_frame, refinement, snap_angle, wrap)
+                                        ReadingOrigins, ScaledOdometry, Turn, backoff,
+                                        front_range, guard_knows, guarded_front, in_frame,
+                                        refinement, snap_angle, wrap)
 from p3dx_sokoban.msg import MotorState, OdometryScales, RobotConfig, SensorsData
 from p3dx_sokoban import tcpros_guard
 
@@ -190,14 +191,14 @@ class ControllerNode:
         """The odometry from msg on, in the localizer's odometry scales as they stand now."""
         return ScaledOdometry(odom_of(msg), *self.odometry_scales)
 
-    def odom(self, msg, frame, scaled, known=None):
+    def odom(self, msg, frame, scaled, known=None, origins=None):
         """The robot's odometry in the move's frame (scaled: its ScaledOdometry); with
         known (guard_knows), its front range leaves out the readings that the known cells
-        explain."""
+        explain, from here or from where the move's ReadingOrigins say they were taken."""
         odom = in_frame(scaled(odom_of(msg)), frame)
         if known is None:
             return odom
-        return guarded_front(odom, msg.sonar.ranges, known, self.settings.cell)
+        return guarded_front(odom, msg.sonar.ranges, known, self.settings.cell, origins)
 
     def map_to_odom(self, msg):
         """(x, y, yaw) of the transform map -> the odometry's frame as tf has it now, or None."""
@@ -661,7 +662,8 @@ class ControllerNode:
         guarded = request["type"] == "advance" and request.get("clear_ahead", False)
         known = (guard_knows(self.walls, request.get("occupied", ()), self.settings.cell)
                  if guarded and in_map is not None else None)
-        odom = lambda msg: self.odom(msg, frame, scaled, known)
+        origins = ReadingOrigins() if known is not None else None
+        odom = lambda msg: self.odom(msg, frame, scaled, known, origins)
         yaw = odom(msg).yaw
         off = wrap(yaw - snap_angle(yaw))
         if (request["type"] == "advance" and abs(off) > self.settings.square_yaw

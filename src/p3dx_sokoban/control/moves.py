@@ -193,12 +193,41 @@ def guard_knows(walls, occupied, cell):
                       lambda c: c in cells)
 
 
-def guarded_front(odom, ranges, known, cell):
+class ReadingOrigins:
+    """Where the robot was (x, y, yaw in its move's frame) when each front sonar's current
+    reading came in. The driver reports a sonar's latest reading until its disc fires again
+    (a ring takes about 0.3 s), so while the robot drives a reading may have been taken up
+    to 9 cm back, where the cone heard things (the corner of a wall beside the way) that it
+    no longer hears from here."""
+
+    def __init__(self):
+        self.seen = {}                    # sonar index -> (range, pose when it came in)
+
+    def note(self, odom, ranges):
+        for i in FRONT_SONARS:
+            if i < len(ranges) and (i not in self.seen or self.seen[i][0] != ranges[i]):
+                self.seen[i] = (ranges[i], (odom.x, odom.y, odom.yaw))
+
+    def pose_of(self, i, r):
+        """The pose sonar i's reading r came in at, or None if it is not the one noted."""
+        seen = self.seen.get(i)
+        return seen[1] if seen is not None and seen[0] == r else None
+
+
+def guarded_front(odom, ranges, known, cell, origins=None):
     """odom (map frame) with its front range leaving out the readings of the sonar ranges
     that the KnownCells explain: a real sonar's cone hears the corner of a wall or a box
-    beside the way ahead, which is no obstacle in it."""
-    explained = lambda i, r: sonar.explained(known.blocked, odom.x, odom.y, odom.yaw,
-                                             P3DX_SONAR_POSES[i], r, cell, known.things)
+    beside the way ahead, which is no obstacle in it. With origins (ReadingOrigins, noted
+    up to this odom), a reading is also explained from where it was taken."""
+    def explained(i, r):
+        if sonar.explained(known.blocked, odom.x, odom.y, odom.yaw, P3DX_SONAR_POSES[i], r,
+                           cell, known.things):
+            return True
+        taken = origins.pose_of(i, r) if origins is not None else None
+        return taken is not None and sonar.explained(known.blocked, *taken,
+                                                     P3DX_SONAR_POSES[i], r, cell, known.things)
+    if origins is not None:
+        origins.note(odom, ranges)
     return dataclasses.replace(odom, front=front_range(ranges, explained))
 
 

@@ -16,8 +16,9 @@ import math
 import random
 
 from pelea.sokoban import cell_at
-from p3dx_sokoban.control.moves import (Advance, Odom, ScaledOdometry, Turn, backoff,
-                                        front_range, guarded_front, in_frame, refinement)
+from p3dx_sokoban.control.moves import (Advance, Odom, ReadingOrigins, ScaledOdometry, Turn,
+                                        backoff, front_range, guarded_front, in_frame,
+                                        refinement)
 from p3dx_sokoban.localization import PoseFilter
 from p3dx_sokoban.p2os import codec
 from p3dx_sokoban.p2os.driver_core import DriverCore, DriverSettings
@@ -42,6 +43,7 @@ class LoopbackRobot:
         self.scaled = None                   # the move's ScaledOdometry, while perform runs
         self.turn_ended = None               # the reading time the last move ended, if a turn
         self.guard_knows = None
+        self.reading_origins = ReadingOrigins()   # the move's, for the guard (as the Controller)
         self.filter = (PoseFilter(self.world.is_wall, (self.robot.x, self.robot.y, self.robot.th),
                                   self.world.cell, filter_settings) if localize else None)
         self.core = DriverCore(P3DX_SH, DriverSettings(cmd_vel_timeout=0))
@@ -94,7 +96,8 @@ class LoopbackRobot:
         odom = in_frame(odom, self.frame if frame is None else frame)
         if self.guard_knows is None:
             return odom
-        return guarded_front(odom, r.sonar_ranges, self.guard_knows, self.world.cell)
+        return guarded_front(odom, r.sonar_ranges, self.guard_knows, self.world.cell,
+                             self.reading_origins if frame is None else None)
 
     def perform(self, move, period=0.02):
         """Run a move to its end, stepping it every period, as the Controller's loop does: with
@@ -102,6 +105,7 @@ class LoopbackRobot:
         sonars at rest and corrected; after a stall the robot backs off. Returns (status, seconds): the first
         move's."""
         start = self.now
+        self.reading_origins = ReadingOrigins()
         refined = self.filter is None
         stalled = None
         self.scale_odometry()
