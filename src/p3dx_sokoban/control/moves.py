@@ -219,15 +219,15 @@ def guarded_front(odom, ranges, known, cell, origins=None):
     that the KnownCells explain: a real sonar's cone hears the corner of a wall or a box
     beside the way ahead, which is no obstacle in it. With origins (ReadingOrigins, noted
     up to this odom), a reading is also explained from where it was taken."""
-    def explained(i, r):
-        if sonar.explained(known.blocked, odom.x, odom.y, odom.yaw, P3DX_SONAR_POSES[i], r,
-                           cell, known.things):
-            return True
-        taken = origins.pose_of(i, r) if origins is not None else None
-        return taken is not None and sonar.explained(known.blocked, *taken,
-                                                     P3DX_SONAR_POSES[i], r, cell, known.things)
     if origins is not None:
         origins.note(odom, ranges)
+    here = (odom.x, odom.y, odom.yaw)
+
+    def explained(i, r):
+        taken = origins.pose_of(i, r) if origins is not None else None
+        poses = (here,) if taken is None or taken == here else (here, taken)
+        return any(sonar.explained(known.blocked, *pose, P3DX_SONAR_POSES[i], r, cell,
+                                   known.things) for pose in poses)
     return dataclasses.replace(odom, front=front_range(ranges, explained))
 
 
